@@ -1,0 +1,99 @@
+cmake_minimum_required(VERSION 3.20)
+project(rdmesh VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RDMESH_BUILD_TESTS "Build the test suite" ON)
+option(RDMESH_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(RDMESH_EXPENSIVE_CHECKS "Turn on expensive internal checks" OFF)
+option(RDMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(RDMESH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# CGAL would otherwise force CMAKE_BUILD_TYPE and print warnings about it.
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL 5.5 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Embree 3 from Debian exports a plain `embree` target.
+if(NOT TARGET rdmesh::embree)
+  add_library(rdmesh_embree_dep INTERFACE)
+  target_link_libraries(rdmesh_embree_dep INTERFACE embree)
+  add_library(rdmesh::embree ALIAS rdmesh_embree_dep)
+endif()
+
+set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# ---------------------------------------------------------------------------------------
+# rdmesh::core — the engine. CGAL-heavy code is kept to refine.cpp and io.cpp.
+add_library(rdmesh_core STATIC
+  src/topology.cpp
+  src/prepare_input.cpp
+  src/oracle.cpp
+  src/certify.cpp
+  src/criteria.cpp
+  src/refine.cpp
+  src/io.cpp
+  src/exact_checks.cpp
+)
+add_library(rdmesh::core ALIAS rdmesh_core)
+target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb)
+target_compile_options(rdmesh_core PRIVATE ${RDMESH_WARNINGS})
+if(RDMESH_EXPENSIVE_CHECKS)
+  target_compile_definitions(rdmesh_core PRIVATE RDMESH_EXPENSIVE_CHECKS=1)
+endif()
+
+# ---------------------------------------------------------------------------------------
+# Oracles: one target each, behind the SurfaceOracle interface.
+add_library(rdmesh_oracle_common STATIC oracles/common/mesh_queries.cpp)
+target_include_directories(rdmesh_oracle_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/oracles/common)
+target_link_libraries(rdmesh_oracle_common PUBLIC rdmesh::core PRIVATE CGAL::CGAL)
+target_compile_options(rdmesh_oracle_common PRIVATE ${RDMESH_WARNINGS})
+
+add_library(rdmesh_oracle_embree STATIC oracles/embree/embree_oracle.cpp)
+add_library(rdmesh::oracle_embree ALIAS rdmesh_oracle_embree)
+target_link_libraries(rdmesh_oracle_embree PUBLIC rdmesh::core
+                      PRIVATE rdmesh_oracle_common rdmesh::embree CGAL::CGAL TBB::tbb)
+target_compile_options(rdmesh_oracle_embree PRIVATE ${RDMESH_WARNINGS})
+
+add_library(rdmesh_oracle_aabb STATIC oracles/aabb/aabb_oracle.cpp)
+add_library(rdmesh::oracle_aabb ALIAS rdmesh_oracle_aabb)
+target_link_libraries(rdmesh_oracle_aabb PUBLIC rdmesh::core
+                      PRIVATE rdmesh_oracle_common CGAL::CGAL)
+target_compile_options(rdmesh_oracle_aabb PRIVATE ${RDMESH_WARNINGS})
+
+add_library(rdmesh_oracle_implicit STATIC oracles/implicit/implicit_oracle.cpp)
+add_library(rdmesh::oracle_implicit ALIAS rdmesh_oracle_implicit)
+target_link_libraries(rdmesh_oracle_implicit PUBLIC rdmesh::core)
+target_compile_options(rdmesh_oracle_implicit PRIVATE ${RDMESH_WARNINGS})
+
+# ---------------------------------------------------------------------------------------
+# The command-line tool.
+add_executable(rdmesh src/cli/main.cpp src/cli/report_json.cpp)
+target_include_directories(rdmesh PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rdmesh PRIVATE rdmesh::core rdmesh::oracle_embree rdmesh::oracle_implicit
+                      CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(rdmesh PRIVATE ${RDMESH_WARNINGS})
+target_compile_definitions(rdmesh PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
+
+if(RDMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RDMESH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,62 @@
+#pragma once
+/// \file io.h
+/// Reading, validating and writing triangle meshes (OFF, OBJ, PLY, STL; ASCII or binary).
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rdmesh/mesh.h"
+
+namespace rdmesh {
+
+/// A polygon soup as read from a file: faces may have any number of corners.
+struct PolygonSoup {
+  std::vector<Vec3> points;
+  std::vector<std::vector<std::size_t>> faces;
+};
+
+/// True for the extensions rdmesh reads and writes: .off .obj .ply .stl (any case).
+bool is_supported_mesh_extension(const std::string& path);
+
+/// Reads a polygon soup; the format follows the extension.
+/// \throws IoError when the file is missing or unreadable, the extension is not supported,
+///         or the content cannot be parsed (the message names the file and the problem).
+PolygonSoup read_polygon_soup(const std::string& path);
+
+/// What `prepare_input` did to the soup on its way to a mesh.
+struct InputRepairs {
+  std::size_t polygons_triangulated = 0;      ///< faces with more than three corners
+  std::size_t duplicate_points_merged = 0;    ///< points equal to an earlier point
+  std::size_t collapsed_triangles_removed = 0;  ///< two corners the same after merging
+  std::size_t duplicate_triangles_removed = 0;  ///< same three vertices as an earlier one
+  std::size_t zero_area_triangles = 0;        ///< kept (they carry connectivity), counted
+  std::size_t unused_points_removed = 0;
+};
+
+struct PreparedInput {
+  TriangleMesh mesh;
+  InputRepairs repairs;
+};
+
+/// Turns a soup into the closed manifold triangle mesh the mesher requires:
+/// triangulates polygons (ear clipping in their best-fit plane), merges exactly coincident
+/// points, drops collapsed and duplicate triangles and unused points, then validates.
+/// \throws InvalidInputError naming the problem and the offending face or vertex: no faces;
+///         a face with fewer than 3 corners or an index out of range; a NaN or infinite
+///         coordinate; a polygon that cannot be triangulated; border edges (open surface,
+///         with their count); edges shared by three or more triangles (non-manifold).
+PreparedInput prepare_input(PolygonSoup soup);
+
+/// Writes `mesh` in the format given by the extension (17 significant digits in text
+/// formats, double-precision properties in PLY) to a temporary file next to `path`, then
+/// renames it over `path`: a failure never leaves a partial file.
+/// \throws IoError on an unsupported extension or a write failure.
+void write_mesh(const std::string& path, const TriangleMesh& mesh);
+
+/// Writes `text` to `path` through a temporary file and a rename.
+/// \throws IoError on failure.
+void write_text_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace rdmesh

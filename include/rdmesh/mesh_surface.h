@@ -1,0 +1,148 @@
+#pragma once
+/// \file mesh_surface.h
+/// The entry point: restricted Delaunay refinement of a surface given by an oracle.
+/// \cite Boissonnat, Oudot. Provably good sampling and meshing of surfaces. Graphical
+///       Models 67 (2005) 405–451.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rdmesh/mesh.h"
+#include "rdmesh/oracle.h"
+
+namespace rdmesh {
+
+/// Geometric targets of the refinement (CGAL's names). Lengths are absolute, in the units
+/// of the input.
+struct Criteria {
+  /// ε: the largest allowed radius of a surface Delaunay ball. Must be > 0.
+  double facet_size = 0.0;
+  /// α: the smallest allowed facet angle, degrees. 0 turns the criterion off. Termination is
+  /// guaranteed up to 30° (the inserted centre is then never closer to the sample than the
+  /// facet's shortest edge); above 30° `Options::force` is required, below 60°.
+  double facet_angle_deg = 30.0;
+  /// δ: the largest allowed distance between a facet's circumcentre and its surface
+  /// Delaunay ball centre (an upper bound on how far the facet strays from S). Must be > 0.
+  std::optional<double> facet_distance;
+  /// Refine until every vertex's restricted facets form one disk and every restricted edge
+  /// has exactly two restricted facets.
+  bool manifold = true;
+};
+
+/// How a run ended.
+enum class Status {
+  Converged,           ///< no facet, edge or vertex is bad: every criterion holds
+  VertexLimitReached,  ///< stopped at `Options::max_vertices`; the mesh is returned as is
+  Cancelled,           ///< `Options::cancel` returned true
+};
+const char* to_string(Status status);
+
+/// What the progress callback sees.
+struct Progress {
+  std::size_t vertices = 0;     ///< sample points inserted so far
+  std::size_t bad_facets = 0;   ///< entries in the refinement queue (an upper bound)
+  double elapsed_s = 0.0;
+};
+
+/// Engineering knobs; none changes what a converged result guarantees.
+struct Options {
+  /// Picks the initial sample; the same seed gives the same output, byte for byte.
+  std::uint64_t seed = 0;
+  /// Threads for the parallel phases (oracle build, measurements); 0 = all. The output does
+  /// not depend on it.
+  int threads = 0;
+  /// Vertex budget; unset = `default_vertex_budget(estimate)`.
+  std::optional<std::size_t> max_vertices;
+  /// Allow facet_angle_deg in (30, 60), where termination is not guaranteed.
+  bool force = false;
+  /// Points per connected component of S in the initial sample.
+  std::size_t initial_points_per_component = 12;
+  /// Called about every 0.1 s during refinement, from the calling thread.
+  std::function<void(const Progress&)> progress;
+  /// Polled during refinement; returning true stops the run with Status::Cancelled.
+  std::function<bool()> cancel;
+};
+
+/// Counters of the refinement.
+struct RefinementStats {
+  std::size_t initial_points = 0;
+  std::size_t insertions = 0;  ///< points inserted after the initial sample
+  std::size_t by_size = 0;
+  std::size_t by_angle = 0;
+  std::size_t by_distance = 0;
+  std::size_t by_manifold = 0;
+  std::size_t by_coverage = 0;  ///< surface points farther than ε from the sample
+  std::size_t oracle_queries = 0;
+  std::size_t estimated_vertices = 0;
+  std::size_t vertex_budget = 0;
+};
+
+/// Quality measured on the output mesh (never copied from the criteria).
+struct Quality {
+  double min_angle_deg = 0.0;
+  double max_angle_deg = 0.0;
+  /// Largest surface Delaunay ball radius over the output facets, recomputed from their dual
+  /// Voronoi edges in the final triangulation; and the largest distance between a facet's
+  /// circumcentre and its ball centre.
+  double max_ball_radius = 0.0;
+  double max_center_distance = 0.0;
+  bool closed = false;
+  bool manifold = false;
+  bool oriented = false;
+  std::size_t components = 0;
+  std::vector<int> component_genus;  ///< sorted ascending
+  /// Known topology of the input, sorted (empty when unknown) and whether it matches.
+  std::vector<int> input_component_genus;
+  std::optional<bool> topology_matches_input;
+  /// Largest distance from an output vertex to S (through `SurfaceOracle::closest_point`).
+  double max_vertex_distance = 0.0;
+};
+
+struct Timings {
+  double initial_sample_s = 0.0;
+  double refinement_s = 0.0;
+  double extraction_s = 0.0;
+  double measurement_s = 0.0;
+};
+
+struct Result {
+  TriangleMesh mesh;
+  Status status = Status::Converged;
+  std::string reason;  ///< why the run stopped, in words
+  Criteria criteria;   ///< the criteria used
+  RefinementStats stats;
+  Quality quality;
+  Timings timings;
+};
+
+/// Restricted Delaunay refinement of the surface behind `oracle` until every criterion
+/// holds, then extraction of the restricted facets as an oriented triangle mesh and
+/// measurement of its quality.
+/// \throws CriteriaError when the criteria are out of range, or when the estimated vertex
+///         count exceeds the budget (checked before any work).
+/// \throws InvalidInputError when the initial sample spans no volume.
+/// Reaching the budget or a cancel request is a Status, not an exception.
+Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
+                    const Options& options = {});
+
+/// Vertices of an ideal mesh of a surface of `area` whose facets are equilateral with
+/// circumradius `facet_size` (every ball of radius exactly ε): area / ((3√3/2)·ε²).
+/// A lower estimate: real meshes need 1.5–3 times as many.
+std::size_t estimate_vertex_count(double area, double facet_size);
+
+/// The budget used when `Options::max_vertices` is unset: 20 × the estimate, at least
+/// 10,000, at most `kMaxDefaultVertices`.
+std::size_t default_vertex_budget(std::size_t estimate);
+
+/// Ceiling of the default budget: about 20 GB of triangulation at ~1.3 kB per vertex.
+inline constexpr std::size_t kMaxDefaultVertices = 15'000'000;
+
+/// Throws CriteriaError when `criteria` is out of range (see Criteria). Called by
+/// mesh_surface; exposed so a front end can validate before loading anything.
+void validate_criteria(const Criteria& criteria, bool force);
+
+}  // namespace rdmesh

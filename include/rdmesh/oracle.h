@@ -1,0 +1,87 @@
+#pragma once
+/// \file oracle.h
+/// The surface oracle: everything the refiner may ask of the surface S it meshes.
+/// The refiner knows nothing else about S; an oracle knows nothing of Delaunay.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rdmesh/geometry.h"
+
+namespace rdmesh {
+
+/// A point where a segment or ray meets the surface.
+struct SurfaceHit {
+  Vec3 point;        ///< on S to double precision (recomputed exactly on the primitive)
+  double t = 0.0;    ///< parameter along the query: point ≈ query.point(t)
+  Vec3 normal;       ///< unit normal of S at `point`, pointing outward as the input orients S
+  std::int64_t primitive = -1;  ///< input triangle id, or implicit shape id
+};
+
+/// The point of S closest to a query point.
+struct ClosestPoint {
+  Vec3 point;
+  double distance = 0.0;
+  Vec3 normal;
+  std::int64_t primitive = -1;
+};
+
+/// Topology of S when the oracle knows it: one genus per connected component.
+struct SurfaceTopology {
+  std::vector<int> component_genus;
+};
+
+/// The surface S to be meshed, seen through queries only.
+///
+/// Every method is const and safe to call from several threads at once.
+/// "Meets" means: the closed segment and S share a point. A segment that touches S
+/// tangentially, or lies in S, may or may not report a hit (grazing cases); every
+/// reported hit lies on S.
+class SurfaceOracle {
+ public:
+  virtual ~SurfaceOracle() = default;
+
+  /// A box containing S.
+  virtual Box3 bounding_box() const = 0;
+
+  /// The first point (smallest t ∈ [0,1]) where the segment meets S, if any.
+  virtual std::optional<SurfaceHit> first_hit(const Segment3& segment) const = 0;
+
+  /// The first point (smallest t ≥ 0) where the ray meets S, if any.
+  /// Default: the ray clipped to an inflated bounding box, as a segment; t is rescaled to
+  /// the ray's own parameter.
+  virtual std::optional<SurfaceHit> first_hit(const Ray3& ray) const;
+
+  /// Every point where the segment meets S, sorted by t ascending, each crossing once
+  /// (a crossing through an edge shared by two input triangles is reported once).
+  /// \param hits cleared, then filled.
+  virtual void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const = 0;
+
+  /// The point of S nearest to `p`.
+  virtual ClosestPoint closest_point(const Vec3& p) const = 0;
+
+  /// At least `per_component` well-spread points on every connected component of S
+  /// (fewer only when a component has fewer distinct points to offer), for the initial
+  /// sample. Deterministic for a given `seed`.
+  virtual std::vector<Vec3> initial_points(std::size_t per_component,
+                                           std::uint64_t seed) const = 0;
+
+  /// Points on S such that every point of S is within about `spacing` of one of them
+  /// (for mesh inputs: the vertices and a grid on each triangle). Deterministic.
+  /// \pre spacing > 0.
+  virtual std::vector<Vec3> surface_samples(double spacing) const = 0;
+
+  /// Area of S (exact for meshes and spheres, within 1% otherwise).
+  virtual double area() const = 0;
+
+  /// Components and genera of S, when known.
+  virtual std::optional<SurfaceTopology> topology() const { return std::nullopt; }
+
+  /// One line naming the oracle and its surface, for reports.
+  virtual std::string description() const = 0;
+};
+
+}  // namespace rdmesh

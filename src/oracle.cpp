@@ -1,0 +1,25 @@
+#include "rdmesh/oracle.h"
+
+namespace rdmesh {
+
+std::optional<SurfaceHit> SurfaceOracle::first_hit(const Ray3& ray) const {
+  // Any point of S lies in the bounding box, so the ray matters only up to the far side of
+  // the box; a margin of 1% of the diagonal keeps hits on the box faces inside the clip.
+  const Box3 box = bounding_box();
+  const double margin = 0.01 * box.diagonal() + 1e-300;
+  const Box3 clip = box.inflated(margin);
+  const double len = norm(ray.direction);
+  if (!(len > 0.0)) return std::nullopt;
+  // Far enough to leave the box from anywhere inside it or before it.
+  const double reach = (distance(ray.source, clip.center()) + clip.diagonal()) / len;
+  const Segment3 seg{ray.source, ray.point(reach)};
+  double t0 = 0.0;
+  double t1 = 1.0;
+  if (!clip_segment(seg, clip, t0, t1)) return std::nullopt;
+  const Segment3 inside{seg.point(t0), seg.point(t1)};
+  std::optional<SurfaceHit> hit = first_hit(inside);
+  if (hit) hit->t = (t0 + hit->t * (t1 - t0)) * reach;
+  return hit;
+}
+
+}  // namespace rdmesh

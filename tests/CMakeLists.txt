@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+find_package(rapidcheck REQUIRED)
+include(GoogleTest)
+
+# Real meshes shared by the team (CI has them too). Overridable at run time with the
+# environment variable RDMESH_MESHES_DIR.
+set(RDMESH_MESHES_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes" CACHE PATH "Folder of the shared test meshes")
+get_filename_component(RDMESH_MESHES_DIR "${RDMESH_MESHES_DIR}" ABSOLUTE)
+
+add_library(rdmesh_test_support STATIC support/test_support.cpp)
+target_include_directories(rdmesh_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(rdmesh_test_support PUBLIC rdmesh::core rdmesh::oracle_embree
+                      rdmesh::oracle_aabb rdmesh::oracle_implicit GTest::gtest)
+target_compile_definitions(rdmesh_test_support PUBLIC
+  RDMESH_MESHES_DIR="${RDMESH_MESHES_DIR}"
+  RDMESH_CLI_PATH="$<TARGET_FILE:rdmesh>")
+
+# Fast tests: one executable, label `unit`.
+add_executable(rdmesh_unit_tests
+  unit/test_geometry_topology.cpp
+  unit/test_io.cpp
+  unit/test_oracles.cpp
+  unit/test_criteria.cpp
+)
+target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support GTest::gtest_main)
+gtest_discover_tests(rdmesh_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# End-to-end runs of the mesher (library and CLI), label `e2e`.
+add_executable(rdmesh_e2e_tests
+  e2e/test_mesh_implicit.cpp
+  e2e/test_mesh_real.cpp
+  e2e/test_cli.cpp
+)
+target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support GTest::gtest_main)
+add_dependencies(rdmesh_e2e_tests rdmesh)
+gtest_discover_tests(rdmesh_e2e_tests PROPERTIES LABELS e2e TIMEOUT 900 DISCOVERY_TIMEOUT 60)
