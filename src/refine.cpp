@@ -1,1 +1,899 @@
-// placeholder: being written
+// Restricted Delaunay refinement (Boissonnat–Oudot 2005, as in CGAL's Surface_mesher):
+// a 3D Delaunay triangulation of points on S is refined by inserting centres of bad surface
+// Delaunay balls until every restricted facet is good, then the restricted facets are
+// extracted. This is the only translation unit that sees CGAL's triangulation.
+//
+// Vocabulary: a *facet* is a triangle of the 3D triangulation; its *dual* is the Voronoi
+// edge between the circumcentres of its two cells (a ray when one cell is infinite). The
+// facet is *restricted* when its dual meets S; each meeting point c is the centre of an
+// empty ball through the facet's vertices, its *surface Delaunay ball*, radius r = |c − v|.
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <functional>
+#include <numeric>
+#include <optional>
+#include <queue>
+#include <sstream>
+#include <tuple>
+
+#include "rdmesh/certify.h"
+#include "rdmesh/errors.h"
+#include "rdmesh/mesh_surface.h"
+
+namespace rdmesh {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+struct VertexInfo {
+  std::uint32_t id = 0;  // insertion order: the deterministic name of a vertex
+  bool dirty = false;    // waiting for a manifold check
+};
+
+// Cell of the refinement triangulation: per facet, the squared radius of its surface
+// Delaunay ball (< 0 when the facet is not restricted), the cell's circumcentre, and the
+// erase counter that CGAL's Compact_container maintains across the reuse of a cell's memory
+// (a queue entry remembers it to detect that its cell has died).
+template <class GT, class Cb = CGAL::Delaunay_triangulation_cell_base_3<GT>>
+class RefinementCell : public Cb {
+ public:
+  using Vertex_handle = typename Cb::Vertex_handle;
+  using Cell_handle = typename Cb::Cell_handle;
+  template <class Tds2>
+  struct Rebind_TDS {
+    using Cb2 = typename Cb::template Rebind_TDS<Tds2>::Other;
+    using Other = RefinementCell<GT, Cb2>;
+  };
+
+  RefinementCell() { reset(); }
+  RefinementCell(Vertex_handle v0, Vertex_handle v1, Vertex_handle v2, Vertex_handle v3)
+      : Cb(v0, v1, v2, v3) {
+    reset();
+  }
+  RefinementCell(Vertex_handle v0, Vertex_handle v1, Vertex_handle v2, Vertex_handle v3,
+                 Cell_handle n0, Cell_handle n1, Cell_handle n2, Cell_handle n3)
+      : Cb(v0, v1, v2, v3, n0, n1, n2, n3) {
+    reset();
+  }
+
+  std::array<double, 4> ball_sq_radius;
+  std::array<double, 3> circumcenter_cache;
+  bool circumcenter_valid;
+
+  // Compact_container protocol; the constructors leave the counter alone on purpose.
+  unsigned int erase_counter() const { return erase_counter_; }
+  void set_erase_counter(unsigned int c) { erase_counter_ = c; }
+  void increment_erase_counter() { ++erase_counter_; }
+
+ private:
+  void reset() {
+    ball_sq_radius.fill(-1.0);
+    circumcenter_valid = false;
+  }
+  unsigned int erase_counter_;
+};
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K>;
+using Cb = RefinementCell<K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Sequential_tag>;
+using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+using Vertex_handle = Delaunay::Vertex_handle;
+using Cell_handle = Delaunay::Cell_handle;
+
+Vec3 to_vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
+Point to_point(const Vec3& p) { return {p.x, p.y, p.z}; }
+
+std::string format_point(const Vec3& p) {
+  std::ostringstream s;
+  s << std::setprecision(17) << "(" << p.x << ", " << p.y << ", " << p.z << ")";
+  return s.str();
+}
+
+// Circumcentre of the tetrahedron (p0, p1, p2, p3), exactly, rounded to double. Used when
+// the double formula is ill-conditioned (nearly flat cells).
+Vec3 exact_circumcenter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
+  using Q = CGAL::Exact_rational;
+  const Q ax = Q(p1.x) - Q(p0.x), ay = Q(p1.y) - Q(p0.y), az = Q(p1.z) - Q(p0.z);
+  const Q bx = Q(p2.x) - Q(p0.x), by = Q(p2.y) - Q(p0.y), bz = Q(p2.z) - Q(p0.z);
+  const Q cx = Q(p3.x) - Q(p0.x), cy = Q(p3.y) - Q(p0.y), cz = Q(p3.z) - Q(p0.z);
+  const Q a2 = ax * ax + ay * ay + az * az;
+  const Q b2 = bx * bx + by * by + bz * bz;
+  const Q c2 = cx * cx + cy * cy + cz * cz;
+  // (b × c), (c × a), (a × b)
+  const Q bcx = by * cz - bz * cy, bcy = bz * cx - bx * cz, bcz = bx * cy - by * cx;
+  const Q cax = cy * az - cz * ay, cay = cz * ax - cx * az, caz = cx * ay - cy * ax;
+  const Q abx = ay * bz - az * by, aby = az * bx - ax * bz, abz = ax * by - ay * bx;
+  const Q det = Q(2) * (ax * bcx + ay * bcy + az * bcz);
+  if (det == Q(0)) return {kInfinity, kInfinity, kInfinity};
+  const Q x = (a2 * bcx + b2 * cax + c2 * abx) / det;
+  const Q y = (a2 * bcy + b2 * cay + c2 * aby) / det;
+  const Q z = (a2 * bcz + b2 * caz + c2 * abz) / det;
+  return {p0.x + CGAL::to_double(x), p0.y + CGAL::to_double(y), p0.z + CGAL::to_double(z)};
+}
+
+// The geometry of one facet, its vertices taken in increasing id order so that the same
+// facet seen from either of its cells gives bit-identical numbers.
+struct FacetFrame {
+  std::array<Vertex_handle, 3> v;
+  std::array<Vec3, 3> p;
+  std::array<std::uint32_t, 3> ids;
+  Vec3 circumcenter;   // of the triangle, in its plane
+  Vec3 axis;           // unit normal of (p0, p1, p2): the dual lies on circumcenter + s·axis
+  double sq_circumradius = 0.0;
+  double sq_shortest_edge = 0.0;
+  bool well_conditioned = true;  // false for a nearly collinear triangle
+};
+
+// What the dual of a facet meets.
+struct DualResult {
+  bool restricted = false;
+  Vec3 center;         // surface Delaunay ball centre (the meeting point of largest ball)
+  double sq_radius = -1.0;
+  Vec3 normal;         // surface normal at `center`
+  std::size_t hits = 0;
+};
+
+enum class Reason { Size, Angle, Distance, Manifold, Coverage };
+
+struct Badness {
+  bool bad = false;
+  double priority = 0.0;  // the largest ratio (value / bound) among the failed criteria
+  Reason reason = Reason::Size;
+};
+
+struct QueueEntry {
+  double priority;
+  std::array<std::uint32_t, 3> ids;
+  Cell_handle cell;
+  int index;
+  unsigned int erase_counter;
+  double sq_radius;
+};
+
+// Max-heap on priority; ties broken by vertex ids, so the order never depends on addresses.
+struct QueueOrder {
+  bool operator()(const QueueEntry& a, const QueueEntry& b) const {
+    if (a.priority != b.priority) return a.priority < b.priority;
+    return a.ids > b.ids;
+  }
+};
+
+// Range of s for which origin + s·dir lies in the box (Liang–Barsky on a line).
+bool clip_line(const Vec3& origin, const Vec3& dir, const Box3& box, double& lo, double& hi) {
+  lo = -kInfinity;
+  hi = kInfinity;
+  for (int k = 0; k < 3; ++k) {
+    if (dir[k] == 0.0) {
+      if (origin[k] < box.min[k] || origin[k] > box.max[k]) return false;
+      continue;
+    }
+    double a = (box.min[k] - origin[k]) / dir[k];
+    double b = (box.max[k] - origin[k]) / dir[k];
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+    if (lo > hi) return false;
+  }
+  return true;
+}
+
+class Refiner {
+ public:
+  Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
+          std::size_t budget)
+      : oracle_(oracle), criteria_(criteria), options_(options), budget_(budget) {
+    const Box3 box = oracle.bounding_box();
+    // S lies in its box; the margin keeps crossings on the box faces inside the clip.
+    clip_box_ = box.inflated(0.01 * box.diagonal());
+    sq_size_ = criteria.facet_size * criteria.facet_size;
+    const double alpha = criteria.facet_angle_deg * 3.14159265358979323846 / 180.0;
+    sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
+    if (criteria.facet_distance) sq_distance_ = *criteria.facet_distance * *criteria.facet_distance;
+    stats_.vertex_budget = budget;
+  }
+
+  void run() {
+    start_ = std::chrono::steady_clock::now();
+    insert_initial_sample();
+    timings_.initial_sample_s = elapsed();
+    refine();
+    timings_.refinement_s = elapsed() - timings_.initial_sample_s;
+  }
+
+  Result extract();
+
+ private:
+  // --- geometry of facets and duals --------------------------------------------------
+
+  Vec3 circumcenter(Cell_handle c) {
+    if (c->circumcenter_valid)
+      return {c->circumcenter_cache[0], c->circumcenter_cache[1], c->circumcenter_cache[2]};
+    const Vec3 p0 = to_vec(c->vertex(0)->point());
+    const Vec3 p1 = to_vec(c->vertex(1)->point());
+    const Vec3 p2 = to_vec(c->vertex(2)->point());
+    const Vec3 p3 = to_vec(c->vertex(3)->point());
+    const Vec3 a = p1 - p0, b = p2 - p0, d = p3 - p0;
+    const Vec3 bd = cross(b, d), da = cross(d, a), ab = cross(a, b);
+    const double det = 2.0 * dot(a, bd);
+    const double scale = norm(a) * norm(b) * norm(d);
+    Vec3 cc;
+    // |det| ≥ 1e-6·|a||b||d| bounds the relative error of the double formula by ~1e-10;
+    // flatter cells (whose circumcentres run far away) are computed exactly.
+    if (std::abs(det) >= 1e-6 * scale) {
+      cc = p0 + (squared_norm(a) * bd + squared_norm(b) * da + squared_norm(d) * ab) / det;
+    } else {
+      cc = exact_circumcenter(p0, p1, p2, p3);
+    }
+    c->circumcenter_cache = {cc.x, cc.y, cc.z};
+    c->circumcenter_valid = true;
+    return cc;
+  }
+
+  FacetFrame frame(Cell_handle c, int i) const {
+    FacetFrame f;
+    int k = 0;
+    for (int j = 0; j < 4; ++j)
+      if (j != i) f.v[k++] = c->vertex(j);
+    std::sort(f.v.begin(), f.v.end(),
+              [](Vertex_handle a, Vertex_handle b) { return a->info().id < b->info().id; });
+    for (int j = 0; j < 3; ++j) {
+      f.p[j] = to_vec(f.v[j]->point());
+      f.ids[j] = f.v[j]->info().id;
+    }
+    const Vec3 a = f.p[1] - f.p[0];
+    const Vec3 b = f.p[2] - f.p[0];
+    const Vec3 n = cross(a, b);
+    const double sq_n = squared_norm(n);
+    f.sq_shortest_edge =
+        std::min({squared_norm(a), squared_norm(b), squared_distance(f.p[1], f.p[2])});
+    // sin² of the largest angle ≥ |a×b|²/(|a|²|b|²); below 1e-20 the circumcentre formula
+    // loses all its digits.
+    f.well_conditioned = sq_n > 1e-20 * squared_norm(a) * squared_norm(b);
+    if (sq_n > 0.0) {
+      f.circumcenter =
+          f.p[0] + cross(squared_norm(a) * b - squared_norm(b) * a, n) / (2.0 * sq_n);
+      f.axis = n / std::sqrt(sq_n);
+    } else {
+      f.circumcenter = (f.p[0] + f.p[1] + f.p[2]) / 3.0;
+      f.axis = {};
+    }
+    f.sq_circumradius = squared_distance(f.circumcenter, f.p[0]);
+    return f;
+  }
+
+  // The dual of facet (c, i) clipped to the box, as a segment on the facet's axis (so that
+  // every point of it is equidistant from the three vertices to rounding). False when the
+  // dual misses the box.
+  bool dual_segment(Cell_handle c, int i, const FacetFrame& f, Segment3& seg) {
+    const Cell_handle n = c->neighbor(i);
+    const bool c_inf = dt_.is_infinite(c);
+    const bool n_inf = dt_.is_infinite(n);
+    if (!f.well_conditioned) {
+      // No reliable axis: fall back on the raw segment between the circumcentres.
+      if (c_inf || n_inf) return false;
+      Vec3 a = circumcenter(c), b = circumcenter(n);
+      if (std::lexicographical_compare(&b.x, &b.x + 3, &a.x, &a.x + 3)) std::swap(a, b);
+      double t0, t1;
+      const Segment3 raw{a, b};
+      if (!clip_segment(raw, clip_box_, t0, t1)) return false;
+      seg = {raw.point(t0), raw.point(t1)};
+      return true;
+    }
+    double lo, hi;
+    if (!c_inf && !n_inf) {
+      const double s1 = dot(circumcenter(c) - f.circumcenter, f.axis);
+      const double s2 = dot(circumcenter(n) - f.circumcenter, f.axis);
+      lo = std::min(s1, s2);
+      hi = std::max(s1, s2);
+    } else {
+      const Cell_handle fin = c_inf ? n : c;
+      const int j = c_inf ? n->index(c) : i;
+      const double s0 = dot(circumcenter(fin) - f.circumcenter, f.axis);
+      // The Voronoi ray leaves the finite cell's circumcentre away from its fourth vertex;
+      // which side that is, is decided exactly.
+      const CGAL::Orientation side = CGAL::orientation(f.v[0]->point(), f.v[1]->point(),
+                                                       f.v[2]->point(), fin->vertex(j)->point());
+      if (side == CGAL::POSITIVE) {
+        lo = -kInfinity;
+        hi = s0;
+      } else {
+        lo = s0;
+        hi = kInfinity;
+      }
+    }
+    double box_lo, box_hi;
+    if (!clip_line(f.circumcenter, f.axis, clip_box_, box_lo, box_hi)) return false;
+    lo = std::max(lo, box_lo);
+    hi = std::min(hi, box_hi);
+    if (!(lo <= hi)) return false;
+    seg = {f.circumcenter + lo * f.axis, f.circumcenter + hi * f.axis};
+    return true;
+  }
+
+  DualResult examine(Cell_handle c, int i, const FacetFrame& f) {
+    DualResult r;
+    Segment3 seg;
+    if (!dual_segment(c, i, f, seg)) return r;
+    oracle_.all_hits(seg, hits_);
+    ++stats_.oracle_queries;
+    if (hits_.empty()) return r;
+    r.restricted = true;
+    r.hits = hits_.size();
+    for (const SurfaceHit& h : hits_) {
+      // Equal for the three vertices up to rounding; the largest is the safe side.
+      const double sq = std::max({squared_distance(h.point, f.p[0]),
+                                  squared_distance(h.point, f.p[1]),
+                                  squared_distance(h.point, f.p[2])});
+      if (sq > r.sq_radius) {
+        r.sq_radius = sq;
+        r.center = h.point;
+        r.normal = h.normal;
+      }
+    }
+    return r;
+  }
+
+  Badness badness(const DualResult& d, const FacetFrame& f) const {
+    Badness b;
+    auto fail = [&](double ratio, Reason why) {
+      if (!b.bad || ratio > b.priority) {
+        b.priority = ratio;
+        b.reason = why;
+      }
+      b.bad = true;
+    };
+    if (!d.restricted) return b;
+    if (d.sq_radius > sq_size_) fail(std::sqrt(d.sq_radius / sq_size_), Reason::Size);
+    if (sq_sin_angle_ > 0.0) {
+      // Law of sines: shortest edge = 2R·sin(smallest angle).
+      const double sq_sin = f.sq_shortest_edge / (4.0 * f.sq_circumradius);
+      if (!(sq_sin >= sq_sin_angle_))
+        fail(sq_sin > 0.0 ? std::sqrt(sq_sin_angle_ / sq_sin) : kInfinity, Reason::Angle);
+    }
+    if (sq_distance_ > 0.0) {
+      const double sq_d = squared_distance(d.center, f.circumcenter);
+      if (sq_d > sq_distance_) fail(std::sqrt(sq_d / sq_distance_), Reason::Distance);
+    }
+    return b;
+  }
+
+  // --- the triangulation ---------------------------------------------------------------
+
+  void store(Cell_handle c, int i, double sq_radius) {
+    c->ball_sq_radius[i] = sq_radius;
+    const Cell_handle n = c->neighbor(i);
+    n->ball_sq_radius[n->index(c)] = sq_radius;
+  }
+
+  void examine_and_queue(Cell_handle c, int i) {
+    if (dt_.is_infinite(c, i)) {
+      store(c, i, -1.0);
+      return;
+    }
+    const FacetFrame f = frame(c, i);
+    const DualResult d = examine(c, i, f);
+    store(c, i, d.restricted ? d.sq_radius : -1.0);
+    const Badness b = badness(d, f);
+    if (b.bad) queue_.push({b.priority, f.ids, c, i, c->erase_counter(), d.sq_radius});
+  }
+
+  // Registers a vertex just inserted: names it, re-examines the facets of its new cells
+  // (only those changed: the ones containing it, and the ones opposite it, whose dual lost
+  // an end), and marks its neighbours for a manifold check.
+  void on_new_vertex(Vertex_handle v) {
+    v->info().id = static_cast<std::uint32_t>(by_id_.size());
+    by_id_.push_back(v);
+    cells_.clear();
+    dt_.incident_cells(v, std::back_inserter(cells_));
+    for (Cell_handle c : cells_) {
+      const int iv = c->index(v);
+      for (int i = 0; i < 4; ++i) {
+        // A facet through v is shared by two new cells: examine it from one of them.
+        if (i != iv && &*c > &*c->neighbor(i)) continue;
+        examine_and_queue(c, i);
+      }
+    }
+    if (criteria_.manifold) {
+      for (Cell_handle c : cells_)
+        for (int k = 0; k < 4; ++k) mark_dirty(c->vertex(k));
+    }
+  }
+
+  void mark_dirty(Vertex_handle u) {
+    if (dt_.is_infinite(u) || u->info().dirty) return;
+    u->info().dirty = true;
+    dirty_.push(u->info().id);
+  }
+
+  // Inserts p; false when p is already a vertex (nothing changes).
+  bool insert(const Vec3& p, Cell_handle hint, Reason why) {
+    const std::size_t before = dt_.number_of_vertices();
+    const Vertex_handle v = dt_.insert(to_point(p), hint);
+    if (dt_.number_of_vertices() == before) {
+      ++failed_insertions_;
+      return false;
+    }
+    ++stats_.insertions;
+    switch (why) {
+      case Reason::Size: ++stats_.by_size; break;
+      case Reason::Angle: ++stats_.by_angle; break;
+      case Reason::Distance: ++stats_.by_distance; break;
+      case Reason::Manifold: ++stats_.by_manifold; break;
+      case Reason::Coverage: ++stats_.by_coverage; break;
+    }
+    on_new_vertex(v);
+    return true;
+  }
+
+  void insert_initial_sample() {
+    const std::vector<Vec3> points =
+        oracle_.initial_points(options_.initial_points_per_component, options_.seed);
+    Cell_handle hint;
+    for (const Vec3& p : points) {
+      const std::size_t before = dt_.number_of_vertices();
+      const Vertex_handle v = dt_.insert(to_point(p), hint);
+      if (dt_.number_of_vertices() == before) continue;
+      v->info().id = static_cast<std::uint32_t>(by_id_.size());
+      by_id_.push_back(v);
+      hint = v->cell();
+    }
+    stats_.initial_points = by_id_.size();
+    if (dt_.dimension() < 3) {
+      std::ostringstream msg;
+      msg << "the initial sample (" << by_id_.size()
+          << " points) spans no volume: the surface is flat or degenerate";
+      throw InvalidInputError(msg.str());
+    }
+    for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it)
+      examine_and_queue(it->first, it->second);
+    if (criteria_.manifold)
+      for (Vertex_handle v : by_id_) mark_dirty(v);
+  }
+
+  // --- the refinement loop -------------------------------------------------------------
+
+  bool budget_left() {
+    if (dt_.number_of_vertices() < budget_) return true;
+    status_ = Status::VertexLimitReached;
+    std::ostringstream msg;
+    msg << "stopped at the vertex budget of " << budget_ << " with " << queue_.size()
+        << " facets still queued; raise --max-vertices or the size";
+    reason_ = msg.str();
+    return false;
+  }
+
+  void refine() {
+    std::size_t steps = 0;
+    for (;;) {
+      if ((++steps & 255) == 0 && !poll()) return;
+      if (!queue_.empty()) {
+        const QueueEntry e = queue_.top();
+        queue_.pop();
+        if (e.cell->erase_counter() != e.erase_counter) continue;  // the cell died
+        if (e.cell->ball_sq_radius[e.index] != e.sq_radius) continue;  // re-examined since
+        const FacetFrame f = frame(e.cell, e.index);
+        const DualResult d = examine(e.cell, e.index, f);
+        const Badness b = badness(d, f);
+        if (!b.bad) continue;
+        if (!budget_left()) return;
+        insert(d.center, e.cell, b.reason);
+        continue;
+      }
+      if (criteria_.manifold && fix_one_manifold_violation()) {
+        if (status_ != Status::Converged) return;
+        continue;
+      }
+      if (status_ != Status::Converged) return;
+      if (cover_surface()) {
+        if (status_ != Status::Converged) return;
+        continue;
+      }
+      break;
+    }
+    if (status_ == Status::Converged) reason_ = "every criterion holds";
+  }
+
+  // Progress and cancellation, about every 0.1 s. False when cancelled.
+  bool poll() {
+    const double now = elapsed();
+    if (now - last_poll_ < 0.1) return true;
+    last_poll_ = now;
+    if (options_.progress) options_.progress({dt_.number_of_vertices(), queue_.size(), now});
+    if (options_.cancel && options_.cancel()) {
+      status_ = Status::Cancelled;
+      reason_ = "cancelled";
+      return false;
+    }
+    return true;
+  }
+
+  // One restricted facet incident to a vertex, as seen in its link.
+  struct LinkEdge {
+    std::uint32_t a, b;  // ids of the two other vertices
+    Cell_handle cell;
+    int index;
+    double sq_radius;
+  };
+
+  // Checks dirty vertices in id order; at the first one whose restricted facets do not
+  // form a single disk (or that has an edge with other than two restricted facets),
+  // inserts the centre of the largest ball among the facets concerned and returns true.
+  bool fix_one_manifold_violation() {
+    while (!dirty_.empty()) {
+      const std::uint32_t id = dirty_.top();
+      dirty_.pop();
+      const Vertex_handle v = by_id_[id];
+      v->info().dirty = false;
+      const std::optional<LinkEdge> worst = manifold_violation(v);
+      if (!worst) continue;
+      const FacetFrame f = frame(worst->cell, worst->index);
+      const DualResult d = examine(worst->cell, worst->index, f);
+      if (!d.restricted) continue;  // cannot happen: the stored state says restricted
+      if (!budget_left()) return true;
+      mark_dirty(v);  // re-check after the repair
+      insert(d.center, worst->cell, Reason::Manifold);
+      return true;
+    }
+    return false;
+  }
+
+  std::optional<LinkEdge> manifold_violation(Vertex_handle v) {
+    link_.clear();
+    cells_.clear();
+    dt_.incident_cells(v, std::back_inserter(cells_));
+    for (Cell_handle c : cells_) {
+      const int iv = c->index(v);
+      for (int i = 0; i < 4; ++i) {
+        if (i == iv || c->ball_sq_radius[i] < 0.0) continue;
+        if (&*c > &*c->neighbor(i)) continue;  // each facet once (both cells are incident)
+        if (dt_.is_infinite(c, i)) continue;
+        std::array<std::uint32_t, 2> other{};
+        int k = 0;
+        for (int j = 0; j < 4; ++j)
+          if (j != i && j != iv) other[k++] = c->vertex(j)->info().id;
+        link_.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
+                         c->ball_sq_radius[i]});
+      }
+    }
+    if (link_.empty()) return std::nullopt;
+    // Largest ball first, ties by ids: the choice never depends on memory layout.
+    auto larger = [](const LinkEdge& x, const LinkEdge& y) {
+      if (x.sq_radius != y.sq_radius) return x.sq_radius > y.sq_radius;
+      return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+    };
+    // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
+    ends_.clear();
+    for (const LinkEdge& e : link_) {
+      ends_.push_back(e.a);
+      ends_.push_back(e.b);
+    }
+    std::sort(ends_.begin(), ends_.end());
+    for (std::size_t i = 0; i < ends_.size();) {
+      std::size_t j = i;
+      while (j < ends_.size() && ends_[j] == ends_[i]) ++j;
+      if (j - i != 2) {
+        const std::uint32_t w = ends_[i];
+        std::optional<LinkEdge> best;
+        for (const LinkEdge& e : link_)
+          if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
+        return best;
+      }
+      i = j;
+    }
+    // Every link vertex has degree 2: the link is a union of cycles; it must be one.
+    const std::size_t nv = ends_.size() / 2;
+    std::vector<std::uint32_t> names(ends_.begin(), ends_.end());
+    names.erase(std::unique(names.begin(), names.end()), names.end());
+    std::vector<std::size_t> parent(nv);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](std::size_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    auto slot = [&](std::uint32_t id) {
+      return static_cast<std::size_t>(std::lower_bound(names.begin(), names.end(), id) -
+                                      names.begin());
+    };
+    std::size_t cycles = nv;
+    for (const LinkEdge& e : link_) {
+      const std::size_t a = find(slot(e.a)), b = find(slot(e.b));
+      if (a != b) {
+        parent[a] = b;
+        --cycles;
+      }
+    }
+    if (cycles == 1) return std::nullopt;
+    return *std::min_element(link_.begin(), link_.end(), larger);
+  }
+
+  // Inserts the surface samples that lie farther than ε from every vertex (farthest
+  // first). This makes every point of S within ε (plus the sample spacing) of the sample,
+  // whatever the restricted facets say: a region of S that no Voronoi edge crosses yet is
+  // found here. True when something was inserted.
+  bool cover_surface() {
+    if (samples_.empty()) {
+      // Samples every ε/4: every point of S is then within 1.25ε of a vertex at the end.
+      samples_ = oracle_.surface_samples(0.25 * criteria_.facet_size);
+    }
+    struct Far {
+      double sq_distance;
+      std::size_t sample;
+      Vertex_handle nearest;
+    };
+    std::vector<Far> far;
+    Vertex_handle hint;
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const Point p = to_point(samples_[k]);
+      // Consecutive samples are close to each other: the last answer is a good start.
+      hint = dt_.nearest_vertex(p, hint == Vertex_handle() ? Cell_handle() : hint->cell());
+      const double sq = CGAL::squared_distance(hint->point(), p);
+      if (sq > sq_size_) far.push_back({sq, k, hint});
+    }
+    std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
+      return x.sq_distance != y.sq_distance ? x.sq_distance > y.sq_distance : x.sample < y.sample;
+    });
+    bool inserted = false;
+    for (const Far& candidate : far) {
+      const std::size_t k = candidate.sample;
+      const Point p = to_point(samples_[k]);
+      const Vertex_handle near = dt_.nearest_vertex(p, candidate.nearest->cell());
+      if (CGAL::squared_distance(near->point(), p) <= sq_size_) continue;
+      if (!budget_left()) return true;
+      inserted |= insert(samples_[k], near->cell(), Reason::Coverage);
+    }
+    return inserted;
+  }
+
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  const SurfaceOracle& oracle_;
+  const Criteria criteria_;
+  const Options& options_;
+  const std::size_t budget_;
+  Box3 clip_box_;
+  double sq_size_ = 0.0;
+  double sq_sin_angle_ = 0.0;
+  double sq_distance_ = 0.0;
+
+  Delaunay dt_;
+  std::vector<Vertex_handle> by_id_;
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, QueueOrder> queue_;
+  std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
+  std::vector<Vec3> samples_;
+
+  // Scratch buffers, kept to avoid allocations in the hot loop.
+  std::vector<SurfaceHit> hits_;
+  std::vector<Cell_handle> cells_;
+  std::vector<LinkEdge> link_;
+  std::vector<std::uint32_t> ends_;
+
+  Status status_ = Status::Converged;
+  std::string reason_;
+  RefinementStats stats_;
+  Timings timings_;
+  std::size_t failed_insertions_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  double last_poll_ = 0.0;
+};
+
+// --- extraction -------------------------------------------------------------------------
+
+struct ExtractedFacet {
+  std::array<std::uint32_t, 3> v;  // output vertex indices
+  Vec3 surface_normal;
+};
+
+// Makes the orientation of each edge-connected component consistent by propagation, then
+// orients each component to agree, by area-weighted majority, with the surface normals at
+// the ball centres. Only for a manifold facet set (every edge in at most two facets).
+void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedFacet>& facets) {
+  struct Half {
+    std::uint32_t lo, hi, facet;
+    bool operator<(const Half& o) const {
+      return std::tie(lo, hi, facet) < std::tie(o.lo, o.hi, o.facet);
+    }
+  };
+  std::vector<Half> halves;
+  halves.reserve(facets.size() * 3);
+  for (std::uint32_t f = 0; f < facets.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
+      halves.push_back({std::min(a, b), std::max(a, b), f});
+    }
+  std::sort(halves.begin(), halves.end());
+  // Neighbours across each edge (manifold: at most one).
+  std::vector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  auto edge_slot = [&](std::uint32_t f, std::uint32_t lo, std::uint32_t hi) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
+      if (std::min(a, b) == lo && std::max(a, b) == hi) return k;
+    }
+    return -1;
+  };
+  for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
+    if (halves[i].lo != halves[i + 1].lo || halves[i].hi != halves[i + 1].hi) continue;
+    if (i + 2 < halves.size() && halves[i + 2].lo == halves[i].lo && halves[i + 2].hi == halves[i].hi)
+      return;  // non-manifold edge: leave the per-facet orientation as it is
+    const std::uint32_t f = halves[i].facet, g = halves[i + 1].facet;
+    across[f][edge_slot(f, halves[i].lo, halves[i].hi)] = g;
+    across[g][edge_slot(g, halves[i].lo, halves[i].hi)] = f;
+  }
+  // Directed edge a->b in facet f?
+  auto has_directed = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {
+    for (int k = 0; k < 3; ++k)
+      if (facets[f].v[k] == a && facets[f].v[(k + 1) % 3] == b) return true;
+    return false;
+  };
+  // Reverses facet g; its edge slots 1 and 2 trade places.
+  auto flip = [&](std::uint32_t g) {
+    std::swap(facets[g].v[0], facets[g].v[1]);
+    std::swap(across[g][1], across[g][2]);
+  };
+  std::vector<std::int32_t> component(facets.size(), -1);
+  std::vector<std::uint32_t> stack;
+  std::int32_t ncomp = 0;
+  for (std::uint32_t seed = 0; seed < facets.size(); ++seed) {
+    if (component[seed] >= 0) continue;
+    std::vector<std::uint32_t> members;
+    component[seed] = ncomp;
+    stack.push_back(seed);
+    double vote = 0.0;
+    while (!stack.empty()) {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      const auto& t = facets[f].v;
+      const Vec3 n = cross(vertices[t[1]] - vertices[t[0]], vertices[t[2]] - vertices[t[0]]);
+      vote += dot(n, facets[f].surface_normal);
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t g = across[f][k];
+        if (g == UINT32_MAX || component[g] >= 0) continue;
+        // Consistent neighbours traverse the shared edge in opposite directions.
+        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (has_directed(g, a, b)) flip(g);
+        component[g] = ncomp;
+        stack.push_back(g);
+      }
+    }
+    if (vote < 0.0)
+      for (std::uint32_t f : members) flip(f);
+    ++ncomp;
+  }
+}
+
+Result Refiner::extract() {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result result;
+  result.status = status_;
+  result.reason = reason_;
+  result.criteria = criteria_;
+
+  // Output vertices: those of restricted facets, numbered by insertion order.
+  std::vector<std::uint32_t> out_index(by_id_.size(), UINT32_MAX);
+  std::vector<ExtractedFacet> facets;
+  double max_sq_radius = 0.0;
+  double max_center_distance = 0.0;
+  std::vector<std::array<std::uint32_t, 3>> id_facets;
+  for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it) {
+    const Cell_handle c = it->first;
+    const int i = it->second;
+    if (c->ball_sq_radius[i] < 0.0) continue;
+    // Recomputed from the final triangulation, not read back from the refinement.
+    const FacetFrame f = frame(c, i);
+    const DualResult d = examine(c, i, f);
+    if (!d.restricted) {
+      std::ostringstream msg;
+      msg << "facet " << format_point(f.p[0]) << " " << format_point(f.p[1]) << " "
+          << format_point(f.p[2]) << " was restricted during refinement but its dual no "
+          << "longer meets the surface (seed " << options_.seed << ")";
+      throw InternalError(msg.str());
+    }
+    max_sq_radius = std::max(max_sq_radius, d.sq_radius);
+    max_center_distance = std::max(max_center_distance, distance(d.center, f.circumcenter));
+    ExtractedFacet e;
+    e.v = f.ids;
+    e.surface_normal = d.normal;
+    // Orient by the surface normal at the ball centre.
+    const Vec3 n = cross(f.p[1] - f.p[0], f.p[2] - f.p[0]);
+    if (dot(n, d.normal) < 0.0) std::swap(e.v[1], e.v[2]);
+    facets.push_back(e);
+    for (std::uint32_t id : f.ids) out_index[id] = 0;
+  }
+  TriangleMesh& mesh = result.mesh;
+  for (std::uint32_t id = 0; id < by_id_.size(); ++id) {
+    if (out_index[id] == UINT32_MAX) continue;
+    out_index[id] = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.push_back(to_vec(by_id_[id]->point()));
+  }
+  for (ExtractedFacet& e : facets)
+    for (std::uint32_t& v : e.v) v = out_index[v];
+  orient_components(mesh.vertices, facets);
+  // Canonical order: each triangle starts at its smallest index (orientation kept), then
+  // triangles sorted.
+  mesh.triangles.reserve(facets.size());
+  for (const ExtractedFacet& e : facets) {
+    std::array<std::uint32_t, 3> t = e.v;
+    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+    mesh.triangles.push_back(t);
+  }
+  std::sort(mesh.triangles.begin(), mesh.triangles.end());
+
+  result.quality.max_ball_radius = std::sqrt(max_sq_radius);
+  result.quality.max_center_distance = max_center_distance;
+  result.stats = stats_;
+  result.timings = timings_;
+  result.timings.extraction_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (failed_insertions_ > 0 && result.status == Status::Converged) {
+    std::ostringstream msg;
+    msg << "every criterion holds; " << failed_insertions_
+        << " insertions found their point already in the sample";
+    result.reason = msg.str();
+  }
+  return result;
+}
+
+}  // namespace
+
+Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
+                    const Options& options) {
+  validate_criteria(criteria, options.force);
+  const Box3 box = oracle.bounding_box();
+  if (box.empty() || !(box.diagonal() > 0.0))
+    throw InvalidInputError("the surface has an empty or degenerate bounding box");
+  const double area = oracle.area();
+  const std::size_t estimate = estimate_vertex_count(area, criteria.facet_size);
+  const std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
+  if (estimate > budget) {
+    std::ostringstream msg;
+    msg << "a facet size of " << criteria.facet_size << " needs at least about " << estimate
+        << " vertices (surface area " << area << " / (2.6 × size²)), more than the budget of "
+        << budget << "; raise the size or --max-vertices";
+    throw CriteriaError(msg.str());
+  }
+
+  Refiner refiner(oracle, criteria, options, budget);
+  refiner.run();
+  Result result = refiner.extract();
+  result.stats.estimated_vertices = estimate;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Quality& q = result.quality;
+  const AngleRange angles = angle_range(result.mesh);
+  q.min_angle_deg = angles.min_deg;
+  q.max_angle_deg = angles.max_deg;
+  const MeshTopology topo = analyze_topology(result.mesh);
+  q.closed = !result.mesh.triangles.empty() && topo.closed();
+  q.manifold = topo.manifold();
+  q.oriented = topo.oriented();
+  q.components = topo.components.size();
+  q.component_genus = topo.sorted_genera();
+  if (const std::optional<SurfaceTopology> input = oracle.topology()) {
+    q.input_component_genus = input->component_genus;
+    std::sort(q.input_component_genus.begin(), q.input_component_genus.end());
+    q.topology_matches_input = q.closed && q.manifold && q.component_genus == q.input_component_genus;
+  }
+  q.max_vertex_distance = max_vertex_distance(result.mesh, oracle, options.threads);
+  result.timings.measurement_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace rdmesh

@@ -1,1 +1,316 @@
-int main() { return 0; }
+// The rdmesh command-line tool.
+//
+// Exit codes (also in `rdmesh --help` and README.md):
+//   0  converged: every criterion holds, output written
+//   1  bad command line
+//   2  the input file cannot be read (missing, unreadable, unknown format, corrupt)
+//   3  the input cannot be meshed (empty, open, non-manifold, NaN coordinates, ...)
+//   4  criteria out of range (size <= 0, angle > 30 without --force, over budget, ...)
+//   5  not converged (vertex budget reached, interrupted): the mesh so far is written
+//   6  the output or the report cannot be written
+//   7  internal error (a bug: please report the message)
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "cli/report_json.h"
+#include "rdmesh/errors.h"
+#include "rdmesh/implicit_oracle.h"
+#include "rdmesh/io.h"
+#include "rdmesh/mesh_oracles.h"
+#include "rdmesh/mesh_surface.h"
+
+namespace {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitUsage = 1,
+  kExitUnreadable = 2,
+  kExitInvalidInput = 3,
+  kExitInvalidCriteria = 4,
+  kExitNotConverged = 5,
+  kExitWriteFailed = 6,
+  kExitInternal = 7,
+};
+
+constexpr const char* kExitCodesHelp =
+    "Exit codes:\n"
+    "  0  converged: every criterion holds, output written\n"
+    "  1  bad command line\n"
+    "  2  the input file cannot be read (missing, unreadable, unknown format, corrupt)\n"
+    "  3  the input cannot be meshed (empty, open, non-manifold, NaN coordinates, ...)\n"
+    "  4  criteria out of range (size <= 0, angle above 30 without --force, over budget)\n"
+    "  5  not converged (vertex budget reached): the mesh so far is written\n"
+    "  6  the output or the report cannot be written\n"
+    "  7  internal error (a bug: please report the message)\n";
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct MeshArgs {
+  std::string input;
+  std::string implicit;
+  std::string output;
+  std::optional<double> size;
+  bool relative = false;
+  double angle = 30.0;
+  std::optional<double> distance;
+  bool force = false;
+  std::optional<std::size_t> max_vertices;
+  int threads = 0;
+  std::uint64_t seed = 0;
+  bool quiet = false;
+  std::string report;
+};
+
+// The analytic surfaces `--implicit` offers; the first is the default input.
+std::unique_ptr<rdmesh::SurfaceOracle> make_named_implicit(const std::string& name) {
+  using rdmesh::ImplicitShape;
+  if (name == "torus") return rdmesh::make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
+  if (name == "sphere") return rdmesh::make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  if (name == "ellipsoid")
+    return rdmesh::make_implicit_oracle({ImplicitShape::ellipsoid(1.0, 0.6, 0.4)});
+  if (name == "two-spheres")
+    return rdmesh::make_implicit_oracle(
+        {ImplicitShape::sphere(1.0, {-1.5, 0, 0}), ImplicitShape::sphere(0.7, {1.5, 0, 0})});
+  return nullptr;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec))
+    return std::filesystem::equivalent(a, b, ec);
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+}
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled && isatty(fileno(stderr))) {}
+  void update(const rdmesh::Progress& p) {
+    if (!enabled_) return;
+    std::fprintf(stderr, "\rrdmesh: %zu vertices inserted, %zu bad facets queued, %.1f s   ",
+                 p.vertices, p.bad_facets, p.elapsed_s);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void clear() {
+    if (shown_) std::fprintf(stderr, "\r%80s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+};
+
+int fail(int code, const std::string& message) {
+  std::cerr << "rdmesh: error: " << message << "\n";
+  return code;
+}
+
+int run_mesh(const MeshArgs& args) {
+  rdmesh::ReportInput info;
+  rdmesh::StageTimings stage;
+  std::unique_ptr<rdmesh::SurfaceOracle> oracle;
+
+  if (!args.output.empty() && !rdmesh::is_supported_mesh_extension(args.output))
+    return fail(kExitUsage, "cannot write '" + args.output +
+                                "': unsupported extension (use .off, .obj, .ply or .stl)");
+  if (!args.output.empty() && !args.input.empty() && same_file(args.input, args.output) &&
+      !args.force)
+    return fail(kExitUsage, "the output '" + args.output +
+                                "' is the input file; choose another path (or --force)");
+
+  if (!args.input.empty() && !args.implicit.empty())
+    return fail(kExitUsage, "give either an input file or --implicit, not both");
+
+  // --- load -----------------------------------------------------------------------------
+  auto t = Clock::now();
+  if (!args.input.empty()) {
+    rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input));
+    stage.load_s = seconds_since(t);
+    info.source = args.input;
+    info.mesh_topology = rdmesh::analyze_topology(prepared.mesh);
+    info.repairs = prepared.repairs;
+    info.vertices = prepared.mesh.vertices.size();
+    info.facets = prepared.mesh.triangles.size();
+    t = Clock::now();
+    rdmesh::EmbreeOracleOptions eo;
+    eo.threads = args.threads;
+    oracle = rdmesh::make_embree_oracle(std::move(prepared.mesh), eo);
+    stage.oracle_build_s = seconds_since(t);
+  } else {
+    const std::string name = args.implicit.empty() ? "torus" : args.implicit;
+    oracle = make_named_implicit(name);
+    if (!oracle)
+      return fail(kExitUsage, "unknown --implicit surface '" + name +
+                                  "' (choose torus, sphere, ellipsoid or two-spheres)");
+    stage.load_s = seconds_since(t);
+    info.source = "implicit:" + name;
+  }
+  info.description = oracle->description();
+  const rdmesh::Box3 box = oracle->bounding_box();
+  info.bbox_diagonal = box.diagonal();
+  info.area = oracle->area();
+  if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
+
+  // --- criteria -------------------------------------------------------------------------
+  rdmesh::Criteria criteria;
+  const double unit = args.relative ? info.bbox_diagonal : 1.0;
+  // Without --size: 1% of the diagonal, a size at which most shapes keep their topology.
+  criteria.facet_size = args.size ? *args.size * unit : 0.01 * info.bbox_diagonal;
+  criteria.facet_angle_deg = args.angle;
+  if (args.distance) criteria.facet_distance = *args.distance * unit;
+  rdmesh::validate_criteria(criteria, args.force);
+
+  rdmesh::Options options;
+  options.seed = args.seed;
+  options.threads = args.threads;
+  options.max_vertices = args.max_vertices;
+  options.force = args.force;
+  ProgressLine progress(!args.quiet);
+  options.progress = [&](const rdmesh::Progress& p) { progress.update(p); };
+
+  // --- mesh -----------------------------------------------------------------------------
+  t = Clock::now();
+  rdmesh::Result result = rdmesh::mesh_surface(*oracle, criteria, options);
+  stage.mesh_s = seconds_since(t);
+  progress.clear();
+
+  // --- write ----------------------------------------------------------------------------
+  t = Clock::now();
+  if (!args.output.empty()) {
+    try {
+      rdmesh::write_mesh(args.output, result.mesh);
+    } catch (const rdmesh::IoError& e) {
+      return fail(kExitWriteFailed, e.what());
+    }
+    info.output = args.output;
+  }
+  stage.write_s = seconds_since(t);
+
+  rdmesh::ReportSettings settings;
+  settings.relative = args.relative || !args.size;
+  settings.seed = args.seed;
+  settings.threads = args.threads;
+  const nlohmann::json report = rdmesh::make_report(info, settings, result, stage);
+  if (!args.report.empty()) {
+    const std::string text = report.dump(2) + "\n";
+    if (args.report == "-") {
+      std::cout << text << std::flush;
+    } else {
+      try {
+        rdmesh::write_text_file_atomically(args.report, text);
+      } catch (const rdmesh::IoError& e) {
+        return fail(kExitWriteFailed, e.what());
+      }
+    }
+  }
+  if (!args.quiet) std::cerr << rdmesh::summary_line(report) << "\n";
+  return result.status == rdmesh::Status::Converged ? kExitOk : kExitNotConverged;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "rdmesh: restricted Delaunay surface mesher. It turns a closed triangle mesh into a\n"
+      "surface mesh whose every surface Delaunay ball has radius <= the size, whose every\n"
+      "facet angle is >= the angle bound, closed and manifold with the input's topology;\n"
+      "each of these is measured on the output and reported.",
+      "rdmesh"};
+  app.set_version_flag("--version", std::string("rdmesh ") + RDMESH_VERSION);
+  app.require_subcommand(1);
+  app.footer(kExitCodesHelp);
+
+  MeshArgs args;
+  CLI::App* mesh = app.add_subcommand(
+      "mesh", "Mesh a closed surface (a file, or an analytic surface with --implicit).");
+  mesh->footer(kExitCodesHelp);
+  mesh->add_option("input", args.input,
+                   "Closed triangle mesh to remesh: .off, .obj, .ply or .stl (ASCII or binary). "
+                   "Faces with more than 3 corners are triangulated. Without it, the built-in "
+                   "torus (major radius 1, minor 0.4) is meshed.");
+  mesh->add_option("--implicit", args.implicit,
+                   "Mesh an analytic surface instead of a file: torus, sphere (radius 1), "
+                   "ellipsoid (semi-axes 1, 0.6, 0.4) or two-spheres (radii 1 and 0.7).");
+  mesh->add_option("-o,--output", args.output,
+                   "Where to write the mesh: .off, .obj, .ply or .stl (17 significant digits). "
+                   "Written through a temporary file and a rename. Default: not written.");
+  mesh->add_option("--size", args.size,
+                   "Largest surface Delaunay ball radius (epsilon), a length in the input's "
+                   "units; a fraction of the bounding-box diagonal with --relative. "
+                   "Default: 0.01 of the diagonal.");
+  mesh->add_flag("--relative", args.relative,
+                 "Read --size and --distance as fractions of the bounding-box diagonal.");
+  mesh->add_option("--angle", args.angle,
+                   "Smallest facet angle, degrees, in [0, 30] (0 turns it off); above 30 "
+                   "termination is not guaranteed and --force is required.")
+      ->capture_default_str();
+  mesh->add_option("--distance", args.distance,
+                   "Largest distance between a facet's circumcentre and its surface Delaunay "
+                   "ball centre, a length (a fraction of the diagonal with --relative). "
+                   "Default: off.");
+  mesh->add_flag("--force", args.force,
+                 "Allow an angle above 30 degrees, and an output path equal to the input.");
+  mesh->add_option("--max-vertices", args.max_vertices,
+                   "Vertex budget: stop there and write the mesh so far (exit 5). Default: 20 "
+                   "times the estimate area / (2.6 size^2), at least 10000, at most 15 million. "
+                   "A size whose estimate exceeds the budget is refused before starting.");
+  mesh->add_option("--threads", args.threads,
+                   "Threads for the parallel phases (0 = all cores). The output is the same "
+                   "for any value.")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  mesh->add_option("--seed", args.seed,
+                   "Seed of the initial sample: the same seed gives the same output, byte for "
+                   "byte.")
+      ->capture_default_str();
+  mesh->add_option("--report", args.report,
+                   "Write a JSON report (input, criteria, output, quality measured on the "
+                   "output, timings) to this file, or to standard output with '-'.");
+  mesh->add_flag("-q,--quiet", args.quiet,
+                 "No progress line and no summary on standard error (errors still are).");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+
+  std::unique_ptr<tbb::global_control> limit;
+  if (args.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<std::size_t>(args.threads));
+  try {
+    if (mesh->parsed()) return run_mesh(args);
+  } catch (const rdmesh::IoError& e) {
+    return fail(kExitUnreadable, e.what());
+  } catch (const rdmesh::InvalidInputError& e) {
+    return fail(kExitInvalidInput, e.what());
+  } catch (const rdmesh::CriteriaError& e) {
+    return fail(kExitInvalidCriteria, e.what());
+  } catch (const rdmesh::OracleError& e) {
+    return fail(kExitInternal, std::string("surface oracle: ") + e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(kExitInternal, "out of memory");
+  } catch (const std::exception& e) {
+    return fail(kExitInternal, std::string("internal error: ") + e.what());
+  }
+  return kExitUsage;
+}

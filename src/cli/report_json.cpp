@@ -1,1 +1,165 @@
-// placeholder: being written
+#include "cli/report_json.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace rdmesh {
+namespace {
+
+// Slack for comparing a measured value with its bound: measurements are rounded doubles.
+constexpr double kRelativeSlack = 1e-9;
+
+nlohmann::json guarantee(bool holds, double measured, double bound) {
+  return {{"holds", holds}, {"measured", measured}, {"bound", bound}};
+}
+
+}  // namespace
+
+nlohmann::json make_report(const ReportInput& input, const ReportSettings& settings,
+                           const Result& result, const StageTimings& stages) {
+  using nlohmann::json;
+  const Quality& q = result.quality;
+  const Criteria& c = result.criteria;
+  const double diag = input.bbox_diagonal;
+
+  json in = {{"source", input.source},
+             {"description", input.description},
+             {"bbox_diagonal", diag},
+             {"area", input.area}};
+  if (input.mesh_topology) {
+    const MeshTopology& t = *input.mesh_topology;
+    in["vertices"] = input.vertices;
+    in["facets"] = input.facets;
+    in["closed"] = t.closed();
+    in["manifold"] = t.manifold();
+    in["oriented"] = t.oriented();
+  }
+  in["components"] = input.component_genus.size();
+  in["component_genus"] = input.component_genus;
+  int genus = 0;
+  for (int g : input.component_genus) genus += g;
+  in["genus"] = genus;
+  if (input.repairs) {
+    const InputRepairs& r = *input.repairs;
+    in["repairs"] = {{"polygons_triangulated", r.polygons_triangulated},
+                     {"duplicate_points_merged", r.duplicate_points_merged},
+                     {"collapsed_triangles_removed", r.collapsed_triangles_removed},
+                     {"duplicate_triangles_removed", r.duplicate_triangles_removed},
+                     {"zero_area_triangles", r.zero_area_triangles},
+                     {"unused_points_removed", r.unused_points_removed}};
+  }
+
+  json criteria = {{"facet_size", c.facet_size},
+                   {"facet_size_relative", diag > 0 ? c.facet_size / diag : 0.0},
+                   {"facet_angle_deg", c.facet_angle_deg},
+                   {"facet_distance", c.facet_distance ? json(*c.facet_distance) : json(nullptr)},
+                   {"manifold", c.manifold},
+                   {"given_relative_to_diagonal", settings.relative}};
+
+  int out_genus = 0;
+  for (int g : q.component_genus) out_genus += g;
+  json quality = {{"min_angle_deg", q.min_angle_deg},
+                  {"max_angle_deg", q.max_angle_deg},
+                  {"max_ball_radius", q.max_ball_radius},
+                  {"max_ball_radius_over_size", q.max_ball_radius / c.facet_size},
+                  {"max_center_distance", q.max_center_distance},
+                  {"closed", q.closed},
+                  {"manifold", q.manifold},
+                  {"oriented", q.oriented},
+                  {"components", q.components},
+                  {"component_genus", q.component_genus},
+                  {"genus", out_genus},
+                  {"topology_matches_input", q.topology_matches_input
+                                                 ? json(*q.topology_matches_input)
+                                                 : json(nullptr)},
+                  {"max_vertex_surface_distance", q.max_vertex_distance},
+                  {"max_vertex_surface_distance_relative", diag > 0 ? q.max_vertex_distance / diag : 0.0}};
+
+  // Each guarantee: the measured value against its bound, never the bound itself.
+  json guarantees;
+  guarantees["facet_size"] = guarantee(q.max_ball_radius <= c.facet_size * (1 + kRelativeSlack),
+                                       q.max_ball_radius, c.facet_size);
+  if (c.facet_angle_deg > 0.0)
+    guarantees["facet_angle"] = guarantee(q.min_angle_deg >= c.facet_angle_deg - 1e-9,
+                                          q.min_angle_deg, c.facet_angle_deg);
+  if (c.facet_distance)
+    guarantees["facet_distance"] =
+        guarantee(q.max_center_distance <= *c.facet_distance * (1 + kRelativeSlack),
+                  q.max_center_distance, *c.facet_distance);
+  guarantees["closed_oriented_manifold"] = {{"holds", q.closed && q.manifold && q.oriented}};
+  if (q.topology_matches_input)
+    guarantees["topology"] = {{"holds", *q.topology_matches_input},
+                              {"measured", q.component_genus},
+                              {"input", q.input_component_genus}};
+  // Vertices are computed on the input surface in double precision.
+  guarantees["vertices_on_surface"] =
+      guarantee(q.max_vertex_distance <= 1e-9 * diag, q.max_vertex_distance, 1e-9 * diag);
+
+  const RefinementStats& s = result.stats;
+  json refinement = {{"initial_points", s.initial_points},
+                     {"insertions", s.insertions},
+                     {"by_size", s.by_size},
+                     {"by_angle", s.by_angle},
+                     {"by_distance", s.by_distance},
+                     {"by_manifold", s.by_manifold},
+                     {"by_coverage", s.by_coverage},
+                     {"oracle_queries", s.oracle_queries},
+                     {"estimated_vertices", s.estimated_vertices},
+                     {"vertex_budget", s.vertex_budget}};
+
+  const Timings& t = result.timings;
+  json timings = {{"load", stages.load_s},
+                  {"oracle_build", stages.oracle_build_s},
+                  {"initial_sample", t.initial_sample_s},
+                  {"refinement", t.refinement_s},
+                  {"extraction", t.extraction_s},
+                  {"measurement", t.measurement_s},
+                  {"write", stages.write_s},
+                  {"total", stages.load_s + stages.oracle_build_s + stages.mesh_s + stages.write_s}};
+
+  return {{"rdmesh_version", RDMESH_VERSION},
+          {"status", to_string(result.status)},
+          {"converged", result.status == Status::Converged},
+          {"reason", result.reason},
+          {"input", in},
+          {"criteria", criteria},
+          {"options", {{"seed", settings.seed}, {"threads", settings.threads}}},
+          {"output",
+           {{"path", input.output.empty() ? json(nullptr) : json(input.output)},
+            {"vertices", result.mesh.vertices.size()},
+            {"facets", result.mesh.triangles.size()}}},
+          {"quality", quality},
+          {"guarantees", guarantees},
+          {"refinement", refinement},
+          {"timings_s", timings}};
+}
+
+std::string summary_line(const nlohmann::json& r) {
+  const auto& q = r["quality"];
+  const auto& g = r["guarantees"];
+  bool all = true;
+  std::ostringstream failed;
+  for (const auto& [name, v] : g.items())
+    if (!v["holds"].get<bool>()) {
+      all = false;
+      failed << " " << name;
+    }
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "rdmesh: %s: %zu vertices, %zu facets in %.2f s; min angle %.2f deg, max ball "
+                "radius %.4g (%.3f of size), %s, genus %d",
+                r["status"].get<std::string>().c_str(),
+                r["output"]["vertices"].get<std::size_t>(),
+                r["output"]["facets"].get<std::size_t>(),
+                r["timings_s"]["total"].get<double>(), q["min_angle_deg"].get<double>(),
+                q["max_ball_radius"].get<double>(), q["max_ball_radius_over_size"].get<double>(),
+                q["closed"].get<bool>() && q["manifold"].get<bool>() ? "closed manifold"
+                                                                     : "NOT a closed manifold",
+                q["genus"].get<int>());
+  std::string line = buf;
+  line += all ? "; all guarantees hold" : "; guarantees FAILED:" + failed.str();
+  if (!r["output"]["path"].is_null()) line += "; wrote " + r["output"]["path"].get<std::string>();
+  return line;
+}
+
+}  // namespace rdmesh
