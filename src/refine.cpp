@@ -31,6 +31,7 @@
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
+#include "refine_probe.h"
 
 namespace rdmesh {
 namespace {
@@ -216,6 +217,9 @@ class Refiner {
   }
 
   Result extract();
+
+  // For tests: the duals of all finite facets of the triangulation of `points`.
+  std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
 
  private:
   // --- geometry of facets and duals --------------------------------------------------
@@ -850,7 +854,48 @@ Result Refiner::extract() {
   return result;
 }
 
+std::vector<detail::FacetDual> Refiner::probe(const std::vector<Vec3>& points) {
+  for (const Vec3& p : points) {
+    const Vertex_handle v = dt_.insert(to_point(p));
+    v->info().id = static_cast<std::uint32_t>(by_id_.size());
+    by_id_.push_back(v);
+  }
+  if (dt_.dimension() < 3) throw InvalidInputError("probe: the points span no volume");
+  std::vector<detail::FacetDual> out;
+  for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it) {
+    const Cell_handle c = it->first;
+    const int i = it->second;
+    const Cell_handle n = c->neighbor(i);
+    const FacetFrame f = frame(c, i);
+    detail::FacetDual d;
+    d.vertices = f.ids;
+    d.ray = dt_.is_infinite(c) || dt_.is_infinite(n);
+    if (d.ray) {
+      const Cell_handle fin = dt_.is_infinite(c) ? n : c;
+      d.cell_circumcenters[0] = circumcenter(fin);
+      d.finite_opposite = to_vec(fin->vertex(dt_.is_infinite(c) ? n->index(c) : i)->point());
+    } else {
+      d.cell_circumcenters = {circumcenter(c), circumcenter(n)};
+    }
+    d.has_dual = dual_segment(c, i, f, d.dual);
+    const DualResult r = examine(c, i, f);
+    d.restricted = r.restricted;
+    d.center = r.center;
+    d.radius = r.restricted ? std::sqrt(r.sq_radius) : 0.0;
+    out.push_back(d);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,
+                                                         const SurfaceOracle& oracle) {
+  const Criteria criteria{.facet_size = oracle.bounding_box().diagonal()};
+  const Options options;
+  Refiner refiner(oracle, criteria, options, points.size());
+  return refiner.probe(points);
+}
 
 Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
                     const Options& options) {

@@ -23,6 +23,8 @@ add_executable(rdmesh_unit_tests
   unit/test_criteria.cpp
 )
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support GTest::gtest_main)
+# The dual-edge unit tests look at the refiner through an internal header.
+target_include_directories(rdmesh_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 gtest_discover_tests(rdmesh_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # End-to-end runs of the mesher (library and CLI), label `e2e`.
@@ -31,6 +33,6 @@ add_executable(rdmesh_e2e_tests
   e2e/test_mesh_real.cpp
   e2e/test_cli.cpp
 )
-target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support GTest::gtest_main)
+target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(rdmesh_e2e_tests rdmesh)
 gtest_discover_tests(rdmesh_e2e_tests PROPERTIES LABELS e2e TIMEOUT 900 DISCOVERY_TIMEOUT 60)

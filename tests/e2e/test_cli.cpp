@@ -1,1 +1,248 @@
-// placeholder: being written
+// The rdmesh executable: options, exit codes, messages, outputs; and every bad input of
+// the mesher's contract refused cleanly, with no output file left behind.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace rdmesh {
+namespace {
+
+using test::quote;
+using test::run_cli;
+
+// A cube of side 2 as six quads (outward), the simplest closed polygon mesh.
+const char* const kQuadCube =
+    "OFF\n8 6 0\n"
+    "-1 -1 -1\n1 -1 -1\n1 1 -1\n-1 1 -1\n-1 -1 1\n1 -1 1\n1 1 1\n-1 1 1\n"
+    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+
+// A tetrahedron as OFF, with optional extra lines of faces appended.
+std::string tetrahedron(const std::string& p0 = "0 0 0", const std::string& extra_faces = "",
+                        int extra = 0) {
+  return "OFF\n4 " + std::to_string(4 + extra) + " 0\n" + p0 +
+         "\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n" + extra_faces;
+}
+
+struct Files {
+  std::string dir = test::temp_dir();
+  std::string path(const std::string& name) const { return (fs::path(dir) / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    test::write_file(path(name), text);
+    return path(name);
+  }
+};
+
+// Runs `rdmesh mesh <input> -o <dir>/out.off <args>` and checks the exit code, a message
+// fragment, and that no output was written.
+void expect_refused(const std::string& input, const std::string& args, int code,
+                    const std::string& fragment) {
+  Files f;
+  const std::string out = f.path("out.off");
+  const auto r = run_cli("mesh " + quote(input) + " -o " + quote(out) + " " + args);
+  EXPECT_EQ(r.exit_code, code) << r.output;
+  EXPECT_NE(r.output.find(fragment), std::string::npos) << "expected '" << fragment << "' in:\n"
+                                                        << r.output;
+  EXPECT_NE(r.output.find("rdmesh: error:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "an output was left behind";
+  for (const auto& entry : fs::directory_iterator(f.dir))
+    EXPECT_EQ(entry.path().filename().string().find("rdmesh-tmp"), std::string::npos)
+        << "temporary file left: " << entry.path();
+}
+
+TEST(Cli, HelpExplainsEveryOption) {
+  const auto top = run_cli("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.output.find("mesh"), std::string::npos);
+  EXPECT_NE(top.output.find("Exit codes"), std::string::npos);
+  const auto sub = run_cli("mesh --help");
+  EXPECT_EQ(sub.exit_code, 0);
+  for (const char* option : {"--output", "--size", "--relative", "--angle", "--distance",
+                             "--force", "--max-vertices", "--threads", "--seed", "--quiet",
+                             "--report", "--implicit", "degrees", "diagonal", "Default"})
+    EXPECT_NE(sub.output.find(option), std::string::npos) << option << " missing from help";
+}
+
+TEST(Cli, UnknownOptionIsAUsageError) {
+  const auto r = run_cli("mesh --no-such-option");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+}
+
+TEST(Cli, MeshesAFileAndWritesOutputAndReport) {
+  Files f;
+  const std::string out = f.path("sphere.off");
+  const std::string report = f.path("report.json");
+  const auto r = run_cli("mesh " + quote(test::mesh_path("sphere966.off")) + " -o " + quote(out) +
+                         " --size 0.03 --relative --angle 30 --report " + quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("rdmesh: converged"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("all guarantees hold"), std::string::npos) << r.output;
+  const TriangleMesh written = prepare_input(read_polygon_soup(out)).mesh;
+  const auto j = nlohmann::json::parse(test::read_file(report));
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["output"]["vertices"].get<std::size_t>(), written.vertices.size());
+  EXPECT_EQ(j["output"]["facets"].get<std::size_t>(), written.triangles.size());
+  EXPECT_EQ(j["input"]["vertices"], 926);
+  EXPECT_EQ(j["input"]["facets"], 1848);
+  EXPECT_EQ(j["input"]["components"], 1);
+  EXPECT_EQ(j["input"]["genus"], 0);
+  EXPECT_GT(j["input"]["bbox_diagonal"].get<double>(), 0.0);
+  EXPECT_NEAR(j["criteria"]["facet_size_relative"].get<double>(), 0.03, 1e-12);
+  const auto& q = j["quality"];
+  EXPECT_GE(q["min_angle_deg"].get<double>(), 30.0 - 1e-9);
+  EXPECT_LE(q["max_ball_radius_over_size"].get<double>(), 1.0 + 1e-9);
+  EXPECT_TRUE(q["closed"].get<bool>());
+  EXPECT_TRUE(q["manifold"].get<bool>());
+  EXPECT_TRUE(q["topology_matches_input"].get<bool>());
+  EXPECT_LT(q["max_vertex_surface_distance"].get<double>(), 1e-9);
+  for (const char* phase : {"load", "oracle_build", "refinement", "extraction", "write"})
+    EXPECT_TRUE(j["timings_s"].contains(phase)) << phase;
+  for (const auto& [name, g] : j["guarantees"].items()) EXPECT_TRUE(g["holds"].get<bool>()) << name;
+}
+
+TEST(Cli, DefaultInputIsTheTorusAndReportGoesToStdout) {
+  const auto r = run_cli("mesh --size 0.05 --relative --quiet --report -");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["input"]["source"], "implicit:torus");
+  EXPECT_EQ(j["quality"]["genus"], 1);
+  EXPECT_TRUE(j["quality"]["topology_matches_input"].get<bool>());
+}
+
+TEST(Cli, AllFormatsRoundTrip) {
+  Files f;
+  const std::string cube = f.write("cube.off", kQuadCube);
+  for (const char* ext : {".off", ".obj", ".ply", ".stl"}) {
+    const std::string out = f.path(std::string("cube") + ext);
+    const auto r = run_cli("mesh " + quote(cube) + " -o " + quote(out) + " --size 0.3 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << ext << "\n" << r.output;
+    // The written file is itself a valid input.
+    const std::string again = f.path(std::string("again") + ext);
+    const auto r2 = run_cli("mesh " + quote(out) + " -o " + quote(again) + " --size 0.3 --quiet");
+    EXPECT_EQ(r2.exit_code, 0) << ext << "\n" << r2.output;
+  }
+}
+
+TEST(Cli, QuadFacesAreTriangulated) {
+  Files f;
+  const std::string cube = f.write("cube.off", kQuadCube);
+  const auto r = run_cli("mesh " + quote(cube) + " --size 0.3 --quiet --report -");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["input"]["repairs"]["polygons_triangulated"], 6);
+  EXPECT_EQ(j["input"]["facets"], 12);
+}
+
+TEST(Cli, DuplicateTrianglesAreTolerated) {
+  Files f;
+  const std::string in = f.write("dup.off", tetrahedron("0 0 0", "3 0 2 1\n", 1));
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.05 --quiet --report -");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["input"]["repairs"]["duplicate_triangles_removed"], 1);
+  EXPECT_TRUE(j["quality"]["topology_matches_input"].get<bool>());
+}
+
+TEST(Cli, RefusesMissingFile) {
+  expect_refused("/nonexistent/dir/missing.off", "", 2, "missing.off");
+}
+
+TEST(Cli, RefusesADirectory) {
+  Files f;
+  fs::create_directories(f.path("d.off"));
+  expect_refused(f.path("d.off"), "", 2, "d.off");
+}
+
+TEST(Cli, RefusesUnknownExtension) {
+  Files f;
+  expect_refused(f.write("mesh.xyz", kQuadCube), "", 2, ".xyz");
+}
+
+TEST(Cli, RefusesUnknownOutputExtension) {
+  Files f;
+  const std::string in = f.write("cube.off", kQuadCube);
+  const std::string out = f.path("out.abc");
+  const auto r = run_cli("mesh " + quote(in) + " -o " + quote(out));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("unsupported extension"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, RefusesEmptyMesh) {
+  Files f;
+  expect_refused(f.write("empty.off", "OFF\n0 0 0\n"), "", 3, "empty");
+}
+
+TEST(Cli, RefusesNaNCoordinates) {
+  Files f;
+  expect_refused(f.write("nan.off", tetrahedron("nan 0 0")), "", 3, "vertex 0");
+}
+
+TEST(Cli, RefusesInfiniteCoordinates) {
+  Files f;
+  expect_refused(f.write("inf.off", tetrahedron("inf 0 0")), "", 3, "vertex 0");
+}
+
+TEST(Cli, RefusesOpenSurfaceWithBorderCount) {
+  expect_refused(test::mesh_path("mesh_with_border.off"), "", 3, "80 border edges");
+}
+
+TEST(Cli, RefusesNonManifoldEdges) {
+  Files f;
+  // Two tetrahedra glued on the edge (0,1) plus a fin: the edge 0-1 gets three triangles.
+  const std::string text =
+      "OFF\n5 5 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 -1\n"
+      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 1 4\n";
+  expect_refused(f.write("nm.off", text), "", 3, "three or more");
+}
+
+TEST(Cli, RefusesNonPositiveSize) {
+  Files f;
+  const std::string in = f.write("cube.off", kQuadCube);
+  expect_refused(in, "--size 0", 4, "positive");
+  expect_refused(in, "--size -1", 4, "positive");
+}
+
+TEST(Cli, RefusesAngleAboveThirtyWithoutForce) {
+  Files f;
+  const std::string in = f.write("cube.off", kQuadCube);
+  expect_refused(in, "--angle 35", 4, "--force");
+}
+
+TEST(Cli, RefusesASizeOverTheBudgetBeforeStarting) {
+  Files f;
+  const std::string in = f.write("cube.off", kQuadCube);
+  expect_refused(in, "--size 1e-7 --relative", 4, "vertices");
+  expect_refused(in, "--size 0.05 --max-vertices 100", 4, "budget of 100");
+}
+
+TEST(Cli, RefusesOutputEqualToInput) {
+  Files f;
+  const std::string in = f.write("cube.off", kQuadCube);
+  const std::string before = test::read_file(in);
+  const auto r = run_cli("mesh " + quote(in) + " -o " + quote(in));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(test::read_file(in), before) << "the input was touched";
+}
+
+TEST(Cli, BudgetReachedWritesMeshSoFarAndSaysWhy) {
+  Files f;
+  const std::string out = f.path("partial.off");
+  const auto r = run_cli("mesh --implicit sphere --size 0.005 --relative --max-vertices 30000 "
+                         "--quiet --report - -o " +
+                         quote(out));
+  EXPECT_EQ(r.exit_code, 5) << r.output.substr(0, 2000);
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["status"], "vertex limit reached");
+  EXPECT_FALSE(j["converged"].get<bool>());
+  EXPECT_NE(j["reason"].get<std::string>().find("budget"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace rdmesh

@@ -1,13 +1,23 @@
 #include "test_support.h"
 
+#include "rdmesh/certify.h"
+#include "rdmesh/exact_checks.h"
+#include "rdmesh/mesh_oracles.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
 #include <memory>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -61,6 +71,144 @@ std::string quote(const std::string& arg) {
       q += c;
   }
   return q + "'";
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace {
+// Uniform grid over points, for "any point within r of q" queries.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Vec3>& points, double cell) : points_(points), cell_(cell) {
+    for (std::uint32_t i = 0; i < points.size(); ++i) cells_[key(points[i])].push_back(i);
+  }
+  // Calls f(i) for every point within r of q (and some a little farther).
+  template <class F>
+  void for_near(const Vec3& q, double r, F&& f) const {
+    const auto lo = key(q - Vec3{r, r, r});
+    const auto hi = key(q + Vec3{r, r, r});
+    for (long x = lo[0]; x <= hi[0]; ++x)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long z = lo[2]; z <= hi[2]; ++z) {
+          auto it = cells_.find({x, y, z});
+          if (it == cells_.end()) continue;
+          for (std::uint32_t i : it->second) f(i);
+        }
+  }
+
+ private:
+  std::array<long, 3> key(const Vec3& p) const {
+    return {static_cast<long>(std::floor(p.x / cell_)), static_cast<long>(std::floor(p.y / cell_)),
+            static_cast<long>(std::floor(p.z / cell_))};
+  }
+  const std::vector<Vec3>& points_;
+  double cell_;
+  std::map<std::array<long, 3>, std::vector<std::uint32_t>> cells_;
+};
+}  // namespace
+
+BallCheck check_surface_delaunay_balls(const TriangleMesh& mesh, const SurfaceOracle& surface) {
+  BallCheck result;
+  if (mesh.triangles.empty()) return result;
+  double mean_edge = 0.0;
+  for (const auto& t : mesh.triangles)
+    mean_edge += distance(mesh.vertices[t[0]], mesh.vertices[t[1]]);
+  mean_edge /= static_cast<double>(mesh.triangles.size());
+  const PointGrid grid(mesh.vertices, 2.0 * mean_edge);
+  const Box3 box = surface.bounding_box();
+  const Box3 clip = box.inflated(0.01 * box.diagonal());
+  std::vector<SurfaceHit> hits;
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    const Vec3& a = mesh.vertices[t[0]];
+    const Vec3& b = mesh.vertices[t[1]];
+    const Vec3& c = mesh.vertices[t[2]];
+    const Vec3 u = b - a, v = c - a, n = cross(u, v);
+    const Vec3 cc = a + cross(squared_norm(u) * v - squared_norm(v) * u, n) / (2 * squared_norm(n));
+    const Vec3 axis = normalized(n);
+    // The axis line, long enough to cross the whole box, clipped to it.
+    const double reach = distance(cc, clip.center()) + clip.diagonal();
+    const Segment3 line{cc - reach * axis, cc + reach * axis};
+    double t0, t1;
+    double best = std::numeric_limits<double>::infinity();
+    if (clip_segment(line, clip, t0, t1)) {
+      surface.all_hits({line.point(t0), line.point(t1)}, hits);
+      for (const SurfaceHit& h : hits) {
+        const double r2 = std::max({squared_distance(h.point, a), squared_distance(h.point, b),
+                                    squared_distance(h.point, c)});
+        if (r2 >= best * best) continue;
+        bool empty = true;
+        grid.for_near(h.point, std::sqrt(r2), [&](std::uint32_t i) {
+          if (i == t[0] || i == t[1] || i == t[2]) return;
+          if (squared_distance(mesh.vertices[i], h.point) < r2 * (1 - 1e-9)) empty = false;
+        });
+        if (empty) best = std::sqrt(r2);
+      }
+    }
+    if (!std::isfinite(best)) {
+      if (result.facets_without_empty_ball++ == 0) result.worst_facet = f;
+      continue;
+    }
+    if (best > result.max_radius) {
+      result.max_radius = best;
+      if (result.facets_without_empty_ball == 0) result.worst_facet = f;
+    }
+  }
+  return result;
+}
+
+void expect_certified(const std::string& what, const TriangleMesh& mesh,
+                      const SurfaceOracle& reference, const Expectations& expected) {
+  SCOPED_TRACE(what);
+  ASSERT_FALSE(mesh.triangles.empty()) << "no facets";
+  const MeshTopology topo = analyze_topology(mesh);
+  EXPECT_TRUE(topo.closed()) << topo.border_edges << " border edges";
+  EXPECT_TRUE(topo.manifold()) << topo.non_manifold_edges << " non-manifold edges, "
+                               << topo.non_manifold_vertices << " non-manifold vertices";
+  EXPECT_TRUE(topo.oriented()) << topo.inconsistently_oriented_edges << " inconsistent edges";
+  EXPECT_EQ(topo.isolated_vertices, 0u);
+  EXPECT_EQ(topo.sorted_genera(), expected.genera) << "components/genus differ from the input";
+  if (expected.outward)
+    for (const ComponentTopology& c : topo.components)
+      EXPECT_GT(c.signed_volume, 0.0) << "a component is oriented inward";
+
+  const AngleRange angles = angle_range(mesh);
+  EXPECT_GE(angles.min_deg, expected.angle_deg - 1e-6);
+
+  const BallCheck balls = check_surface_delaunay_balls(mesh, reference);
+  EXPECT_EQ(balls.facets_without_empty_ball, 0u)
+      << "facet " << balls.worst_facet << " is not a restricted Delaunay facet";
+  EXPECT_LE(balls.max_radius, expected.size * (1 + 1e-9))
+      << "facet " << balls.worst_facet << " has a surface Delaunay ball of radius "
+      << balls.max_radius / expected.size << " x size";
+
+  const double diag = reference.bounding_box().diagonal();
+  EXPECT_LE(max_vertex_distance(mesh, reference), 1e-9 * diag) << "a vertex is off the surface";
+
+  const std::unique_ptr<SurfaceOracle> mesh_oracle = make_aabb_oracle(mesh);
+  const HausdorffDistance h =
+      hausdorff_distance(mesh, *mesh_oracle, reference, 0.1 * expected.size);
+  EXPECT_LE(h.value(), expected.hausdorff_over_size * expected.size)
+      << "Hausdorff forward " << h.forward / expected.size << " x size, backward "
+      << h.backward / expected.size << " x size";
+  RecordProperty("hausdorff_over_size", std::to_string(h.value() / expected.size));
+
+  if (expected.check_self_intersection) {
+    const auto pair = find_self_intersection(mesh);
+    EXPECT_FALSE(pair.has_value()) << "facets " << pair->first << " and " << pair->second
+                                   << " intersect";
+  }
 }
 
 CommandResult run_cli(const std::string& args) {

@@ -2,10 +2,13 @@
 // Helpers shared by the test executables: where the shared meshes are, loading them, and
 // running the rdmesh CLI.
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
+#include "rdmesh/oracle.h"
 
 namespace rdmesh::test {
 
@@ -31,6 +34,40 @@ struct CommandResult {
 /// Runs the rdmesh CLI with `args` (a shell-quoted string) and returns its exit code and
 /// output.
 CommandResult run_cli(const std::string& args);
+
+/// The surface-Delaunay-ball property of a mesh, checked independently of the mesher:
+/// for each facet, the line through its circumcentre normal to it is intersected with the
+/// surface; a meeting point h whose ball through the facet's vertices contains no other
+/// vertex of the mesh (to a relative 1e-9) lies on the facet's dual Voronoi edge. Reports
+/// the facets with no such point and, over the others, the largest of the smallest radii.
+struct BallCheck {
+  std::size_t facets_without_empty_ball = 0;
+  double max_radius = 0.0;
+  std::size_t worst_facet = 0;  ///< facet of max_radius (or the first failing one)
+};
+BallCheck check_surface_delaunay_balls(const TriangleMesh& mesh, const SurfaceOracle& surface);
+
+/// What a certified mesh of a surface must satisfy.
+struct Expectations {
+  double size = 0.0;         ///< ε, absolute
+  double angle_deg = 30.0;   ///< α
+  std::vector<int> genera;   ///< sorted genus per component
+  double hausdorff_over_size = 2.0;
+  bool outward = true;       ///< every component encloses positive volume
+  bool check_self_intersection = true;
+};
+
+/// Checks a mesh against the expectations with independent means (the reference oracle,
+/// exact self-intersection test, the ball check above, a fresh topology analysis) and
+/// reports each failure through gtest. `what` names the case in messages.
+void expect_certified(const std::string& what, const TriangleMesh& mesh,
+                      const SurfaceOracle& reference, const Expectations& expected);
+
+/// Writes text to a file (for generated inputs).
+void write_file(const std::string& path, const std::string& text);
+
+/// Reads a whole file; empty when it does not exist.
+std::string read_file(const std::string& path);
 
 /// Shell-quotes a single argument.
 std::string quote(const std::string& arg);

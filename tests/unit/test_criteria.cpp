@@ -1,1 +1,180 @@
-// placeholder: being written
+// Criteria validation, the vertex estimate and budget, and the refiner's dual-edge
+// construction (through the internal probe).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "rdmesh/errors.h"
+#include "rdmesh/implicit_oracle.h"
+#include "rdmesh/mesh_surface.h"
+#include "refine_probe.h"
+
+namespace rdmesh {
+namespace {
+
+Criteria with_size(double size) {
+  Criteria c;
+  c.facet_size = size;
+  return c;
+}
+
+TEST(Criteria, SizeMustBePositiveAndFinite) {
+  EXPECT_NO_THROW(validate_criteria(with_size(0.1), false));
+  EXPECT_THROW(validate_criteria(with_size(0.0), false), CriteriaError);
+  EXPECT_THROW(validate_criteria(with_size(-1.0), false), CriteriaError);
+  EXPECT_THROW(validate_criteria(with_size(NAN), false), CriteriaError);
+  EXPECT_THROW(validate_criteria(with_size(INFINITY), false), CriteriaError);
+}
+
+TEST(Criteria, AngleAboveThirtyNeedsForceAndSixtyIsImpossible) {
+  Criteria c = with_size(1.0);
+  c.facet_angle_deg = 30.0;
+  EXPECT_NO_THROW(validate_criteria(c, false));
+  c.facet_angle_deg = 0.0;
+  EXPECT_NO_THROW(validate_criteria(c, false));
+  c.facet_angle_deg = 30.5;
+  try {
+    validate_criteria(c, false);
+    ADD_FAILURE() << "accepted 30.5 degrees without force";
+  } catch (const CriteriaError& e) {
+    EXPECT_NE(std::string(e.what()).find("terminate"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(validate_criteria(c, true));
+  c.facet_angle_deg = 60.0;
+  EXPECT_THROW(validate_criteria(c, true), CriteriaError);
+  c.facet_angle_deg = -1.0;
+  EXPECT_THROW(validate_criteria(c, true), CriteriaError);
+}
+
+TEST(Criteria, DistanceMustBePositive) {
+  Criteria c = with_size(1.0);
+  c.facet_distance = 0.01;
+  EXPECT_NO_THROW(validate_criteria(c, false));
+  c.facet_distance = 0.0;
+  EXPECT_THROW(validate_criteria(c, false), CriteriaError);
+  c.facet_distance = -0.5;
+  EXPECT_THROW(validate_criteria(c, false), CriteriaError);
+}
+
+TEST(Criteria, EstimateFollowsAreaOverSizeSquared) {
+  // Ideal equilateral mesh: (3√3/2)·ε² of area per vertex.
+  const double per_vertex = 1.5 * std::sqrt(3.0);
+  EXPECT_NEAR(static_cast<double>(estimate_vertex_count(per_vertex * 1000.0, 1.0)), 1000.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(estimate_vertex_count(per_vertex * 1000.0, 0.5)), 4000.0, 1.0);
+  EXPECT_GE(estimate_vertex_count(1.0, 1e-12), std::size_t{1} << 40);
+  EXPECT_EQ(default_vertex_budget(10), 10'000u);
+  EXPECT_EQ(default_vertex_budget(100'000), 2'000'000u);
+  EXPECT_EQ(default_vertex_budget(std::size_t{1} << 40), kMaxDefaultVertices);
+}
+
+TEST(Criteria, MeshSurfaceRefusesAnEstimateOverBudgetBeforeStarting) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  Options o;
+  o.max_vertices = 1000;
+  bool progressed = false;
+  o.progress = [&](const Progress&) { progressed = true; };
+  try {
+    mesh_surface(*oracle, with_size(0.01), o);
+    ADD_FAILURE() << "no error";
+  } catch (const CriteriaError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(std::to_string(estimate_vertex_count(4 * M_PI, 0.01))), std::string::npos)
+        << what;
+    EXPECT_NE(what.find("budget of 1000"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(progressed);
+}
+
+// Random points on and near a sphere: enough facets of every kind (restricted or not,
+// hull facets with ray duals).
+std::vector<Vec3> random_points(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> r(0.7, 1.3);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < n; ++i) pts.push_back(r(rng) * normalized({g(rng), g(rng), g(rng)}));
+  return pts;
+}
+
+TEST(DualEdge, LiesOnTheFacetAxisBetweenTheCircumcentres) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  const std::vector<Vec3> pts = random_points(300, 1);
+  const auto duals = detail::probe_facet_duals(pts, *oracle);
+  ASSERT_GT(duals.size(), 300u);
+  std::size_t rays = 0, restricted = 0, checked = 0;
+  for (const auto& d : duals) {
+    const Vec3& a = pts[d.vertices[0]];
+    const Vec3& b = pts[d.vertices[1]];
+    const Vec3& c = pts[d.vertices[2]];
+    // The circumcentres of the adjacent cells are equidistant from the facet's vertices.
+    for (int k = 0; k < (d.ray ? 1 : 2); ++k) {
+      const Vec3& cc = d.cell_circumcenters[k];
+      EXPECT_NEAR(distance(cc, a), distance(cc, b), 1e-9 * (1 + distance(cc, a)));
+      EXPECT_NEAR(distance(cc, a), distance(cc, c), 1e-9 * (1 + distance(cc, a)));
+    }
+    if (d.ray) ++rays;
+    if (!d.has_dual) {
+      EXPECT_FALSE(d.restricted);
+      continue;
+    }
+    ++checked;
+    // Every point of the dual is equidistant from the three vertices.
+    for (double t : {0.0, 0.5, 1.0}) {
+      const Vec3 p = d.dual.point(t);
+      const double ra = distance(p, a);
+      EXPECT_NEAR(ra, distance(p, b), 1e-9 * (1 + ra));
+      EXPECT_NEAR(ra, distance(p, c), 1e-9 * (1 + ra));
+    }
+    const Vec3 n = normalized(cross(b - a, c - a));
+    if (!d.ray) {
+      // The clipped dual lies within the segment between the two circumcentres.
+      const double s0 = dot(d.cell_circumcenters[0] - a, n);
+      const double s1 = dot(d.cell_circumcenters[1] - a, n);
+      for (double t : {0.0, 1.0}) {
+        const double s = dot(d.dual.point(t) - a, n);
+        EXPECT_GE(s, std::min(s0, s1) - 1e-9);
+        EXPECT_LE(s, std::max(s0, s1) + 1e-9);
+      }
+    } else {
+      // The ray goes away from the finite cell's fourth vertex.
+      const double side = dot(d.finite_opposite - a, n);
+      const double s_cc = dot(d.cell_circumcenters[0] - a, n);
+      for (double t : {0.0, 1.0}) {
+        const double s = dot(d.dual.point(t) - a, n);
+        if (side > 0) EXPECT_LE(s, s_cc + 1e-9); else EXPECT_GE(s, s_cc - 1e-9);
+      }
+    }
+    if (d.restricted) {
+      ++restricted;
+      // The ball centre is on the sphere, and the ball through the facet contains no point.
+      EXPECT_NEAR(norm(d.center), 1.0, 1e-12);
+      EXPECT_NEAR(distance(d.center, a), d.radius, 1e-9 * d.radius);
+      for (const Vec3& q : pts) EXPECT_GE(distance(q, d.center), d.radius * (1 - 1e-9));
+    } else {
+      // Not restricted: the dual segment does not meet the sphere.
+      EXPECT_FALSE(oracle->first_hit(d.dual).has_value());
+    }
+  }
+  EXPECT_GT(rays, 10u);
+  EXPECT_GT(restricted, 50u);
+  EXPECT_GT(checked, 100u);
+}
+
+TEST(DualEdge, RestrictedFacetsOfADenseSampleFormTheSphere) {
+  // Points on the sphere only: its restricted Delaunay triangulation is a closed surface
+  // whose facets all have ball centres on the sphere.
+  const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  std::vector<Vec3> pts;
+  for (const Vec3& p : random_points(400, 7)) pts.push_back(normalized(p));
+  const auto duals = detail::probe_facet_duals(pts, *oracle);
+  std::size_t restricted = 0;
+  for (const auto& d : duals) restricted += d.restricted;
+  // A closed triangulation with V vertices has 2V − 4 facets.
+  EXPECT_EQ(restricted, 2 * pts.size() - 4);
+}
+
+}  // namespace
+}  // namespace rdmesh

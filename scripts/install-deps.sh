@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian packages rdmesh builds and tests with (Debian 12).
+set -euo pipefail
+packages=(
+  build-essential cmake
+  libcgal-dev libgmp-dev libmpfr-dev   # CGAL 5.5 (header-only) and its number types
+  libembree-dev                        # Embree 3: the ray-casting oracle
+  libeigen3-dev                        # Eigen 3.4 (CGAL's linear algebra)
+  libtbb-dev                           # oneTBB: parallel phases, Embree's BVH build
+  libcli11-dev nlohmann-json3-dev      # command line and JSON report
+  libgtest-dev librapidcheck-dev       # tests
+  libbenchmark-dev                     # benchmarks
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"

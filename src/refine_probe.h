@@ -1,0 +1,31 @@
+#pragma once
+// Internal: a window on the refiner's dual-edge construction, for unit tests only.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "rdmesh/geometry.h"
+#include "rdmesh/oracle.h"
+
+namespace rdmesh::detail {
+
+/// One finite facet of the Delaunay triangulation of given points, as the refiner sees it.
+struct FacetDual {
+  std::array<std::uint32_t, 3> vertices;  ///< indices into the points, ascending
+  bool ray = false;           ///< one of the two cells is infinite: the dual is a ray
+  std::array<Vec3, 2> cell_circumcenters;  ///< [1] unset when `ray`
+  Vec3 finite_opposite;       ///< when `ray`: the fourth vertex of the finite cell
+  bool has_dual = false;      ///< the dual meets the clip box
+  Segment3 dual;              ///< the dual clipped to the box, when has_dual
+  bool restricted = false;
+  Vec3 center;                ///< surface Delaunay ball centre, when restricted
+  double radius = 0.0;
+};
+
+/// Builds the Delaunay triangulation of `points` (distinct, spanning a volume) and
+/// reports every finite facet's dual and its meeting with the surface of `oracle`.
+std::vector<FacetDual> probe_facet_duals(const std::vector<Vec3>& points,
+                                         const SurfaceOracle& oracle);
+
+}  // namespace rdmesh::detail
