@@ -1,1 +1,137 @@
-// placeholder: being written
+// Self-intersection test of a triangle soup with exact predicates.
+//
+// CGAL 5.5 offers PMP::self_intersections for halfedge meshes only (the polygon-soup overload
+// came later), and a mesh that is not a manifold surface cannot become one without duplicating
+// vertices, after which triangles that share such a vertex would be reported as touching. So
+// this is the same algorithm on the soup itself: CGAL's box intersection finds the candidate
+// pairs, and CGAL::Polygon_mesh_processing's rules for adjacent faces (do_faces_intersect in
+// self_intersections.h) decide, with shared corners told by vertex index.
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
+#include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
+#include <CGAL/box_intersection_d.h>
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "rdmesh/errors.h"
+#include "rdmesh/exact_checks.h"
+
+namespace rdmesh {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+using Segment = Kernel::Segment_3;
+using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t,
+                                                      CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+using Pair = std::pair<std::uint32_t, std::uint32_t>;
+
+// Whether triangles a and b (both non-degenerate) meet other than in the vertices and the
+// edge they share by index.
+bool triangles_intersect(const std::array<std::uint32_t, 3>& a,
+                         const std::array<std::uint32_t, 3>& b, const std::vector<Point>& p) {
+  int shared = 0;
+  int ia = -1;  // a corner of a shared with b
+  int ib = -1;  // the same corner in b
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (a[i] == b[j]) {
+        ++shared;
+        ia = i;
+        ib = j;
+      }
+  if (shared == 3) return true;  // the same triangle twice
+  if (shared == 2) {
+    // Sharing the edge (s, t): they overlap iff they are coplanar and their apexes lie on the
+    // same side of the edge.
+    std::uint32_t apex_a = 0;
+    std::uint32_t apex_b = 0;
+    for (std::uint32_t v : a)
+      if (v != b[0] && v != b[1] && v != b[2]) apex_a = v;
+    for (std::uint32_t v : b)
+      if (v != a[0] && v != a[1] && v != a[2]) apex_b = v;
+    std::array<std::uint32_t, 2> edge{};
+    int k = 0;
+    for (std::uint32_t v : a)
+      if (v != apex_a) edge[k++] = v;
+    const Point& s = p[edge[0]];
+    const Point& t = p[edge[1]];
+    return CGAL::coplanar(s, t, p[apex_a], p[apex_b]) &&
+           CGAL::coplanar_orientation(s, t, p[apex_a], p[apex_b]) == CGAL::POSITIVE;
+  }
+  const Triangle ta(p[a[0]], p[a[1]], p[a[2]]);
+  const Triangle tb(p[b[0]], p[b[1]], p[b[2]]);
+  if (shared == 1) {
+    // Sharing one corner: they meet elsewhere iff the edge opposite the shared corner in one
+    // triangle meets the other triangle.
+    const Segment opposite_a(p[a[(ia + 1) % 3]], p[a[(ia + 2) % 3]]);
+    const Segment opposite_b(p[b[(ib + 1) % 3]], p[b[(ib + 2) % 3]]);
+    return CGAL::do_intersect(ta, opposite_b) || CGAL::do_intersect(tb, opposite_a);
+  }
+  return CGAL::do_intersect(ta, tb);
+}
+
+}  // namespace
+
+std::optional<std::pair<std::uint32_t, std::uint32_t>> find_self_intersection(
+    const TriangleMesh& mesh) {
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    if (!is_finite(mesh.vertices[v]))
+      throw InvalidInputError("find_self_intersection: vertex " + std::to_string(v) +
+                                  " has a coordinate that is not finite",
+                              -1, static_cast<std::int64_t>(v));
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t])
+      if (v >= mesh.vertices.size())
+        throw InvalidInputError("find_self_intersection: triangle " + std::to_string(t) +
+                                    " uses vertex " + std::to_string(v) + ", but the mesh has " +
+                                    std::to_string(mesh.vertices.size()) + " vertices",
+                                static_cast<std::int64_t>(t), v);
+
+  std::vector<Point> points;
+  points.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
+
+  // The answer is the smallest pair, so that it does not depend on the order in which the box
+  // intersection reports candidates. A degenerate triangle t counts as (t, t), as in CGAL.
+  std::optional<Pair> best;
+  auto offer = [&](Pair pair) {
+    if (!best || pair < *best) best = pair;
+  };
+  std::vector<Box> boxes;
+  boxes.reserve(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Point& a = points[tri[0]];
+    const Point& b = points[tri[1]];
+    const Point& c = points[tri[2]];
+    if (CGAL::collinear(a, b, c)) {
+      offer({t, t});
+      continue;
+    }
+    boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), t);
+  }
+  std::vector<const Box*> box_pointers;
+  box_pointers.reserve(boxes.size());
+  for (const Box& b : boxes) box_pointers.push_back(&b);
+
+  auto callback = [&](const Box* x, const Box* y) {
+    const std::uint32_t i = x->info();
+    const std::uint32_t j = y->info();
+    const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
+    if (best && !(pair < *best)) return;  // cannot improve the answer: skip the exact test
+    if (triangles_intersect(mesh.triangles[pair.first], mesh.triangles[pair.second], points))
+      offer(pair);
+  };
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
+                                                      callback);
+  return best;
+}
+
+}  // namespace rdmesh
