@@ -1,1 +1,323 @@
-// placeholder: being written
+// Geometry shared by the mesh oracles. CGAL appears here only for its exact orientation
+// predicate (Epick: static filters, then exact arithmetic when the filter cannot decide).
+
+#include "mesh_queries.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "rdmesh/errors.h"
+
+namespace rdmesh::mesh_queries {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+
+Point to_cgal(const Vec3& v) { return Point(v.x, v.y, v.z); }
+
+Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = squared_norm(ab);
+  if (!(len2 > 0.0)) return a;
+  const double t = std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
+  return a + t * ab;
+}
+
+Vec3 nearest_of_edges(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 candidates[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),
+                              closest_point_on_segment(p, c, a)};
+  Vec3 best = candidates[0];
+  double best_d2 = squared_distance(p, best);
+  for (int i = 1; i < 3; ++i) {
+    const double d2 = squared_distance(p, candidates[i]);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = candidates[i];
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, const Vec3& p,
+                                                  const Vec3& q, const Vec3& r) {
+  const Point ca = to_cgal(a);
+  const Point cb = to_cgal(b);
+  const Point cp = to_cgal(p);
+  const Point cq = to_cgal(q);
+  const Point cr = to_cgal(r);
+  const CGAL::Orientation side_a = CGAL::orientation(cp, cq, cr, ca);
+  const CGAL::Orientation side_b = CGAL::orientation(cp, cq, cr, cb);
+  // Both on the plane: the segment lies in it (or the triangle is degenerate): grazing.
+  // Same strict side: no crossing.
+  if (side_a == side_b) return std::nullopt;
+
+  const CGAL::Orientation e0 = CGAL::orientation(ca, cb, cp, cq);
+  const CGAL::Orientation e1 = CGAL::orientation(ca, cb, cq, cr);
+  const CGAL::Orientation e2 = CGAL::orientation(ca, cb, cr, cp);
+  const bool has_positive =
+      e0 == CGAL::POSITIVE || e1 == CGAL::POSITIVE || e2 == CGAL::POSITIVE;
+  const bool has_negative =
+      e0 == CGAL::NEGATIVE || e1 == CGAL::NEGATIVE || e2 == CGAL::NEGATIVE;
+  if (has_positive && has_negative) return std::nullopt;
+
+  /* With n = (q − p) × (r − p), v_x = n · (x − p) is the signed volume (×6) of (p, q, r, x),
+     affine along the segment: v(t) = (1 − t) v_a + t v_b, zero at t = v_a / (v_a − v_b).
+     The point is built from the end nearer the plane, so its error is relative to the
+     short part of the segment. */
+  Crossing crossing;
+  if (side_a == CGAL::COPLANAR) {
+    crossing.t = 0.0;
+    crossing.point = a;
+    return crossing;
+  }
+  if (side_b == CGAL::COPLANAR) {
+    crossing.t = 1.0;
+    crossing.point = b;
+    return crossing;
+  }
+  const Vec3 n = cross(q - p, r - p);
+  const double va = dot(n, a - p);
+  const double vb = dot(n, b - p);
+  const double denom = va - vb;
+  double t = denom != 0.0 ? va / denom : 0.5;  // both rounded to zero: any t is on the plane
+  if (!(t >= 0.0)) t = 0.0;
+  if (!(t <= 1.0)) t = 1.0;
+  crossing.t = t;
+  if (std::abs(va) <= std::abs(vb) || denom == 0.0) {
+    crossing.point = a + t * (b - a);
+  } else {
+    const double s = std::clamp(vb / (vb - va), 0.0, 1.0);
+    crossing.point = b + s * (a - b);
+  }
+  return crossing;
+}
+
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Ericson, Real-Time Collision Detection, §5.1.5: find the Voronoi region of p among the
+  // vertices, edges and face, using only dot products.
+  const Vec3 ab = b - a;
+  const Vec3 ac = c - a;
+  const Vec3 ap = p - a;
+  const double d1 = dot(ab, ap);
+  const double d2 = dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp);
+  const double d4 = dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double den = d1 - d3;
+    return den > 0.0 ? a + (d1 / den) * ab : a;
+  }
+
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp);
+  const double d6 = dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double den = d2 - d6;
+    return den > 0.0 ? a + (d2 / den) * ac : a;
+  }
+
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double den = (d4 - d3) + (d5 - d6);
+    return den > 0.0 ? b + ((d4 - d3) / den) * (c - b) : b;
+  }
+
+  const double sum = va + vb + vc;
+  // A (nearly) degenerate triangle has no interior to project on: use its edges.
+  if (!(sum > 0.0) || !std::isfinite(sum)) return nearest_of_edges(p, a, b, c);
+  const double v = vb / sum;
+  const double w = vc / sum;
+  return a + v * ab + w * ac;
+}
+
+Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return normalized(cross(b - a, c - a));
+}
+
+void sort_and_merge_hits(std::vector<SurfaceHit>& hits, double merge_distance) {
+  std::sort(hits.begin(), hits.end(), [](const SurfaceHit& x, const SurfaceHit& y) {
+    if (x.t != y.t) return x.t < y.t;
+    return x.primitive < y.primitive;
+  });
+  const double merge2 = merge_distance * merge_distance;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    bool duplicate = kept > 0 && squared_distance(hits[i].point, hits[kept - 1].point) <= merge2;
+    for (std::size_t k = 0; k < kept && !duplicate; ++k)
+      duplicate = hits[k].primitive == hits[i].primitive;
+    if (!duplicate) hits[kept++] = hits[i];
+  }
+  hits.resize(kept);
+}
+
+VertexTriangles vertex_triangles(const TriangleMesh& mesh) {
+  VertexTriangles adj;
+  adj.offsets.assign(mesh.vertices.size() + 1, 0);
+  for (const auto& tri : mesh.triangles)
+    for (std::uint32_t v : tri) ++adj.offsets[v + 1];
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) adj.offsets[v + 1] += adj.offsets[v];
+  adj.triangles.resize(adj.offsets.back());
+  std::vector<std::uint32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1);
+  // Triangles in ascending order, so each row comes out sorted.
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t]) adj.triangles[fill[v]++] = t;
+  return adj;
+}
+
+std::vector<Vec3> farthest_point_initial_points(const TriangleMesh& mesh,
+                                                std::size_t per_component, std::uint64_t seed) {
+  std::vector<Vec3> points;
+  if (per_component == 0 || mesh.triangles.empty()) return points;
+  const std::vector<std::uint32_t> component = component_ids(mesh);
+  const std::uint32_t count = *std::max_element(component.begin(), component.end()) + 1;
+  std::vector<std::vector<std::uint32_t>> members(count);
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t]) members[component[t]].push_back(v);
+
+  std::vector<double> nearest2;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    std::vector<std::uint32_t>& verts = members[k];
+    std::sort(verts.begin(), verts.end());
+    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    // One generator per component, so adding a component does not move the others' points.
+    // The golden-ratio constant spreads consecutive component ids over the seed space.
+    std::mt19937_64 rng(seed + 0x9E3779B97F4A7C15ull * (k + 1));
+    // Modulo rather than std::uniform_int_distribution: the latter's output is not specified
+    // by the standard, and the sample must be the same with every standard library.
+    std::size_t pick = static_cast<std::size_t>(rng() % verts.size());
+    nearest2.assign(verts.size(), std::numeric_limits<double>::infinity());
+    for (std::size_t n = 0; n < per_component; ++n) {
+      const Vec3 chosen = mesh.vertices[verts[pick]];
+      points.push_back(chosen);
+      std::size_t farthest = 0;
+      double farthest2 = -1.0;
+      for (std::size_t i = 0; i < verts.size(); ++i) {
+        nearest2[i] = std::min(nearest2[i], squared_distance(mesh.vertices[verts[i]], chosen));
+        if (nearest2[i] > farthest2) {
+          farthest2 = nearest2[i];
+          farthest = i;
+        }
+      }
+      if (!(farthest2 > 0.0)) break;  // every vertex position of the component is taken
+      pick = farthest;
+    }
+  }
+  return points;
+}
+
+std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing) {
+  if (!(spacing > 0.0) || !std::isfinite(spacing))
+    throw InvalidInputError("surface_samples: spacing must be positive and finite");
+  // 1e9 points are 24 GB of coordinates: a spacing that small is a caller's mistake, and
+  // failing early beats exhausting memory.
+  constexpr double kMaxSamples = 1e9;
+  std::vector<std::uint32_t> subdivisions(mesh.triangles.size());
+  double total = static_cast<double>(mesh.vertices.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3& a = mesh.vertices[tri[0]];
+    const Vec3& b = mesh.vertices[tri[1]];
+    const Vec3& c = mesh.vertices[tri[2]];
+    const double longest =
+        std::max({distance(a, b), distance(b, c), distance(c, a)});
+    const double n = std::max(1.0, std::ceil(longest / spacing));
+    total += 0.5 * (n + 1.0) * (n + 2.0);
+    if (total > kMaxSamples)
+      throw InvalidInputError("surface_samples: spacing too small (over 1e9 samples)");
+    subdivisions[t] = static_cast<std::uint32_t>(n);
+  }
+
+  std::vector<Vec3> samples;
+  samples.reserve(static_cast<std::size_t>(total));
+  std::vector<char> used(mesh.vertices.size(), 0);
+  for (const auto& tri : mesh.triangles)
+    for (std::uint32_t v : tri) used[v] = 1;
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    if (used[v]) samples.push_back(mesh.vertices[v]);
+
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const std::uint32_t n = subdivisions[t];
+    if (n < 2) continue;  // the corners alone
+    const auto& tri = mesh.triangles[t];
+    const Vec3& a = mesh.vertices[tri[0]];
+    const Vec3 ab = mesh.vertices[tri[1]] - a;
+    const Vec3 ac = mesh.vertices[tri[2]] - a;
+    const double inv = 1.0 / n;
+    for (std::uint32_t i = 0; i <= n; ++i) {
+      for (std::uint32_t j = 0; i + j <= n; ++j) {
+        const bool corner = (i == 0 && j == 0) || i == n || j == n;
+        if (corner) continue;
+        samples.push_back(a + (i * inv) * ab + (j * inv) * ac);
+      }
+    }
+  }
+  return samples;
+}
+
+std::optional<SurfaceTopology> mesh_surface_topology(const TriangleMesh& mesh) {
+  const MeshTopology topo = analyze_topology(mesh);
+  SurfaceTopology result;
+  for (const ComponentTopology& c : topo.components) {
+    if (!c.closed_manifold()) return std::nullopt;
+    result.component_genus.push_back(c.genus());
+  }
+  return result;
+}
+
+void validate_mesh(const TriangleMesh& mesh, const std::string& who) {
+  if (mesh.triangles.empty()) throw InvalidInputError(who + ": the mesh has no triangle");
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t])
+      if (v >= mesh.vertices.size())
+        throw InvalidInputError(who + ": vertex index out of range in triangle " +
+                                    std::to_string(t),
+                                static_cast<std::int64_t>(t), static_cast<std::int64_t>(v));
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    if (!is_finite(mesh.vertices[v]))
+      throw InvalidInputError(who + ": non-finite coordinate at vertex " + std::to_string(v),
+                              -1, static_cast<std::int64_t>(v));
+}
+
+MeshOracleBase::MeshOracleBase(TriangleMesh mesh, const std::string& who)
+    : mesh_(std::move(mesh)) {
+  validate_mesh(mesh_, who);
+  box_ = rdmesh::bounding_box(mesh_);
+  area_ = surface_area(mesh_);
+  merge_distance_ = 1e-10 * box_.diagonal();
+  topology_ = mesh_surface_topology(mesh_);
+  normals_.reserve(mesh_.triangles.size());
+  for (const auto& tri : mesh_.triangles)
+    normals_.push_back(
+        triangle_normal(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]));
+}
+
+std::vector<Vec3> MeshOracleBase::initial_points(std::size_t per_component,
+                                                 std::uint64_t seed) const {
+  return farthest_point_initial_points(mesh_, per_component, seed);
+}
+
+std::vector<Vec3> MeshOracleBase::surface_samples(double spacing) const {
+  return mesh_surface_samples(mesh_, spacing);
+}
+
+std::string MeshOracleBase::size_text() const {
+  return std::to_string(mesh_.vertices.size()) + " vertices, " +
+         std::to_string(mesh_.triangles.size()) + " triangles";
+}
+
+}  // namespace rdmesh::mesh_queries

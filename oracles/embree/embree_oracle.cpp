@@ -1,1 +1,328 @@
-// placeholder: being written
+// The production mesh oracle: Embree's single-precision BVH finds candidate triangles,
+// every candidate is re-examined in double precision with exact-predicate classification
+// (mesh_queries::segment_triangle_crossing), so reported points lie on the input triangles
+// to double accuracy and hit/no-hit decisions are those of exact arithmetic on the
+// candidates Embree proposes.
+//
+// Why a float BVH can be trusted as a candidate generator:
+//  - the input is recentred on its bounding box centre before the float conversion, which
+//    halves the magnitude of the coordinates and so the conversion error;
+//  - RTC_SCENE_FLAG_ROBUST makes Embree's float test watertight-ish across shared edges
+//    (NOTES.md: default flags once reported a hit through an edge 0.066 × diagonal too far);
+//  - the float ray is extended past both ends of the segment by more than the float error,
+//    so a crossing near an end is still proposed; the double test then decides;
+//  - when a proposed triangle fails in double (float said "inside", double says "just
+//    outside", near an edge or a vertex), the triangles around its vertices are tried;
+//  - the filter callback rejects every candidate, so Embree proposes them all and the
+//    answer never depends on the order or the float t of the candidates.
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "mesh_queries.h"
+#include "rdmesh/errors.h"
+#include "rdmesh/mesh_oracles.h"
+
+namespace rdmesh {
+namespace {
+
+// Absolute slack, in units of the half diagonal of the box, covering the float error of the
+// recentred vertices and query (≤ 2^-24 relative each) plus Embree's own arithmetic error
+// in robust mode (a few ulps): 16 ulps of the largest coordinate, with a wide margin.
+constexpr double kFloatSlackUlps = 16.0;
+// Relative extension of the float ray past each end of the segment (the brief's 1e-6),
+// added to the absolute slack so long segments lose nothing to the rounding of t either.
+constexpr double kRelativeRayExtension = 1e-6;
+
+// Errors reported by Embree through the device callback. The callback may run on any
+// thread, hence the mutex; only the first error is kept (later ones are consequences).
+struct DeviceErrors {
+  std::mutex mutex;
+  RTCError code = RTC_ERROR_NONE;
+  std::string message;
+
+  static void record(void* user, RTCError code, const char* text) {
+    auto* self = static_cast<DeviceErrors*>(user);
+    const std::lock_guard<std::mutex> lock(self->mutex);
+    if (self->code != RTC_ERROR_NONE) return;
+    self->code = code;
+    self->message = text ? text : "unknown error";
+  }
+  std::string text() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    return message + " (RTCError " + std::to_string(static_cast<int>(code)) + ")";
+  }
+  bool failed() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    return code != RTC_ERROR_NONE;
+  }
+};
+
+struct DeviceDeleter {
+  void operator()(RTCDevice d) const { rtcReleaseDevice(d); }
+};
+struct SceneDeleter {
+  void operator()(RTCScene s) const { rtcReleaseScene(s); }
+};
+using DevicePtr = std::unique_ptr<RTCDeviceTy, DeviceDeleter>;
+using ScenePtr = std::unique_ptr<RTCSceneTy, SceneDeleter>;
+
+class EmbreeOracle;
+
+// One segment query. Standard layout with the Embree context first: Embree passes the
+// filter a pointer to `context`, which is then a pointer to the whole query.
+struct SegmentQuery {
+  RTCIntersectContext context;
+  const EmbreeOracle* oracle;
+  Vec3 source;
+  Vec3 target;
+  std::vector<SurfaceHit>* hits;
+  // Triangles already examined in double, with the outcome: each is examined once per
+  // query, whether proposed by Embree or tried as the neighbour of a candidate.
+  std::vector<std::pair<std::uint32_t, bool>>* examined;
+  // Candidates Embree proposed, each handled once.
+  std::vector<std::uint32_t>* expanded;
+};
+static_assert(std::is_standard_layout_v<SegmentQuery>);
+
+// One closest-point query, carried through Embree's user pointer.
+struct PointQuery {
+  const EmbreeOracle* oracle;
+  Vec3 p;
+  double best2 = std::numeric_limits<double>::infinity();
+  Vec3 best_point;
+  std::uint32_t best_triangle = std::numeric_limits<std::uint32_t>::max();
+};
+
+class EmbreeOracle final : public mesh_queries::MeshOracleBase {
+ public:
+  EmbreeOracle(TriangleMesh input, const EmbreeOracleOptions& options)
+      : MeshOracleBase(std::move(input), "make_embree_oracle"),
+        errors_(std::make_unique<DeviceErrors>()) {
+    const TriangleMesh& m = mesh();
+    center_ = bounding_box().center();
+    const Box3 box = bounding_box();
+    const double half_extent = 0.5 * box.diagonal();
+    float_slack_ = kFloatSlackUlps * std::ldexp(half_extent, -24);
+    adjacency_ = mesh_queries::vertex_triangles(m);
+
+    const std::string config =
+        options.threads > 0 ? "threads=" + std::to_string(options.threads) : std::string();
+    device_.reset(rtcNewDevice(config.empty() ? nullptr : config.c_str()));
+    if (!device_) {
+      throw OracleError("make_embree_oracle: cannot create the Embree device (RTCError " +
+                        std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+    }
+    rtcSetDeviceErrorFunction(device_.get(), &DeviceErrors::record, errors_.get());
+
+    scene_.reset(rtcNewScene(device_.get()));
+    if (!scene_) throw OracleError("make_embree_oracle: cannot create the scene: " + errors_->text());
+    rtcSetSceneFlags(scene_.get(),
+                     RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    rtcSetSceneBuildQuality(scene_.get(), RTC_BUILD_QUALITY_HIGH);
+
+    RTCGeometry geometry = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (!geometry)
+      throw OracleError("make_embree_oracle: cannot create the geometry: " + errors_->text());
+    // Embree allocates new buffers with the padding its SSE loads need.
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+        m.vertices.size()));
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+        m.triangles.size()));
+    if (!vertices || !indices) {
+      rtcReleaseGeometry(geometry);
+      throw OracleError("make_embree_oracle: cannot allocate the buffers: " + errors_->text());
+    }
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      const Vec3 p = m.vertices[v] - center_;
+      vertices[3 * v + 0] = static_cast<float>(p.x);
+      vertices[3 * v + 1] = static_cast<float>(p.y);
+      vertices[3 * v + 2] = static_cast<float>(p.z);
+    }
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k) indices[3 * t + k] = m.triangles[t][k];
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(scene_.get(), geometry);
+    rtcReleaseGeometry(geometry);  // the scene holds it now
+    rtcCommitScene(scene_.get());
+    if (errors_->failed())
+      throw OracleError("make_embree_oracle: building the scene failed: " + errors_->text());
+  }
+
+  std::optional<SurfaceHit> first_hit(const Segment3& segment) const override {
+    std::vector<SurfaceHit> hits;
+    collect(segment, hits);
+    if (hits.empty()) return std::nullopt;
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < hits.size(); ++i)
+      if (hits[i].t < hits[best].t ||
+          (hits[i].t == hits[best].t && hits[i].primitive < hits[best].primitive))
+        best = i;
+    return hits[best];
+  }
+
+  void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
+    hits.clear();
+    collect(segment, hits);
+    mesh_queries::sort_and_merge_hits(hits, merge_distance());
+  }
+
+  ClosestPoint closest_point(const Vec3& p) const override {
+    PointQuery data;
+    data.oracle = this;
+    data.p = p;
+    RTCPointQuery query;
+    const Vec3 local = p - center_;
+    query.x = static_cast<float>(local.x);
+    query.y = static_cast<float>(local.y);
+    query.z = static_cast<float>(local.z);
+    query.time = 0.0f;
+    query.radius = std::numeric_limits<float>::infinity();
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    rtcPointQuery(scene_.get(), &query, &context, &EmbreeOracle::point_callback, &data);
+    ClosestPoint result;
+    if (data.best_triangle == std::numeric_limits<std::uint32_t>::max()) {
+      // Cannot happen with at least one triangle (validated); kept as a safe answer.
+      result.point = p;
+      result.distance = std::numeric_limits<double>::infinity();
+      return result;
+    }
+    result.point = data.best_point;
+    result.distance = std::sqrt(data.best2);
+    result.primitive = data.best_triangle;
+    result.normal = normal_of(data.best_triangle);
+    return result;
+  }
+
+  std::string description() const override { return "embree: mesh of " + size_text(); }
+
+ private:
+  // Crossings of the segment, one per triangle, unsorted.
+  void collect(const Segment3& segment, std::vector<SurfaceHit>& hits) const {
+    const Vec3 d = segment.target - segment.source;
+    const double length = norm(d);
+    if (!(length > 0.0)) return;  // a point: "meets" only tangentially, grazing
+
+    std::vector<std::pair<std::uint32_t, bool>> examined;
+    std::vector<std::uint32_t> expanded;
+    SegmentQuery query;
+    rtcInitIntersectContext(&query.context);
+    query.context.filter = &EmbreeOracle::filter_callback;
+    query.oracle = this;
+    query.source = segment.source;
+    query.target = segment.target;
+    query.hits = &hits;
+    query.examined = &examined;
+    query.expanded = &expanded;
+
+    // Ray = the segment extended by `e` (in units of t) at both ends.
+    const double e = kRelativeRayExtension + float_slack_ / length;
+    const Vec3 origin = (segment.source - center_) - e * d;
+    RTCRayHit ray_hit;
+    ray_hit.ray.org_x = static_cast<float>(origin.x);
+    ray_hit.ray.org_y = static_cast<float>(origin.y);
+    ray_hit.ray.org_z = static_cast<float>(origin.z);
+    ray_hit.ray.dir_x = static_cast<float>(d.x);
+    ray_hit.ray.dir_y = static_cast<float>(d.y);
+    ray_hit.ray.dir_z = static_cast<float>(d.z);
+    ray_hit.ray.tnear = 0.0f;
+    ray_hit.ray.tfar = static_cast<float>(1.0 + 2.0 * e);
+    ray_hit.ray.time = 0.0f;
+    ray_hit.ray.mask = std::numeric_limits<unsigned>::max();
+    ray_hit.ray.id = 0;
+    ray_hit.ray.flags = 0;
+    ray_hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    ray_hit.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    ray_hit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_.get(), &query.context, &ray_hit);
+  }
+
+  // Examines triangle `t` in double (once per query); true when it crosses the segment.
+  bool examine(SegmentQuery& q, std::uint32_t t) const {
+    for (const auto& [seen, crossed] : *q.examined)
+      if (seen == t) return crossed;
+    const TriangleMesh& m = mesh();
+    const auto& tri = m.triangles[t];
+    const std::optional<mesh_queries::Crossing> crossing = mesh_queries::segment_triangle_crossing(
+        q.source, q.target, m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]]);
+    q.examined->emplace_back(t, crossing.has_value());
+    if (!crossing) return false;
+    SurfaceHit hit;
+    hit.point = crossing->point;
+    hit.t = crossing->t;
+    hit.normal = normal_of(t);
+    hit.primitive = t;
+    q.hits->push_back(hit);
+    return true;
+  }
+
+  // A candidate from Embree: examine it; if it fails in double, its neighbourhood (every
+  // triangle sharing a vertex with it) may hold the crossing the float test saw.
+  void examine_candidate(SegmentQuery& q, std::uint32_t t) const {
+    if (std::find(q.expanded->begin(), q.expanded->end(), t) != q.expanded->end()) return;
+    q.expanded->push_back(t);
+    if (examine(q, t)) return;
+    for (std::uint32_t v : mesh().triangles[t])
+      for (std::uint32_t i = adjacency_.offsets[v]; i < adjacency_.offsets[v + 1]; ++i)
+        examine(q, adjacency_.triangles[i]);
+  }
+
+  static void filter_callback(const RTCFilterFunctionNArguments* args) {
+    auto* q = reinterpret_cast<SegmentQuery*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] == 0) continue;
+      q->oracle->examine_candidate(*q, RTCHitN_primID(args->hit, args->N, i));
+      args->valid[i] = 0;  // reject, so Embree keeps proposing candidates
+    }
+  }
+
+  static bool point_callback(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<PointQuery*>(args->userPtr);
+    const EmbreeOracle& self = *q->oracle;
+    const TriangleMesh& m = self.mesh();
+    const std::uint32_t t = args->primID;
+    const auto& tri = m.triangles[t];
+    const Vec3 c = mesh_queries::closest_point_on_triangle(
+        q->p, m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]]);
+    const double d2 = squared_distance(q->p, c);
+    if (!(d2 < q->best2 || (d2 == q->best2 && t < q->best_triangle))) return false;
+    q->best2 = d2;
+    q->best_point = c;
+    q->best_triangle = t;
+    // Shrink the search sphere to the best double distance plus the float slack: a triangle
+    // whose float box lies a little farther than its double distance must still be visited.
+    const float radius = static_cast<float>(std::sqrt(d2) + 2.0 * self.float_slack_);
+    if (radius < args->query->radius) {
+      args->query->radius = radius;
+      return true;
+    }
+    return false;
+  }
+
+  std::unique_ptr<DeviceErrors> errors_;  // outlives the device (declared first)
+  DevicePtr device_;
+  ScenePtr scene_;
+  Vec3 center_;
+  double float_slack_ = 0.0;
+  mesh_queries::VertexTriangles adjacency_;
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceOracle> make_embree_oracle(TriangleMesh mesh,
+                                                  const EmbreeOracleOptions& options) {
+  return std::make_unique<EmbreeOracle>(std::move(mesh), options);
+}
+
+}  // namespace rdmesh

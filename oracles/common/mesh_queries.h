@@ -1,0 +1,122 @@
+#pragma once
+// Geometry shared by the two mesh oracles (Embree and CGAL AABB tree): the double-precision
+// segment–triangle crossing classified with exact predicates, point–triangle closest point,
+// hit deduplication, vertex→triangle adjacency, and the queries that do not need a spatial
+// index (initial points, surface samples, area, topology). Internal to the oracle targets:
+// no public header includes this one.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rdmesh/mesh.h"
+#include "rdmesh/oracle.h"
+
+namespace rdmesh::mesh_queries {
+
+/// Where the closed segment [a, b] crosses the closed triangle (p, q, r).
+struct Crossing {
+  double t = 0.0;  ///< a + t (b − a), t ∈ [0, 1]
+  Vec3 point;
+};
+
+/// The crossing of segment [a, b] with triangle (p, q, r), if any.
+///
+/// Classification (exact, CGAL::orientation on Epick): a and b are on opposite sides of
+/// the triangle's plane, or exactly one of them is on it, and the line (a, b) does not
+/// pass strictly outside one edge while strictly inside another, i.e. orient(a,b,p,q),
+/// orient(a,b,q,r), orient(a,b,r,p) are not of strictly mixed signs. Crossings through an
+/// edge or a vertex count (both triangles of an edge report them). A segment in the plane
+/// of the triangle (both ends on it), or a degenerate triangle, gives no crossing (grazing).
+///
+/// Construction (double): t = v_a / (v_a − v_b) with v_x the signed volume of (p, q, r, x),
+/// clamped to [0, 1] and exactly 0 or 1 when an end is exactly on the plane; the point
+/// a + t (b − a) lies on the plane to rounding.
+std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, const Vec3& p,
+                                                  const Vec3& q, const Vec3& r);
+
+/// The point of the closed triangle (a, b, c) nearest to `p` (Ericson, Real-Time Collision
+/// Detection §5.1.5, by Voronoi regions), in double. Degenerate triangles fall back to the
+/// nearest of their three edges.
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+/// (b − a) × (c − a) normalised: the outward normal of a triangle oriented as the mesh
+/// orients it; the zero vector for a degenerate triangle.
+Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c);
+
+/// Sorts `hits` by t and reports each physical crossing once: a hit is dropped when its
+/// triangle already produced a hit, or when it is within `merge_distance` of the previous
+/// kept hit (a crossing through an edge or a vertex is found on every triangle around it).
+/// Ties in t are broken by primitive id, so the result does not depend on the input order.
+void sort_and_merge_hits(std::vector<SurfaceHit>& hits, double merge_distance);
+
+/// Triangles around each vertex, in compressed-row form: the triangles of vertex v are
+/// `triangles[offsets[v] .. offsets[v+1])`, ascending.
+struct VertexTriangles {
+  std::vector<std::uint32_t> offsets;
+  std::vector<std::uint32_t> triangles;
+};
+VertexTriangles vertex_triangles(const TriangleMesh& mesh);
+
+/// Farthest-point sampling over the vertices of each edge-connected component: the first
+/// point of a component is a vertex picked by std::mt19937_64 seeded with `seed` (mixed
+/// with the component id), then each next point is the vertex farthest from those already
+/// picked. Fewer than `per_component` points only when the component has fewer distinct
+/// vertex positions. Components in order of their first triangle.
+std::vector<Vec3> farthest_point_initial_points(const TriangleMesh& mesh,
+                                                std::size_t per_component, std::uint64_t seed);
+
+/// All vertices of `mesh` (used by a triangle) followed by, for each triangle, the points
+/// of its barycentric grid with n = ceil(longest edge / spacing) subdivisions (the corners
+/// excepted). Every point of the mesh is within spacing / √3 of a sample: a point of a grid
+/// cell (a copy of the triangle scaled by 1/n, longest edge ≤ spacing) is at most the
+/// cell's longest edge / √3 from one of its corners. Points on an edge shared by two
+/// triangles may appear twice. Deterministic.
+/// \throws InvalidInputError unless spacing > 0 and finite.
+std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing);
+
+/// Genus of each component, or nullopt when a component is not a closed manifold (then
+/// genus is not defined by χ alone).
+std::optional<SurfaceTopology> mesh_surface_topology(const TriangleMesh& mesh);
+
+/// Throws InvalidInputError (with the face id) when `mesh` has no triangle, an index out of
+/// range or a non-finite coordinate (with the vertex id).
+void validate_mesh(const TriangleMesh& mesh, const std::string& who);
+
+/// The part of SurfaceOracle that needs no spatial index, shared by the mesh oracles.
+/// Holds the mesh and the quantities computed once from it.
+class MeshOracleBase : public SurfaceOracle {
+ public:
+  /// \throws InvalidInputError (see validate_mesh).
+  MeshOracleBase(TriangleMesh mesh, const std::string& who);
+
+  Box3 bounding_box() const override { return box_; }
+  std::vector<Vec3> initial_points(std::size_t per_component,
+                                   std::uint64_t seed) const override;
+  std::vector<Vec3> surface_samples(double spacing) const override;
+  double area() const override { return area_; }
+  std::optional<SurfaceTopology> topology() const override { return topology_; }
+
+  const TriangleMesh& mesh() const { return mesh_; }
+
+ protected:
+  /// Hits closer than this are one physical crossing: 1e-10 × the bounding box diagonal,
+  /// far above the rounding of a crossing recomputed on two triangles of one edge (~1e-16
+  /// relative) and far below any feature a mesher resolves.
+  double merge_distance() const { return merge_distance_; }
+  /// Unit normal of input triangle `t`, as oriented.
+  Vec3 normal_of(std::uint32_t t) const { return normals_[t]; }
+  std::string size_text() const;
+
+ private:
+  TriangleMesh mesh_;
+  Box3 box_;
+  double area_ = 0.0;
+  double merge_distance_ = 0.0;
+  std::optional<SurfaceTopology> topology_;
+  std::vector<Vec3> normals_;
+};
+
+}  // namespace rdmesh::mesh_queries
