@@ -19,6 +19,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -41,6 +42,14 @@ constexpr double kFloatSlackUlps = 16.0;
 // Relative extension of the float ray past each end of the segment (the brief's 1e-6),
 // added to the absolute slack so long segments lose nothing to the rounding of t either.
 constexpr double kRelativeRayExtension = 1e-6;
+
+// First closest-point search sphere, as a fraction of the box diagonal, and its growth
+// factor per pass: on elephant, 1% of the diagonal holds the answer for the points near S
+// the mesher and the certificate ask about; ×8 reaches the whole box in three passes.
+constexpr double kFirstSearchRadius = 0.01;
+constexpr float kRadiusGrowth = 8.0f;
+// Beyond this a finite radius cannot be grown further without overflow; all space instead.
+constexpr float kMaxFiniteRadius = 1e30f;
 
 // Errors reported by Embree through the device callback. The callback may run on any
 // thread, hence the mutex; only the first error is kept (later ones are consequences).
@@ -75,6 +84,31 @@ struct SceneDeleter {
 using DevicePtr = std::unique_ptr<RTCDeviceTy, DeviceDeleter>;
 using ScenePtr = std::unique_ptr<RTCSceneTy, SceneDeleter>;
 
+// A push-only buffer that lives on the stack up to N elements, then on the heap: a segment
+// query meets a handful of triangles (measured on elephant: ~1 on short segments, ~3 on
+// chords), and a heap allocation per query cost ~15% of the query time.
+template <class T, std::size_t N>
+class SmallBuffer {
+ public:
+  void push_back(const T& v) {
+    if (size_ < N) {
+      inline_[size_++] = v;
+    } else {
+      if (heap_.empty()) heap_.assign(inline_.begin(), inline_.end());
+      heap_.push_back(v);
+      ++size_;
+    }
+  }
+  const T* begin() const { return size_ <= N ? inline_.data() : heap_.data(); }
+  const T* end() const { return begin() + size_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  std::array<T, N> inline_;
+  std::size_t size_ = 0;
+  std::vector<T> heap_;
+};
+
 class EmbreeOracle;
 
 // One segment query. Standard layout with the Embree context first: Embree passes the
@@ -84,12 +118,15 @@ struct SegmentQuery {
   const EmbreeOracle* oracle;
   Vec3 source;
   Vec3 target;
+  // Where crossings go: every one into `hits` (all_hits), or only the first into `best`
+  // (first_hit: smallest t, then smallest triangle id, whatever the order of discovery).
   std::vector<SurfaceHit>* hits;
+  std::optional<SurfaceHit>* best;
   // Triangles already examined in double, with the outcome: each is examined once per
   // query, whether proposed by Embree or tried as the neighbour of a candidate.
-  std::vector<std::pair<std::uint32_t, bool>>* examined;
+  SmallBuffer<std::pair<std::uint32_t, bool>, 32>* examined;
   // Candidates Embree proposed, each handled once.
-  std::vector<std::uint32_t>* expanded;
+  SmallBuffer<std::uint32_t, 16>* expanded;
 };
 static_assert(std::is_standard_layout_v<SegmentQuery>);
 
@@ -112,6 +149,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     const Box3 box = bounding_box();
     const double half_extent = 0.5 * box.diagonal();
     float_slack_ = kFloatSlackUlps * std::ldexp(half_extent, -24);
+    first_radius_ = static_cast<float>(kFirstSearchRadius * box.diagonal() + 2.0 * float_slack_);
     adjacency_ = mesh_queries::vertex_triangles(m);
 
     const std::string config =
@@ -160,20 +198,14 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
   }
 
   std::optional<SurfaceHit> first_hit(const Segment3& segment) const override {
-    std::vector<SurfaceHit> hits;
-    collect(segment, hits);
-    if (hits.empty()) return std::nullopt;
-    std::size_t best = 0;
-    for (std::size_t i = 1; i < hits.size(); ++i)
-      if (hits[i].t < hits[best].t ||
-          (hits[i].t == hits[best].t && hits[i].primitive < hits[best].primitive))
-        best = i;
-    return hits[best];
+    std::optional<SurfaceHit> best;
+    collect(segment, nullptr, &best);
+    return best;
   }
 
   void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
     hits.clear();
-    collect(segment, hits);
+    collect(segment, &hits, nullptr);
     mesh_queries::sort_and_merge_hits(hits, merge_distance());
   }
 
@@ -187,10 +219,29 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     query.y = static_cast<float>(local.y);
     query.z = static_cast<float>(local.z);
     query.time = 0.0f;
-    query.radius = std::numeric_limits<float>::infinity();
     RTCPointQueryContext context;
     rtcInitPointQueryContext(&context);
-    rtcPointQuery(scene_.get(), &query, &context, &EmbreeOracle::point_callback, &data);
+    /* Growing search spheres. Started at infinity, Embree visits ~50 triangles per query on
+       elephant before the radius has shrunk; most queries (refinement, certification) are
+       near S, so a small sphere first, then ×8, then all of space. A pass is conclusive
+       when it found a triangle at distance d with d + 2·slack within its radius: every
+       triangle closer than d has its float box within d + slack, so it was visited. When a
+       pass found a triangle but is not conclusive, one more pass at d + 2·slack is. */
+    float radius = first_radius_;
+    for (;;) {
+      query.radius = radius;
+      rtcPointQuery(scene_.get(), &query, &context, &EmbreeOracle::point_callback, &data);
+      if (data.best_triangle != std::numeric_limits<std::uint32_t>::max()) {
+        const double needed = std::sqrt(data.best2) + 2.0 * float_slack_;
+        if (needed <= radius) break;
+        radius = std::nextafter(static_cast<float>(needed), std::numeric_limits<float>::infinity());
+      } else if (std::isinf(radius)) {
+        break;
+      } else {
+        radius = radius < kMaxFiniteRadius ? radius * kRadiusGrowth
+                                           : std::numeric_limits<float>::infinity();
+      }
+    }
     ClosestPoint result;
     if (data.best_triangle == std::numeric_limits<std::uint32_t>::max()) {
       // Cannot happen with at least one triangle (validated); kept as a safe answer.
@@ -208,21 +259,24 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
   std::string description() const override { return "embree: mesh of " + size_text(); }
 
  private:
-  // Crossings of the segment, one per triangle, unsorted.
-  void collect(const Segment3& segment, std::vector<SurfaceHit>& hits) const {
+  // Crossings of the segment, one per triangle, unsorted, into `hits`; or the first one
+  // into `best`.
+  void collect(const Segment3& segment, std::vector<SurfaceHit>* hits,
+               std::optional<SurfaceHit>* best) const {
     const Vec3 d = segment.target - segment.source;
     const double length = norm(d);
     if (!(length > 0.0)) return;  // a point: "meets" only tangentially, grazing
 
-    std::vector<std::pair<std::uint32_t, bool>> examined;
-    std::vector<std::uint32_t> expanded;
+    SmallBuffer<std::pair<std::uint32_t, bool>, 32> examined;
+    SmallBuffer<std::uint32_t, 16> expanded;
     SegmentQuery query;
     rtcInitIntersectContext(&query.context);
     query.context.filter = &EmbreeOracle::filter_callback;
     query.oracle = this;
     query.source = segment.source;
     query.target = segment.target;
-    query.hits = &hits;
+    query.hits = hits;
+    query.best = best;
     query.examined = &examined;
     query.expanded = &expanded;
 
@@ -256,14 +310,19 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     const auto& tri = m.triangles[t];
     const std::optional<mesh_queries::Crossing> crossing = mesh_queries::segment_triangle_crossing(
         q.source, q.target, m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]]);
-    q.examined->emplace_back(t, crossing.has_value());
+    q.examined->push_back({t, crossing.has_value()});
     if (!crossing) return false;
     SurfaceHit hit;
     hit.point = crossing->point;
     hit.t = crossing->t;
     hit.normal = normal_of(t);
     hit.primitive = t;
-    q.hits->push_back(hit);
+    if (q.hits) {
+      q.hits->push_back(hit);
+    } else if (!*q.best || hit.t < (*q.best)->t ||
+               (hit.t == (*q.best)->t && hit.primitive < (*q.best)->primitive)) {
+      *q.best = hit;
+    }
     return true;
   }
 
@@ -315,6 +374,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
   ScenePtr scene_;
   Vec3 center_;
   double float_slack_ = 0.0;
+  float first_radius_ = 0.0f;  // first closest-point search sphere
   mesh_queries::VertexTriangles adjacency_;
 };
 

@@ -165,12 +165,12 @@ void ellipsoid_hits(const ImplicitShape& s, const Vec3& p0, const Vec3& p1,
    set and sign as the quartic f, but well conditioned (g is 1-Lipschitz, no squaring), so
    the bisected point is on the surface to the rounding of g. */
 double torus_distance(double a, double b, const Vec3& p) {
-  const double rho = std::hypot(p.x, p.y);
-  return std::hypot(rho - a, p.z) - b;
+  const double rho = std::sqrt(p.x * p.x + p.y * p.y);
+  return std::sqrt((rho - a) * (rho - a) + p.z * p.z) - b;
 }
 
 Vec3 torus_normal(double a, const Vec3& p) {
-  const double rho = std::hypot(p.x, p.y);
+  const double rho = std::sqrt(p.x * p.x + p.y * p.y);
   // Gradient of g: from the nearest point of the tube's centre circle to p.
   const Vec3 on_circle = rho > 0.0 ? Vec3{a * p.x / rho, a * p.y / rho, 0.0} : Vec3{a, 0.0, 0.0};
   return normalized(p - on_circle);
@@ -192,8 +192,11 @@ void torus_hits(const ImplicitShape& s, const Vec3& p0, const Vec3& p1,
   double t0 = 0.0;
   double t1 = 1.0;
   if (!clip_segment({p0, p1}, box, t0, t1)) return;
-  const double dt_max = b / (kTorusStepsPerMinorRadius * length);
-  const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / dt_max)));
+  // Samples at steps of max(|g|, b/8) along the segment (local lengths): g is the exact
+  // distance to the torus, so no root lies within |g| of a sample; where |g| < b/8 the step
+  // is b/8, the bracketing resolution. Far from the torus this takes a few steps instead of
+  // (length / (b/8)).
+  const double min_step = b / kTorusStepsPerMinorRadius;
   auto g = [&](double t) { return torus_distance(a, b, p0 + t * d); };
   double t_prev = t0;
   double g_prev = g(t0);
@@ -203,8 +206,12 @@ void torus_hits(const ImplicitShape& s, const Vec3& p0, const Vec3& p1,
     const Vec3 p = p0;
     out.push_back({0.0, p, torus_normal(a, p)});
   }
-  for (int i = 1; i <= steps; ++i) {
-    const double t_next = i == steps ? t1 : t0 + (t1 - t0) * i / steps;
+  while (t_prev < t1) {
+    const double step = std::max(std::abs(g_prev), min_step) / length;
+    double t_next = std::min(t1, t_prev + step);
+    // A segment some 1e16 times longer than the tube has steps below the resolution of t:
+    // such a query cannot resolve the torus anyway; finish instead of looping forever.
+    if (!(t_next > t_prev)) t_next = t1;
     const double g_next = g(t_next);
     if (g_next == 0.0) {
       out.push_back({t_next, p0 + t_next * d, torus_normal(a, p0 + t_next * d)});
@@ -425,7 +432,7 @@ Vec3 closest_on_ellipsoid(double a, double b, double c, const Vec3& p) {
 }
 
 Vec3 closest_on_torus(double a, double b, const Vec3& p) {
-  const double rho = std::hypot(p.x, p.y);
+  const double rho = std::sqrt(p.x * p.x + p.y * p.y);
   // On the axis every point of the centre circle is nearest; pick the one on +x.
   const Vec3 on_circle = rho > 0.0 ? Vec3{a * p.x / rho, a * p.y / rho, 0.0} : Vec3{a, 0.0, 0.0};
   Vec3 dir = p - on_circle;

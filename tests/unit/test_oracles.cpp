@@ -8,11 +8,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <numbers>
 #include <random>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,6 +19,7 @@
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/mesh_oracles.h"
+#include "test_support.h"
 
 namespace rdmesh {
 namespace {
@@ -30,36 +29,8 @@ constexpr double kPi = std::numbers::pi;
 // ---------------------------------------------------------------------------------------
 // Helpers
 
-// The shared meshes are clean OFF triangle meshes (README of /work/shared/meshes). A local
-// reader keeps these tests independent of the IO module.
-TriangleMesh load_off(const std::string& name) {
-  const std::string path = std::string(RDMESH_MESHES_DIR) + "/" + name;
-  std::ifstream file(path);
-  if (!file) throw std::runtime_error("cannot open " + path);
-  // Drop '#' comments (CGAL writes a few header lines of them), then read tokens.
-  std::string text, line;
-  while (std::getline(file, line)) text += line.substr(0, line.find('#')) + "\n";
-  std::istringstream in(text);
-  std::string header;
-  in >> header;
-  if (header != "OFF") throw std::runtime_error("not an OFF file: " + path);
-  std::size_t nv = 0, nf = 0, ne = 0;
-  in >> nv >> nf >> ne;
-  TriangleMesh mesh;
-  mesh.vertices.resize(nv);
-  for (Vec3& p : mesh.vertices) in >> p.x >> p.y >> p.z;
-  for (std::size_t f = 0; f < nf; ++f) {
-    std::size_t k = 0;
-    in >> k;
-    std::vector<std::uint32_t> idx(k);
-    for (auto& i : idx) in >> i;
-    for (std::size_t j = 1; j + 1 < k; ++j) mesh.triangles.push_back({idx[0], idx[j], idx[j + 1]});
-    std::string rest;
-    std::getline(in, rest);  // optional colour
-  }
-  if (!in) throw std::runtime_error("truncated OFF file: " + path);
-  return mesh;
-}
+// Shared meshes, read and prepared by the IO module.
+TriangleMesh load_off(const std::string& name) { return test::load_shared_mesh(name); }
 
 // Deterministic uniform doubles from a 64-bit generator (std distributions are not
 // specified bit for bit).
@@ -690,6 +661,66 @@ TEST(MeshOracleAgreementTest, EmbreeMatchesAabbOnRandomSegments) {
   EXPECT_LE(all.max_deviation, 1e-9);
 }
 
+// Adversarial segments: through a vertex, an edge midpoint or a point of an edge, in a
+// random direction. Here the segment often only touches S at that point (it "kisses" the
+// fan of a vertex or the dihedral of an edge), a grazing case the contract leaves open:
+// the exact reference reports the touch, Embree's float BVH may propose no candidate.
+// What must hold: every Embree crossing is an AABB crossing (Embree never invents one),
+// and every AABB crossing Embree misses is grazing (on an edge or vertex to 1e-7 diag).
+TEST(MeshOracleAgreementTest, ThroughVerticesAndEdgesEmbreeMissesOnlyGrazingTouches) {
+  std::size_t segments = 0, disagreements = 0;
+  for (const char* name : {"sphere966.off", "elephant.off", "fandisk.off", "cube-meshed.off"}) {
+    const TriangleMesh mesh = load_off(name);
+    const auto embree = make_embree_oracle(mesh);
+    const auto aabb = make_aabb_oracle(mesh);
+    const double diag = embree->bounding_box().diagonal();
+    Random rnd(99);
+    std::vector<SurfaceHit> he, ha;
+    std::size_t missed = 0, missed_not_grazing = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const auto& t = mesh.triangles[rnd.index(mesh.triangles.size())];
+      const Vec3& p = mesh.vertices[t[0]];
+      const Vec3& q = mesh.vertices[t[1]];
+      const Vec3 c = i % 3 == 0 ? p : (i % 3 == 1 ? 0.5 * (p + q) : p + rnd.uniform() * (q - p));
+      const Vec3 d = ((i % 2 == 0) ? 0.5 : 0.01) * diag * rnd.direction();
+      const Segment3 s{c - d, c + d};
+      ++segments;
+      embree->all_hits(s, he);
+      aabb->all_hits(s, ha);
+      std::vector<char> matched(ha.size(), 0);
+      for (const SurfaceHit& h : he) {
+        bool found = false;
+        for (std::size_t k = 0; k < ha.size() && !found; ++k) {
+          if (distance(h.point, ha[k].point) <= 1e-9 * diag) {
+            found = true;
+            matched[k] = 1;
+          }
+        }
+        EXPECT_TRUE(found) << name << " segment " << i << ": Embree crossing at t=" << h.t
+                           << " unknown to the reference";
+      }
+      bool differs = he.size() != ha.size();
+      for (std::size_t k = 0; k < ha.size(); ++k) {
+        if (matched[k]) continue;
+        differs = true;
+        ++missed;
+        const bool grazing = is_grazing(mesh, s, ha[k], 1e-7 * diag);
+        missed_not_grazing += !grazing;
+        EXPECT_TRUE(grazing)
+            << name << " segment " << i << ": Embree misses a non-grazing crossing at t="
+            << ha[k].t;
+      }
+      disagreements += differs;
+    }
+    std::printf("[ adversarial ] %-16s 3000 segments, Embree misses %zu touches (%zu not grazing)\n",
+                name, missed, missed_not_grazing);
+  }
+  std::printf("[ adversarial ] total %zu segments through vertices/edges, %zu disagree (grazing)\n",
+              segments, disagreements);
+  // Touches are a minority even here (measured: 1–3%); many more would mean lost crossings.
+  EXPECT_LT(static_cast<double>(disagreements), 0.05 * static_cast<double>(segments));
+}
+
 TEST(MeshOracleTest, ClosestPointAgreesWithBruteForce) {
   for (const char* name : {"elephant.off", "knot1.off"}) {
     const TriangleMesh mesh = load_off(name);
@@ -789,7 +820,9 @@ TEST(MeshOracleTest, AreaTopologyDescription) {
   EXPECT_EQ(a->topology()->component_genus, std::vector<int>{3});
   EXPECT_NE(e->description().find("embree"), std::string::npos);
   EXPECT_NE(a->description().find("aabb"), std::string::npos);
-  const TriangleMesh open = load_off("mesh_with_border.off");
+  TriangleMesh open;  // a tetrahedron without its last face: three border edges
+  open.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  open.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}};
   EXPECT_FALSE(make_aabb_oracle(open)->topology().has_value());
 }
 
