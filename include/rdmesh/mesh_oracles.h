@@ -21,6 +21,8 @@ struct EmbreeOracleOptions {
 /// proposes is recomputed in double precision on its triangle (and on the triangles around
 /// it when the crossing is near an edge or vertex), classified with exact predicates.
 /// \pre coordinates finite, indices valid (see `prepare_input`).
+/// \throws InvalidInputError if the mesh has no triangle, an index out of range or a
+///         non-finite coordinate (checked once, in linear time).
 /// \throws OracleError if the Embree device or scene cannot be created.
 std::unique_ptr<SurfaceOracle> make_embree_oracle(TriangleMesh mesh,
                                                   const EmbreeOracleOptions& options = {});
@@ -28,6 +30,7 @@ std::unique_ptr<SurfaceOracle> make_embree_oracle(TriangleMesh mesh,
 /// Reference oracle over `mesh` on CGAL's AABB_tree with exact predicates (slower; used by
 /// tests and by independent checks).
 /// \pre coordinates finite, indices valid.
+/// \throws InvalidInputError as make_embree_oracle.
 std::unique_ptr<SurfaceOracle> make_aabb_oracle(TriangleMesh mesh);
 
 }  // namespace rdmesh

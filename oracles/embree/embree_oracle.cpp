@@ -109,6 +109,13 @@ class SmallBuffer {
   std::vector<T> heap_;
 };
 
+// A triangle examined in double during one query, and whether it crosses the segment.
+// Trivial (no default member initialisers) so a SmallBuffer of them costs nothing to create.
+struct Examined {
+  std::uint32_t triangle;
+  bool crosses;
+};
+
 class EmbreeOracle;
 
 // One segment query. Standard layout with the Embree context first: Embree passes the
@@ -124,7 +131,7 @@ struct SegmentQuery {
   std::optional<SurfaceHit>* best;
   // Triangles already examined in double, with the outcome: each is examined once per
   // query, whether proposed by Embree or tried as the neighbour of a candidate.
-  SmallBuffer<std::pair<std::uint32_t, bool>, 32>* examined;
+  SmallBuffer<Examined, 32>* examined;
   // Candidates Embree proposed, each handled once.
   SmallBuffer<std::uint32_t, 16>* expanded;
 };
@@ -267,7 +274,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     const double length = norm(d);
     if (!(length > 0.0)) return;  // a point: "meets" only tangentially, grazing
 
-    SmallBuffer<std::pair<std::uint32_t, bool>, 32> examined;
+    SmallBuffer<Examined, 32> examined;
     SmallBuffer<std::uint32_t, 16> expanded;
     SegmentQuery query;
     rtcInitIntersectContext(&query.context);
@@ -304,8 +311,8 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
 
   // Examines triangle `t` in double (once per query); true when it crosses the segment.
   bool examine(SegmentQuery& q, std::uint32_t t) const {
-    for (const auto& [seen, crossed] : *q.examined)
-      if (seen == t) return crossed;
+    for (const Examined& e : *q.examined)
+      if (e.triangle == t) return e.crosses;
     const TriangleMesh& m = mesh();
     const auto& tri = m.triangles[t];
     const std::optional<mesh_queries::Crossing> crossing = mesh_queries::segment_triangle_crossing(
