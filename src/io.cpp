@@ -628,9 +628,21 @@ PolygonSoup read_stl(const std::string& path, std::uintmax_t file_size) {
     // ASCII. Should CGAL's ASCII parse fail, its binary fallback can only succeed when the
     // binary layout fits the file size, that is for a genuine binary file whose header starts
     // with "solid" and whose triangle count happens to be printable: then its result is right.
-    if (!CGAL::IO::read_STL(is, points, triangles, params))
-      fail_read(path, "not a valid ASCII STL file (a malformed facet, a facet without exactly "
-                      "three vertices, or no endsolid)");
+    // Except that the fallback reports success on a file shorter than the 80-byte header (it
+    // takes it for an empty binary file): trailing spaces, harmless to the ASCII parse, make
+    // that impossible.
+    const char* problem =
+        "not a valid ASCII STL file (a malformed facet, a facet without exactly three "
+        "vertices, or no endsolid)";
+    if (file_size < kStlHeaderBytes) {
+      std::string bytes(static_cast<std::size_t>(file_size), '\0');
+      is.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      bytes.append(kStlHeaderBytes, ' ');
+      std::istringstream memory(std::move(bytes));
+      if (!CGAL::IO::read_STL(memory, points, triangles, params)) fail_read(path, problem);
+    } else if (!CGAL::IO::read_STL(is, points, triangles, params)) {
+      fail_read(path, problem);
+    }
   } else if (solid) {
     // A binary file whose header starts with "solid", as some exporters write: hide the word
     // so that CGAL reads it as binary instead of trying ASCII first.

@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <numeric>
-#include <stdexcept>
+#include <string>
 
+#include "rdmesh/errors.h"
 #include "rdmesh/mesh.h"
 
 namespace rdmesh {
@@ -76,10 +77,14 @@ std::vector<std::uint32_t> label_components(const TriangleMesh& mesh,
 }
 
 void check_indices(const TriangleMesh& mesh) {
-  for (const auto& tri : mesh.triangles)
-    for (std::uint32_t v : tri)
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t])
       if (v >= mesh.vertices.size())
-        throw std::out_of_range("analyze_topology: vertex index out of range");
+        throw InvalidInputError("triangle " + std::to_string(t) + " uses vertex " +
+                                    std::to_string(v) + ", but the mesh has " +
+                                    std::to_string(mesh.vertices.size()) +
+                                    " vertices (index out of range)",
+                                static_cast<std::int64_t>(t), v);
 }
 
 // Number of vertices whose incident triangles do not form a single fan (edge-connected

@@ -1,1 +1,389 @@
-// placeholder: being written
+// Geometry value types (Box3, clip_segment) and the combinatorial analysis of meshes
+// (analyze_topology, component_ids) on generated shapes whose topology is known.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "rdmesh/errors.h"
+#include "rdmesh/geometry.h"
+#include "rdmesh/mesh.h"
+
+namespace rdmesh {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Shapes. All closed ones are oriented with outward normals.
+
+TriangleMesh tetrahedron(Vec3 offset = {}) {
+  TriangleMesh m;
+  m.vertices = {offset + Vec3{0, 0, 0}, offset + Vec3{1, 0, 0}, offset + Vec3{0, 1, 0},
+                offset + Vec3{0, 0, 1}};
+  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+
+TriangleMesh unit_cube(Vec3 offset = {}) {
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.push_back(offset + Vec3{double(i & 1), double((i >> 1) & 1), double((i >> 2) & 1)});
+  m.triangles = {{0, 2, 3}, {0, 3, 1},   // z = 0, normal −z
+                 {4, 5, 7}, {4, 7, 6},   // z = 1
+                 {0, 1, 5}, {0, 5, 4},   // y = 0
+                 {2, 6, 7}, {2, 7, 3},   // y = 1
+                 {0, 4, 6}, {0, 6, 2},   // x = 0
+                 {1, 3, 7}, {1, 7, 5}};  // x = 1
+  return m;
+}
+
+// A torus of revolution around z (radii R > r) as an n × m grid of quads cut in two.
+TriangleMesh torus(int n, int m, double big_r = 2.0, double small_r = 0.5) {
+  TriangleMesh t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * std::numbers::pi * i / n;
+      const double v = 2 * std::numbers::pi * j / m;
+      t.vertices.push_back({(big_r + small_r * std::cos(v)) * std::cos(u),
+                            (big_r + small_r * std::cos(v)) * std::sin(u), small_r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t(((i % n) * m) + (j % m)); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      t.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return t;
+}
+
+TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
+  TriangleMesh m = a;
+  const auto shift = std::uint32_t(a.vertices.size());
+  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto t : b.triangles) m.triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
+  return m;
+}
+
+int total_euler(const MeshTopology& topo) {
+  int chi = 0;
+  for (const ComponentTopology& c : topo.components) chi += c.euler_characteristic;
+  return chi;
+}
+
+// ---------------------------------------------------------------------------------------
+// Box3 and clip_segment.
+
+TEST(GeometryBox, DefaultIsEmptyAndExtendGrowsIt) {
+  Box3 box;
+  EXPECT_TRUE(box.empty());
+  EXPECT_EQ(box.diagonal(), 0.0);
+  EXPECT_FALSE(box.contains({0, 0, 0}));
+  box.extend(Vec3{1, 2, 3});
+  EXPECT_FALSE(box.empty());
+  EXPECT_EQ(box.diagonal(), 0.0);
+  EXPECT_TRUE(box.contains({1, 2, 3}));
+  box.extend(Vec3{-1, 0, 3});
+  EXPECT_EQ(box.min, (Vec3{-1, 0, 3}));
+  EXPECT_EQ(box.max, (Vec3{1, 2, 3}));
+  EXPECT_EQ(box.center(), (Vec3{0, 1, 3}));
+  EXPECT_DOUBLE_EQ(box.diagonal(), std::sqrt(8.0));
+  EXPECT_TRUE(box.contains({0, 1, 3}));
+  EXPECT_FALSE(box.contains({0, 1, 3.0000001}));
+}
+
+TEST(GeometryBox, InvertedOnAnyAxisIsEmpty) {
+  for (int axis = 0; axis < 3; ++axis) {
+    Box3 box;
+    box.min = {0, 0, 0};
+    box.max = {1, 1, 1};
+    EXPECT_FALSE(box.empty());
+    box.min[axis] = 2;
+    EXPECT_TRUE(box.empty()) << "axis " << axis;
+    EXPECT_EQ(box.diagonal(), 0.0);
+  }
+}
+
+TEST(GeometryBox, ExtendByBoxIgnoresEmptyBoxes) {
+  Box3 a;
+  a.extend(Vec3{0, 0, 0});
+  a.extend(Box3{});
+  EXPECT_EQ(a.min, (Vec3{0, 0, 0}));
+  EXPECT_EQ(a.max, (Vec3{0, 0, 0}));
+  Box3 b;
+  b.extend(Vec3{2, 2, 2});
+  a.extend(b);
+  EXPECT_EQ(a.max, (Vec3{2, 2, 2}));
+  EXPECT_EQ(a.min, (Vec3{0, 0, 0}));
+}
+
+TEST(GeometryBox, InflatedGrowsEverySideAndKeepsEmptyBoxesEmpty) {
+  Box3 box;
+  EXPECT_TRUE(box.inflated(1.0).empty());
+  box.extend(Vec3{0, 0, 0});
+  box.extend(Vec3{1, 1, 1});
+  const Box3 big = box.inflated(0.5);
+  EXPECT_EQ(big.min, (Vec3{-0.5, -0.5, -0.5}));
+  EXPECT_EQ(big.max, (Vec3{1.5, 1.5, 1.5}));
+}
+
+Box3 unit_box() {
+  Box3 box;
+  box.extend(Vec3{0, 0, 0});
+  box.extend(Vec3{1, 1, 1});
+  return box;
+}
+
+TEST(GeometryClip, SegmentThroughTheBoxGivesItsEntryAndExit) {
+  double t0 = -1, t1 = -1;
+  ASSERT_TRUE(clip_segment({{-1, 0.5, 0.5}, {3, 0.5, 0.5}}, unit_box(), t0, t1));
+  EXPECT_DOUBLE_EQ(t0, 0.25);
+  EXPECT_DOUBLE_EQ(t1, 0.5);
+  // The same segment reversed.
+  ASSERT_TRUE(clip_segment({{3, 0.5, 0.5}, {-1, 0.5, 0.5}}, unit_box(), t0, t1));
+  EXPECT_DOUBLE_EQ(t0, 0.5);
+  EXPECT_DOUBLE_EQ(t1, 0.75);
+}
+
+TEST(GeometryClip, DiagonalSegmentIsClippedOnEveryAxis) {
+  double t0 = -1, t1 = -1;
+  ASSERT_TRUE(clip_segment({{-1, -1, -1}, {2, 2, 2}}, unit_box(), t0, t1));
+  EXPECT_DOUBLE_EQ(t0, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(t1, 2.0 / 3.0);
+}
+
+TEST(GeometryClip, SegmentInsideIsKeptWhole) {
+  double t0 = -1, t1 = -1;
+  ASSERT_TRUE(clip_segment({{0.1, 0.2, 0.3}, {0.9, 0.8, 0.7}}, unit_box(), t0, t1));
+  EXPECT_EQ(t0, 0.0);
+  EXPECT_EQ(t1, 1.0);
+}
+
+TEST(GeometryClip, SegmentMissingTheBoxIsRejected) {
+  double t0, t1;
+  EXPECT_FALSE(clip_segment({{2, 0, 0}, {3, 1, 1}}, unit_box(), t0, t1));       // beyond x
+  EXPECT_FALSE(clip_segment({{-1, 1.5, 0}, {1.5, -1, 0.5}}, {}, t0, t1));         // empty box
+  EXPECT_FALSE(clip_segment({{-1, 1.6, 0.5}, {0.6, 3, 0.5}}, unit_box(), t0, t1));  // past a corner
+  // Stops short of the box.
+  EXPECT_FALSE(clip_segment({{-2, 0.5, 0.5}, {-0.5, 0.5, 0.5}}, unit_box(), t0, t1));
+}
+
+TEST(GeometryClip, SegmentParallelToAFaceIsKeptOnlyInsideTheSlab) {
+  double t0, t1;
+  EXPECT_FALSE(clip_segment({{-1, 2, 0.5}, {2, 2, 0.5}}, unit_box(), t0, t1));
+  ASSERT_TRUE(clip_segment({{-1, 1, 0.5}, {2, 1, 0.5}}, unit_box(), t0, t1));  // on the face y = 1
+  EXPECT_DOUBLE_EQ(t0, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(t1, 2.0 / 3.0);
+}
+
+TEST(GeometryClip, DegenerateSegmentIsAPoint) {
+  double t0, t1;
+  EXPECT_TRUE(clip_segment({{0.5, 0.5, 0.5}, {0.5, 0.5, 0.5}}, unit_box(), t0, t1));
+  EXPECT_FALSE(clip_segment({{1.5, 0.5, 0.5}, {1.5, 0.5, 0.5}}, unit_box(), t0, t1));
+}
+
+TEST(GeometryClip, TouchingACornerGivesASingleParameter) {
+  double t0, t1;
+  ASSERT_TRUE(clip_segment({{2, 0, 0}, {0, 2, 0}}, unit_box(), t0, t1));  // through (1, 1, 0)
+  EXPECT_DOUBLE_EQ(t0, 0.5);
+  EXPECT_DOUBLE_EQ(t1, 0.5);
+}
+
+// ---------------------------------------------------------------------------------------
+// analyze_topology and component_ids.
+
+TEST(TopologyClosed, TetrahedronIsASphere) {
+  const MeshTopology topo = analyze_topology(tetrahedron());
+  EXPECT_EQ(topo.vertices, 4u);
+  EXPECT_EQ(topo.edges, 6u);
+  EXPECT_EQ(topo.triangles, 4u);
+  EXPECT_TRUE(topo.closed());
+  EXPECT_TRUE(topo.manifold());
+  EXPECT_TRUE(topo.oriented());
+  ASSERT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].euler_characteristic, 2);
+  EXPECT_EQ(topo.components[0].genus(), 0);
+  EXPECT_TRUE(topo.components[0].closed_manifold());
+  EXPECT_DOUBLE_EQ(topo.components[0].signed_volume, 1.0 / 6.0);
+}
+
+TEST(TopologyClosed, CubeIsASphereOfVolumeOne) {
+  const TriangleMesh cube = unit_cube({3, -2, 5});  // off the origin: volume must not change
+  const MeshTopology topo = analyze_topology(cube);
+  EXPECT_EQ(topo.vertices, 8u);
+  EXPECT_EQ(topo.edges, 18u);
+  EXPECT_EQ(topo.triangles, 12u);
+  EXPECT_TRUE(topo.closed() && topo.manifold() && topo.oriented());
+  ASSERT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].euler_characteristic, 2);
+  EXPECT_EQ(topo.total_genus(), 0);
+  EXPECT_NEAR(topo.components[0].signed_volume, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(surface_area(cube), 6.0);
+  const Box3 box = bounding_box(cube);
+  EXPECT_EQ(box.min, (Vec3{3, -2, 5}));
+  EXPECT_EQ(box.max, (Vec3{4, -1, 6}));
+}
+
+TEST(TopologyClosed, TorusHasGenusOne) {
+  const TriangleMesh t = torus(24, 12);
+  const MeshTopology topo = analyze_topology(t);
+  EXPECT_EQ(topo.vertices, 24u * 12u);
+  EXPECT_EQ(topo.triangles, 2u * 24u * 12u);
+  EXPECT_EQ(topo.edges, 3u * 24u * 12u);
+  EXPECT_TRUE(topo.closed() && topo.manifold() && topo.oriented());
+  ASSERT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].euler_characteristic, 0);
+  EXPECT_EQ(topo.components[0].genus(), 1);
+  EXPECT_EQ(topo.sorted_genera(), std::vector<int>{1});
+  // The inscribed polyhedron's volume is a little below 2π²Rr² = π²/2.
+  const double exact = 2 * std::numbers::pi * std::numbers::pi * 2.0 * 0.25;
+  EXPECT_GT(topo.components[0].signed_volume, 0.9 * exact);
+  EXPECT_LT(topo.components[0].signed_volume, exact);
+}
+
+TEST(TopologyClosed, ReversedOrientationGivesNegativeVolume) {
+  TriangleMesh m = unit_cube();
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_TRUE(topo.oriented());  // consistently inward is still consistent
+  EXPECT_NEAR(topo.components[0].signed_volume, -1.0, 1e-12);
+}
+
+TEST(TopologyComponents, TwoDisjointCubesAreTwoSpheres) {
+  const TriangleMesh m = concatenate(unit_cube(), unit_cube({5, 0, 0}));
+  const MeshTopology topo = analyze_topology(m);
+  ASSERT_EQ(topo.components.size(), 2u);
+  for (const ComponentTopology& c : topo.components) {
+    EXPECT_EQ(c.vertices, 8u);
+    EXPECT_EQ(c.edges, 18u);
+    EXPECT_EQ(c.triangles, 12u);
+    EXPECT_EQ(c.euler_characteristic, 2);
+    EXPECT_NEAR(c.signed_volume, 1.0, 1e-12);
+  }
+  EXPECT_EQ(total_euler(topo), 4);
+  EXPECT_EQ(topo.sorted_genera(), (std::vector<int>{0, 0}));
+  const std::vector<std::uint32_t> ids = component_ids(m);
+  ASSERT_EQ(ids.size(), 24u);
+  for (std::size_t t = 0; t < 24; ++t) EXPECT_EQ(ids[t], t < 12 ? 0u : 1u) << "triangle " << t;
+}
+
+TEST(TopologyComponents, IdsAreNumberedInOrderOfFirstTriangle) {
+  // Triangles of a torus and a tetrahedron, interleaved, the tetrahedron first.
+  const TriangleMesh both = concatenate(tetrahedron({10, 0, 0}), torus(8, 6));
+  TriangleMesh m;
+  m.vertices = both.vertices;
+  std::vector<bool> is_tet;
+  auto take = [&](std::size_t t) {
+    m.triangles.push_back(both.triangles[t]);
+    is_tet.push_back(t < 4);
+  };
+  std::size_t next_torus = 4;
+  for (std::size_t t = 0; t < 4; ++t) {
+    take(t);
+    for (int k = 0; k < 3; ++k) take(next_torus++);
+  }
+  while (next_torus < both.triangles.size()) take(next_torus++);
+  const std::vector<std::uint32_t> ids = component_ids(m);
+  for (std::size_t t = 0; t < ids.size(); ++t) EXPECT_EQ(ids[t], is_tet[t] ? 0u : 1u);
+  const MeshTopology topo = analyze_topology(m);
+  ASSERT_EQ(topo.components.size(), 2u);
+  EXPECT_EQ(topo.components[0].triangles, 4u);
+  EXPECT_EQ(topo.components[1].genus(), 1);
+  EXPECT_EQ(topo.sorted_genera(), (std::vector<int>{0, 1}));
+  EXPECT_EQ(topo.total_genus(), 1);
+}
+
+TEST(TopologyDefects, OpenMeshCountsItsBorderEdges) {
+  TriangleMesh m = unit_cube();
+  m.triangles.pop_back();  // a triangular hole
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.border_edges, 3u);
+  EXPECT_FALSE(topo.closed());
+  ASSERT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].border_edges, 3u);
+  EXPECT_FALSE(topo.components[0].closed_manifold());
+  EXPECT_EQ(topo.components[0].euler_characteristic, 1);  // a disk
+  EXPECT_TRUE(topo.manifold());
+}
+
+TEST(TopologyDefects, EdgeInThreeTrianglesIsNonManifold) {
+  TriangleMesh m = tetrahedron();
+  m.vertices.push_back({1, 1, -1});
+  m.triangles.push_back({0, 1, 4});  // a fin on the edge (0, 1)
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.non_manifold_edges, 1u);
+  EXPECT_FALSE(topo.manifold());
+  EXPECT_EQ(topo.border_edges, 2u);  // the fin's free edges
+  EXPECT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].non_manifold_edges, 1u);
+}
+
+TEST(TopologyDefects, TwoTetrahedraOnOneVertexMakeANonManifoldVertex) {
+  // The second tetrahedron is the first reflected through their common vertex, the origin
+  // (a reflection reverses orientation, so its triangles are flipped back).
+  TriangleMesh m = tetrahedron();
+  for (std::uint32_t v = 1; v < 4; ++v) m.vertices.push_back(-m.vertices[v]);
+  auto mirrored = [](std::uint32_t v) { return v == 0 ? 0u : v + 3; };
+  for (std::size_t t = 0; t < 4; ++t) {
+    const auto tri = m.triangles[t];
+    m.triangles.push_back({mirrored(tri[0]), mirrored(tri[2]), mirrored(tri[1])});
+  }
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.vertices, 7u);
+  EXPECT_EQ(topo.non_manifold_vertices, 1u);
+  EXPECT_EQ(topo.non_manifold_edges, 0u);
+  EXPECT_FALSE(topo.manifold());
+  EXPECT_TRUE(topo.closed());
+  EXPECT_TRUE(topo.oriented());
+  ASSERT_EQ(topo.components.size(), 2u);  // components are edge-connected
+  for (const ComponentTopology& c : topo.components) {
+    EXPECT_EQ(c.vertices, 4u);  // the shared vertex counts in both
+    EXPECT_EQ(c.euler_characteristic, 2);
+    EXPECT_DOUBLE_EQ(c.signed_volume, 1.0 / 6.0);
+  }
+}
+
+TEST(TopologyDefects, FlippedTriangleMakesInconsistentEdges) {
+  TriangleMesh m = tetrahedron();
+  std::swap(m.triangles[3][1], m.triangles[3][2]);
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.inconsistently_oriented_edges, 3u);
+  EXPECT_FALSE(topo.oriented());
+  EXPECT_TRUE(topo.closed());
+  EXPECT_TRUE(topo.manifold());
+}
+
+TEST(TopologyDefects, IsolatedVerticesAreCountedApart) {
+  TriangleMesh m = tetrahedron();
+  m.vertices.push_back({5, 5, 5});
+  m.vertices.push_back({6, 5, 5});
+  const MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.vertices, 4u);
+  EXPECT_EQ(topo.isolated_vertices, 2u);
+  EXPECT_EQ(topo.components.size(), 1u);
+  EXPECT_EQ(topo.components[0].euler_characteristic, 2);
+}
+
+TEST(TopologyDefects, IndexOutOfRangeThrowsInvalidInput) {
+  TriangleMesh m = tetrahedron();
+  m.triangles.push_back({0, 1, 9});
+  try {
+    analyze_topology(m);
+    FAIL() << "no exception";
+  } catch (const InvalidInputError& e) {
+    EXPECT_EQ(e.face(), 4);
+    EXPECT_EQ(e.vertex(), 9);
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(component_ids(m), InvalidInputError);
+}
+
+TEST(TopologyDefects, EmptyMeshHasNoComponents) {
+  const MeshTopology topo = analyze_topology(TriangleMesh{});
+  EXPECT_EQ(topo.components.size(), 0u);
+  EXPECT_EQ(topo.total_genus(), 0);
+  EXPECT_TRUE(component_ids(TriangleMesh{}).empty());
+}
+
+}  // namespace
+}  // namespace rdmesh
