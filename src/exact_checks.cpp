@@ -7,6 +7,8 @@
 // pairs, and CGAL::Polygon_mesh_processing's rules for adjacent faces (do_faces_intersect in
 // self_intersections.h) decide, with shared corners told by vertex index.
 
+#include "rdmesh/exact_checks.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
 #include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
@@ -19,7 +21,6 @@
 #include <vector>
 
 #include "rdmesh/errors.h"
-#include "rdmesh/exact_checks.h"
 
 namespace rdmesh {
 namespace {
@@ -28,8 +29,9 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Triangle = Kernel::Triangle_3;
 using Segment = Kernel::Segment_3;
-using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t,
-                                                      CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+using Box =
+    CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t,
+                                              CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
 using Pair = std::pair<std::uint32_t, std::uint32_t>;
 
 // Whether triangles a and b (both non-degenerate) meet other than in the vertices and the

@@ -14,13 +14,12 @@
 
 #include "rdmesh/io.h"
 
-#include <unistd.h>
-
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/OBJ.h>
 #include <CGAL/IO/OFF.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/IO/STL.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -211,11 +210,21 @@ enum class PlyType { Int8, Uint8, Int16, Uint16, Int32, Uint32, Float32, Float64
 
 std::optional<PlyType> parse_ply_type(const std::string& name) {
   static const std::array<std::pair<const char*, PlyType>, 16> kNames = {{
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},      {"uchar", PlyType::Uint8},
-      {"uint8", PlyType::Uint8},   {"short", PlyType::Int16},    {"int16", PlyType::Int16},
-      {"ushort", PlyType::Uint16}, {"uint16", PlyType::Uint16},  {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::Uint32},    {"uint32", PlyType::Uint32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},
+      {"int8", PlyType::Int8},
+      {"uchar", PlyType::Uint8},
+      {"uint8", PlyType::Uint8},
+      {"short", PlyType::Int16},
+      {"int16", PlyType::Int16},
+      {"ushort", PlyType::Uint16},
+      {"uint16", PlyType::Uint16},
+      {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},
+      {"uint", PlyType::Uint32},
+      {"uint32", PlyType::Uint32},
+      {"float", PlyType::Float32},
+      {"float32", PlyType::Float32},
+      {"double", PlyType::Float64},
       {"float64", PlyType::Float64},
   }};
   for (const auto& [n, t] : kNames)
@@ -226,13 +235,17 @@ std::optional<PlyType> parse_ply_type(const std::string& name) {
 std::size_t ply_type_bytes(PlyType t) {
   switch (t) {
     case PlyType::Int8:
-    case PlyType::Uint8: return 1;
+    case PlyType::Uint8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::Uint16: return 2;
+    case PlyType::Uint16:
+      return 2;
     case PlyType::Int32:
     case PlyType::Uint32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 0;
 }
@@ -243,12 +256,18 @@ bool ply_type_is_signed(PlyType t) {
 }
 std::uint64_t ply_type_max(PlyType t) {
   switch (t) {
-    case PlyType::Int8: return 127;
-    case PlyType::Uint8: return 255;
-    case PlyType::Int16: return 32767;
-    case PlyType::Uint16: return 65535;
-    case PlyType::Int32: return 2147483647;
-    default: return 4294967295;
+    case PlyType::Int8:
+      return 127;
+    case PlyType::Uint8:
+      return 255;
+    case PlyType::Int16:
+      return 32767;
+    case PlyType::Uint16:
+      return 65535;
+    case PlyType::Int32:
+      return 2147483647;
+    default:
+      return 4294967295;
   }
 }
 
@@ -309,8 +328,8 @@ bool parse_unsigned(const std::string& s, std::uint64_t& value) {
 // reader would mishandle (unknown types, a property before any element).
 PlyHeader read_ply_header(std::istream& is, const std::string& path) {
   auto fail = [&](std::size_t line_number, const std::string& problem) {
-    fail_read(path, "not a valid PLY file: line " + std::to_string(line_number) + " of the header: " +
-                        problem);
+    fail_read(path, "not a valid PLY file: line " + std::to_string(line_number) +
+                        " of the header: " + problem);
   };
   PlyHeader header;
   std::size_t consumed = 0;
@@ -360,7 +379,8 @@ PlyHeader read_ply_header(std::istream& is, const std::string& path) {
       if (header.elements.empty()) fail(line_number, "a property before any element");
       PlyProperty property;
       if (words.size() >= 2 && words[1] == "list") {
-        if (words.size() < 5) fail(line_number, "expected 'property list <count type> <type> <name>'");
+        if (words.size() < 5)
+          fail(line_number, "expected 'property list <count type> <type> <name>'");
         const std::optional<PlyType> count_type = parse_ply_type(words[2]);
         const std::optional<PlyType> type = parse_ply_type(words[3]);
         if (!count_type || !ply_type_is_integer(*count_type))
@@ -420,14 +440,14 @@ void check_ply_semantics(const PlyHeader& header, const std::string& path) {
       for (const char* tag : {"vertex_indices", "vertex_index"}) {
         const PlyProperty* p = e.find(tag);
         has_indices = has_indices || (p != nullptr && p->is_list &&
-                                       (p->type == PlyType::Int32 || p->type == PlyType::Uint32));
+                                      (p->type == PlyType::Int32 || p->type == PlyType::Uint32));
       }
       if (!has_indices) fail(e, "no 'vertex_indices' list of int or uint");
       check_colors(e);
     } else if (e.name == "halfedge") {
-      const bool has_uv = e.has_scalar("source", PlyType::Uint32) &&
-                          e.has_scalar("target", PlyType::Uint32) &&
-                          e.has_scalar("u", PlyType::Float32) && e.has_scalar("v", PlyType::Float32);
+      const bool has_uv =
+          e.has_scalar("source", PlyType::Uint32) && e.has_scalar("target", PlyType::Uint32) &&
+          e.has_scalar("u", PlyType::Float32) && e.has_scalar("v", PlyType::Float32);
       for (const char* tag : {"source", "target"}) {
         const PlyProperty* p = e.find(tag);
         if (!has_uv && p != nullptr && (p->is_list || p->type != PlyType::Uint32))
@@ -439,7 +459,8 @@ void check_ply_semantics(const PlyHeader& header, const std::string& path) {
 
 std::string ply_truncated(const PlyElement& e, std::uint64_t item) {
   return "truncated or corrupt PLY file: the data of element '" + e.name + "' (item " +
-         std::to_string(item) + " of " + std::to_string(e.count) + ") runs past the end of the file";
+         std::to_string(item) + " of " + std::to_string(e.count) +
+         ") runs past the end of the file";
 }
 
 // Walks the binary data: every list must fit in what is left of the file.
@@ -475,7 +496,8 @@ void walk_binary_ply(std::istream& is, const PlyHeader& header, std::uint64_t da
         if (count_bytes > left || !is.read(reinterpret_cast<char*>(raw.data()), count_bytes))
           fail_read(path, ply_truncated(e, item));
         left -= count_bytes;
-        if (header.format == PlyFormat::BinaryBigEndian) std::reverse(raw.begin(), raw.begin() + count_bytes);
+        if (header.format == PlyFormat::BinaryBigEndian)
+          std::reverse(raw.begin(), raw.begin() + count_bytes);
         std::uint64_t count = 0;
         for (std::size_t k = 0; k < count_bytes; ++k) count |= std::uint64_t{raw[k]} << (8 * k);
         const bool negative =
@@ -518,7 +540,8 @@ void walk_ascii_ply(std::istream& is, const PlyHeader& header, const std::string
   std::string token;
   auto next_token = [&](const PlyElement& e, std::uint64_t item, PlyType type) {
     if (!(is >> token)) fail_read(path, ply_truncated(e, item));
-    const bool ok = ply_type_is_integer(type) ? is_ply_integer_token(token) : is_ply_float_token(token);
+    const bool ok =
+        ply_type_is_integer(type) ? is_ply_integer_token(token) : is_ply_float_token(token);
     if (!ok)
       fail_read(path, "not a valid PLY file: '" + token + "' in element '" + e.name + "' (item " +
                           std::to_string(item) + ") is not a number of the declared type");
@@ -742,16 +765,13 @@ void write_atomically(const std::string& path, const std::function<bool(std::ost
 void check_writable(const std::string& path, const TriangleMesh& mesh) {
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
     if (!is_finite(mesh.vertices[v]))
-      throw InvalidInputError("cannot write '" + path + "': vertex " + std::to_string(v) +
-                                  " has a coordinate that is not finite",
-                              -1, static_cast<std::int64_t>(v));
+      fail_write(path, "vertex " + std::to_string(v) + " has a coordinate that is not finite");
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     for (std::uint32_t v : mesh.triangles[t])
       if (v >= mesh.vertices.size())
-        throw InvalidInputError("cannot write '" + path + "': triangle " + std::to_string(t) +
-                                    " uses vertex " + std::to_string(v) + ", but the mesh has " +
-                                    std::to_string(mesh.vertices.size()) + " vertices",
-                                static_cast<std::int64_t>(t), v);
+        fail_write(path, "triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
+                             ", but the mesh has " + std::to_string(mesh.vertices.size()) +
+                             " vertices");
 }
 
 // 17 significant digits make every double survive the round trip through text.

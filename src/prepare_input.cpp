@@ -109,7 +109,8 @@ using Point2 = std::array<double, 2>;
 
 // +1 when a, b, c turn counter-clockwise, −1 clockwise, 0 when collinear (exact).
 int orient2d(const Point2& a, const Point2& b, const Point2& c) {
-  // (ax − cx)(by − cy) − (ay − cy)(bx − cx) = (ax − cx)(by − cy) + (ay − cy)(cx − bx)
+  //   (ax − cx)(by − cy) − (ay − cy)(bx − cx)
+  // = (ax − cx)(by − cy) + (ay − cy)(cx − bx)
   return sign_of_products(a[0], c[0], b[1], c[1], a[1], c[1], c[0], b[0]);
 }
 
@@ -338,13 +339,13 @@ void validate(const PolygonSoup& soup) {
   for (std::size_t v = 0; v < soup.points.size(); ++v) {
     const Vec3& p = soup.points[v];
     if (std::isnan(p.x) || std::isnan(p.y) || std::isnan(p.z))
-      throw InvalidInputError("vertex " + std::to_string(v) + " has a NaN coordinate: " +
-                                  format_point(p),
-                              -1, as_id(v));
+      throw InvalidInputError(
+          "vertex " + std::to_string(v) + " has a NaN coordinate: " + format_point(p), -1,
+          as_id(v));
     if (!is_finite(p))
-      throw InvalidInputError("vertex " + std::to_string(v) + " has an infinite coordinate: " +
-                                  format_point(p),
-                              -1, as_id(v));
+      throw InvalidInputError(
+          "vertex " + std::to_string(v) + " has an infinite coordinate: " + format_point(p), -1,
+          as_id(v));
   }
 }
 

@@ -43,6 +43,8 @@ struct PreparedInput {
 /// Turns a soup into the closed manifold triangle mesh the mesher requires:
 /// triangulates polygons (ear clipping in their best-fit plane), merges exactly coincident
 /// points, drops collapsed and duplicate triangles and unused points, then validates.
+/// The result depends on the soup only; the mesh keeps the input order of the vertices and
+/// triangles it keeps. Messages and the error's face/vertex ids are 0-based positions in `soup`.
 /// \throws InvalidInputError naming the problem and the offending face or vertex: no faces;
 ///         a face with fewer than 3 corners or an index out of range; a NaN or infinite
 ///         coordinate; a polygon that cannot be triangulated; border edges (open surface,
@@ -50,9 +52,12 @@ struct PreparedInput {
 PreparedInput prepare_input(PolygonSoup soup);
 
 /// Writes `mesh` in the format given by the extension (17 significant digits in text
-/// formats, double-precision properties in PLY) to a temporary file next to `path`, then
-/// renames it over `path`: a failure never leaves a partial file.
-/// \throws IoError on an unsupported extension or a write failure.
+/// formats, double-precision properties in binary PLY, ASCII STL) to a temporary file next to
+/// `path`, then renames it over `path`: a failure never leaves a partial file and leaves an
+/// existing `path` untouched.
+/// \throws IoError on an unsupported extension, a missing directory, a write failure, or a
+///         mesh that cannot be written faithfully (an index out of range, a non-finite
+///         coordinate).
 void write_mesh(const std::string& path, const TriangleMesh& mesh);
 
 /// Writes `text` to `path` through a temporary file and a rename.

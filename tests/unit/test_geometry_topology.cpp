@@ -161,8 +161,8 @@ TEST(GeometryClip, SegmentInsideIsKeptWhole) {
 
 TEST(GeometryClip, SegmentMissingTheBoxIsRejected) {
   double t0, t1;
-  EXPECT_FALSE(clip_segment({{2, 0, 0}, {3, 1, 1}}, unit_box(), t0, t1));       // beyond x
-  EXPECT_FALSE(clip_segment({{-1, 1.5, 0}, {1.5, -1, 0.5}}, {}, t0, t1));         // empty box
+  EXPECT_FALSE(clip_segment({{2, 0, 0}, {3, 1, 1}}, unit_box(), t0, t1));           // beyond x
+  EXPECT_FALSE(clip_segment({{-1, 1.5, 0}, {1.5, -1, 0.5}}, {}, t0, t1));           // empty box
   EXPECT_FALSE(clip_segment({{-1, 1.6, 0.5}, {0.6, 3, 0.5}}, unit_box(), t0, t1));  // past a corner
   // Stops short of the box.
   EXPECT_FALSE(clip_segment({{-2, 0.5, 0.5}, {-0.5, 0.5, 0.5}}, unit_box(), t0, t1));

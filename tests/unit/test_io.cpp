@@ -78,7 +78,8 @@ PolygonSoup soup_of(const TriangleMesh& m) {
 // The unit cube as six outward quads.
 PolygonSoup quad_cube() {
   PolygonSoup s;
-  for (int i = 0; i < 8; ++i) s.points.push_back({double(i & 1), double((i >> 1) & 1), double(i >> 2)});
+  for (int i = 0; i < 8; ++i)
+    s.points.push_back({double(i & 1), double((i >> 1) & 1), double(i >> 2)});
   s.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   return s;
 }
@@ -204,8 +205,8 @@ std::string binary_stl(const TriangleMesh& m, std::string header,
 std::string binary_ply(const TriangleMesh& m, bool big_endian_doubles) {
   std::string out = "ply\nformat ";
   out += big_endian_doubles ? "binary_big_endian" : "binary_little_endian";
-  out += " 1.0\ncomment written by hand\nelement vertex " + std::to_string(m.vertices.size()) +
-         "\n";
+  out +=
+      " 1.0\ncomment written by hand\nelement vertex " + std::to_string(m.vertices.size()) + "\n";
   const char* type = big_endian_doubles ? "double" : "float";
   for (const char* c : {"x", "y", "z"}) out += std::string("property ") + type + " " + c + "\n";
   out += "element face " + std::to_string(m.triangles.size()) +
@@ -247,7 +248,8 @@ class IoRoundTrip : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(IoRoundTrip, KeepsCoordinatesBitExactAndTriangles) {
   const TriangleMesh mesh = awkward_mesh();
-  const std::string path = (fs::path(test::temp_dir()) / (std::string("mesh") + GetParam())).string();
+  const std::string path =
+      (fs::path(test::temp_dir()) / (std::string("mesh") + GetParam())).string();
   write_mesh(path, mesh);
   const PolygonSoup soup = read_polygon_soup(path);
   ASSERT_EQ(soup.faces.size(), mesh.triangles.size());
@@ -278,7 +280,8 @@ TEST_P(IoRoundTrip, UpperCaseExtensionWorks) {
   EXPECT_EQ(read_polygon_soup(path).faces.size(), 4u);
 }
 
-INSTANTIATE_TEST_SUITE_P(IoAllFormats, IoRoundTrip, ::testing::Values(".off", ".obj", ".ply", ".stl"),
+INSTANTIATE_TEST_SUITE_P(IoAllFormats, IoRoundTrip,
+                         ::testing::Values(".off", ".obj", ".ply", ".stl"),
                          [](const auto& info) { return std::string(info.param + 1); });
 
 TEST(IoWrite, StlIsAsciiAndPlyStoresDoubles) {
@@ -294,7 +297,8 @@ TEST(IoWrite, StlIsAsciiAndPlyStoresDoubles) {
 TEST(IoSharedMeshes, ElephantRoundTripsInEveryFormat) {
   const TriangleMesh elephant = test::load_shared_mesh("elephant.off");
   for (const char* ext : {".off", ".obj", ".ply", ".stl"}) {
-    const std::string path = (fs::path(test::temp_dir()) / (std::string("elephant") + ext)).string();
+    const std::string path =
+        (fs::path(test::temp_dir()) / (std::string("elephant") + ext)).string();
     write_mesh(path, elephant);
     const TriangleMesh back = prepare_input(read_polygon_soup(path)).mesh;
     ASSERT_EQ(back.triangles.size(), elephant.triangles.size()) << ext;
@@ -311,7 +315,8 @@ TEST(IoSharedMeshes, ElephantRoundTripsInEveryFormat) {
 // Reading binary files written by hand.
 
 TEST(IoReadBinary, StlWithSharedCornersIsMerged) {
-  const std::string path = write_file("tet.stl", binary_stl(tetrahedron({0.5, -0.25, 2}), "binary"));
+  const std::string path =
+      write_file("tet.stl", binary_stl(tetrahedron({0.5, -0.25, 2}), "binary"));
   const PolygonSoup soup = read_polygon_soup(path);
   EXPECT_EQ(soup.faces.size(), 4u);
   const PreparedInput prepared = prepare_input(soup);
@@ -327,7 +332,8 @@ TEST(IoReadBinary, StlWithSharedCornersIsMerged) {
 
 TEST(IoReadBinary, StlWhoseHeaderStartsWithSolidIsStillBinary) {
   // Some exporters write "solid <name>" in the header of binary files.
-  const std::string path = write_file("solid.stl", binary_stl(tetrahedron(), "solid exported part"));
+  const std::string path =
+      write_file("solid.stl", binary_stl(tetrahedron(), "solid exported part"));
   const PreparedInput prepared = prepare_input(read_polygon_soup(path));
   EXPECT_EQ(prepared.mesh.vertices.size(), 4u);
   EXPECT_EQ(prepared.mesh.triangles.size(), 4u);
@@ -341,7 +347,7 @@ TEST(IoReadBinary, PlyLittleEndianFloats) {
   for (std::size_t v = 0; v < 4; ++v) EXPECT_EQ(soup.points[v], tet.vertices[v]);
   for (std::size_t t = 0; t < 4; ++t)
     EXPECT_EQ(soup.faces[t], (std::vector<std::size_t>{tet.triangles[t][0], tet.triangles[t][1],
-                                                        tet.triangles[t][2]}));
+                                                       tet.triangles[t][2]}));
 }
 
 TEST(IoReadBinary, PlyBigEndianDoubles) {
@@ -510,11 +516,11 @@ TEST(IoReadErrors, PlyWithIntegerCoordinatesIsRefused) {
 TEST(IoReadErrors, PlyHeaderDefects) {
   const std::string start = "ply\nformat ascii 1.0\n";
   for (const std::string& header :
-       {std::string("plx\nformat ascii 1.0\nend_header\n"),               // not a PLY file
-        start + "property float x\nend_header\n",                         // property first
-        start + "element vertex 1\nproperty float3 x\nend_header\n",      // unknown type
-        start + "element vertex 1\nproperty float x\n",                   // no end_header
-        start + "element vertex 2\nend_header\n"}) {                      // no properties
+       {std::string("plx\nformat ascii 1.0\nend_header\n"),           // not a PLY file
+        start + "property float x\nend_header\n",                     // property first
+        start + "element vertex 1\nproperty float3 x\nend_header\n",  // unknown type
+        start + "element vertex 1\nproperty float x\n",               // no end_header
+        start + "element vertex 2\nend_header\n"}) {                  // no properties
     EXPECT_THROW(read_polygon_soup(write_file("bad.ply", header + "0 0 0\n")), IoError) << header;
   }
 }
@@ -523,8 +529,9 @@ TEST(IoReadErrors, AsciiPlyWithANanOrAMissingValue) {
   const std::string header =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  EXPECT_THROW(read_polygon_soup(write_file("nan.ply", header + "0 0 nan\n1 0 0\n0 1 0\n3 0 1 2\n")),
-               IoError);
+  EXPECT_THROW(
+      read_polygon_soup(write_file("nan.ply", header + "0 0 nan\n1 0 0\n0 1 0\n3 0 1 2\n")),
+      IoError);
   EXPECT_THROW(read_polygon_soup(write_file("short.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1\n")),
                IoError);
 }
@@ -574,8 +581,18 @@ TEST(PrepareTriangulation, LShapeStartingAtAVertexThatDoesNotSeeTheOthers) {
 }
 
 TEST(PrepareTriangulation, CombAndStar) {
-  expect_good_prism({{0, 0}, {5, 0}, {5, 3}, {4, 3}, {4, 1}, {3, 1}, {3, 3}, {2, 3}, {2, 1},
-                     {1, 1}, {1, 3}, {0, 3}});
+  expect_good_prism({{0, 0},
+                     {5, 0},
+                     {5, 3},
+                     {4, 3},
+                     {4, 1},
+                     {3, 1},
+                     {3, 3},
+                     {2, 3},
+                     {2, 1},
+                     {1, 1},
+                     {1, 3},
+                     {0, 3}});
   std::vector<std::array<double, 2>> star;
   for (int k = 0; k < 14; ++k) {
     const double r = k % 2 == 0 ? 1.0 : 0.3;
@@ -590,7 +607,8 @@ TEST(PrepareTriangulation, CollinearCornersAndLargeConvexPolygon) {
   expect_good_prism({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {2, 2}, {1, 2}, {0, 2}, {0, 1}});
   std::vector<std::array<double, 2>> circle;
   for (int k = 0; k < 3000; ++k)
-    circle.push_back({std::cos(2 * std::numbers::pi * k / 3000), std::sin(2 * std::numbers::pi * k / 3000)});
+    circle.push_back(
+        {std::cos(2 * std::numbers::pi * k / 3000), std::sin(2 * std::numbers::pi * k / 3000)});
   expect_good_prism(circle);
 }
 
@@ -631,7 +649,8 @@ TEST(PrepareErrors, SelfOverlappingPolygonsCannotBeTriangulated) {
 
   PolygonSoup pentagram;
   for (int k = 0; k < 5; ++k)
-    pentagram.points.push_back({std::cos(2 * std::numbers::pi * k / 5), std::sin(2 * std::numbers::pi * k / 5), 0});
+    pentagram.points.push_back(
+        {std::cos(2 * std::numbers::pi * k / 5), std::sin(2 * std::numbers::pi * k / 5), 0});
   pentagram.faces = {{0, 2, 4, 1, 3}};
   const auto e2 = thrown<InvalidInputError>([&] { prepare_input(pentagram); });
   ASSERT_TRUE(e2);
@@ -673,13 +692,13 @@ TEST(PrepareRepairs, StlLikeSoupOfATetrahedronIsMergedToFourVertices) {
 
 TEST(PrepareRepairs, CollapsedDuplicateAndUnusedAreRemovedAndCounted) {
   PolygonSoup s = soup_of(tetrahedron());
-  s.points.push_back({7, 7, 7});        // 4: unused
-  s.points.push_back({0, 0, 1});        // 5: same as 3
-  s.points.push_back({8, 8, 8});        // 6: used only by a collapsed triangle
-  s.faces.push_back({1, 3, 2});         // the last triangle, reversed: a duplicate
-  s.faces.push_back({0, 1, 3});         // the second triangle again
-  s.faces.push_back({3, 5, 6});         // collapses once 5 is merged into 3
-  s.faces.push_back({0, 0, 2});         // collapsed as given
+  s.points.push_back({7, 7, 7});  // 4: unused
+  s.points.push_back({0, 0, 1});  // 5: same as 3
+  s.points.push_back({8, 8, 8});  // 6: used only by a collapsed triangle
+  s.faces.push_back({1, 3, 2});   // the last triangle, reversed: a duplicate
+  s.faces.push_back({0, 1, 3});   // the second triangle again
+  s.faces.push_back({3, 5, 6});   // collapses once 5 is merged into 3
+  s.faces.push_back({0, 0, 2});   // collapsed as given
   const PreparedInput prepared = prepare_input(s);
   EXPECT_EQ(prepared.mesh.vertices, tetrahedron().vertices);
   EXPECT_EQ(prepared.mesh.triangles, tetrahedron().triangles);
@@ -708,7 +727,8 @@ TEST(PrepareRepairs, ZeroAreaIsDecidedExactly) {
   // determinant is 0 (Shewchuk's classic example); (0.5, 0.5) is on it.
   for (bool on_line : {false, true}) {
     PolygonSoup s = soup_of(tetrahedron());
-    s.points = {{0.5, on_line ? 0.5 : 0.5 + std::ldexp(1.0, -53), 0}, {12, 12, 0}, {24, 24, 0}, {0, 0, 1}};
+    s.points = {
+        {0.5, on_line ? 0.5 : 0.5 + std::ldexp(1.0, -53), 0}, {12, 12, 0}, {24, 24, 0}, {0, 0, 1}};
     const PreparedInput prepared = prepare_input(s);
     EXPECT_EQ(prepared.repairs.zero_area_triangles, on_line ? 1u : 0u) << on_line;
   }
@@ -933,10 +953,10 @@ TEST(IoWrite, MeshWithBadIndexOrNanIsRefusedBeforeWriting) {
   const std::string dir = test::temp_dir();
   TriangleMesh bad_index = tetrahedron();
   bad_index.triangles[0][1] = 4;
-  EXPECT_THROW(write_mesh(dir + "/a.stl", bad_index), InvalidInputError);
+  EXPECT_THROW(write_mesh(dir + "/a.stl", bad_index), IoError);
   TriangleMesh nan = tetrahedron();
   nan.vertices[1].z = std::nan("");
-  EXPECT_THROW(write_mesh(dir + "/b.stl", nan), InvalidInputError);
+  EXPECT_THROW(write_mesh(dir + "/b.stl", nan), IoError);
   EXPECT_TRUE(directory_entries(dir).empty());
 }
 
@@ -1043,12 +1063,12 @@ struct SharedMesh {
 };
 
 constexpr SharedMesh kClosedMeshes[] = {
-    {"anchor.off", 519, 1050, 1, -6},      {"pinion.off", 650, 1300, 1, 0},
-    {"cube-meshed.off", 866, 1728, 1, 2},  {"sphere966.off", 926, 1848, 1, 2},
-    {"handle.off", 1165, 2326, 1, 2},      {"hand.off", 1197, 2390, 1, 2},
-    {"blobby.off", 2027, 4050, 1, 2},      {"bones.off", 2154, 4204, 26, 52},
-    {"elephant.off", 2775, 5558, 1, -4},   {"knot1.off", 3200, 6400, 1, 0},
-    {"femur.off", 3897, 7798, 1, -2},      {"fandisk.off", 6475, 12946, 1, 2},
+    {"anchor.off", 519, 1050, 1, -6},     {"pinion.off", 650, 1300, 1, 0},
+    {"cube-meshed.off", 866, 1728, 1, 2}, {"sphere966.off", 926, 1848, 1, 2},
+    {"handle.off", 1165, 2326, 1, 2},     {"hand.off", 1197, 2390, 1, 2},
+    {"blobby.off", 2027, 4050, 1, 2},     {"bones.off", 2154, 4204, 26, 52},
+    {"elephant.off", 2775, 5558, 1, -4},  {"knot1.off", 3200, 6400, 1, 0},
+    {"femur.off", 3897, 7798, 1, -2},     {"fandisk.off", 6475, 12946, 1, 2},
     {"cheese.off", 8629, 17786, 1, -264},
 };
 
@@ -1069,9 +1089,10 @@ TEST(PrepareSharedMeshes, CountsMatchTheReadme) {
     }
     EXPECT_EQ(chi, expected.euler);
     EXPECT_TRUE(topo.manifold() && topo.oriented());
-    EXPECT_EQ(prepared.repairs.duplicate_points_merged + prepared.repairs.duplicate_triangles_removed +
-                  prepared.repairs.collapsed_triangles_removed + prepared.repairs.unused_points_removed,
-              0u);
+    EXPECT_EQ(
+        prepared.repairs.duplicate_points_merged + prepared.repairs.duplicate_triangles_removed +
+            prepared.repairs.collapsed_triangles_removed + prepared.repairs.unused_points_removed,
+        0u);
   }
 }
 
@@ -1082,7 +1103,8 @@ TEST(PrepareSharedMeshes, MeshWithBorderIsRefusedAsOpen) {
 }
 
 double milliseconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 TEST(ExactSharedMeshes, BonesSelfIntersectsAndTheCleanMeshesDoNot) {
