@@ -17,7 +17,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -47,9 +50,14 @@ struct VertexInfo {
 };
 
 // Cell of the refinement triangulation: per facet, the squared radius of its surface
-// Delaunay ball (< 0 when the facet is not restricted), the cell's circumcentre, and the
-// erase counter that CGAL's Compact_container maintains across the reuse of a cell's memory
-// (a queue entry remembers it to detect that its cell has died).
+// Delaunay ball (< 0 when the facet is not restricted), the cell's circumcentre, and a
+// generation number, unique to each cell ever constructed. A queue entry remembers its
+// cell's generation: the cell is still the same when its slot is in use and carries that
+// generation (a dead cell's memory may have been reused by a new cell).
+//
+// Why not CGAL's erase counter: it relies on a value surviving the destruction and
+// reconstruction of the object in place, which GCC's lifetime dead-store elimination (on at
+// -O2) is entitled to, and did, throw away.
 template <class GT, class Cb = CGAL::Delaunay_triangulation_cell_base_3<GT>>
 class RefinementCell : public Cb {
  public:
@@ -75,18 +83,15 @@ class RefinementCell : public Cb {
   std::array<double, 4> ball_sq_radius;
   std::array<double, 3> circumcenter_cache;
   bool circumcenter_valid;
-
-  // Compact_container protocol; the constructors leave the counter alone on purpose.
-  unsigned int erase_counter() const { return erase_counter_; }
-  void set_erase_counter(unsigned int c) { erase_counter_ = c; }
-  void increment_erase_counter() { ++erase_counter_; }
+  std::uint64_t generation;
 
  private:
   void reset() {
     ball_sq_radius.fill(-1.0);
     circumcenter_valid = false;
+    static std::atomic<std::uint64_t> next{1};
+    generation = next.fetch_add(1, std::memory_order_relaxed);
   }
-  unsigned int erase_counter_;
 };
 
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K>;
@@ -162,7 +167,7 @@ struct QueueEntry {
   std::array<std::uint32_t, 3> ids;
   Cell_handle cell;
   int index;
-  unsigned int erase_counter;
+  std::uint64_t generation;
   double sq_radius;
 };
 
@@ -393,7 +398,7 @@ class Refiner {
     const DualResult d = examine(c, i, f);
     store(c, i, d.restricted ? d.sq_radius : -1.0);
     const Badness b = badness(d, f);
-    if (b.bad) queue_.push({b.priority, f.ids, c, i, c->erase_counter(), d.sq_radius});
+    if (b.bad) queue_.push({b.priority, f.ids, c, i, c->generation, d.sq_radius});
   }
 
   // Registers a vertex just inserted: names it, re-examines the facets of its new cells
@@ -488,7 +493,8 @@ class Refiner {
       if (!queue_.empty()) {
         const QueueEntry e = queue_.top();
         queue_.pop();
-        if (e.cell->erase_counter() != e.erase_counter) continue;  // the cell died
+        if (!dt_.tds().cells().is_used(e.cell) || e.cell->generation != e.generation)
+          continue;  // the cell died
         if (e.cell->ball_sq_radius[e.index] != e.sq_radius) continue;  // re-examined since
         const FacetFrame f = frame(e.cell, e.index);
         const DualResult d = examine(e.cell, e.index, f);
@@ -549,6 +555,10 @@ class Refiner {
       const DualResult d = examine(worst->cell, worst->index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
       if (!budget_left()) return true;
+      if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
+        std::fprintf(stderr, "manifold v%u %s r=%g hits=%zu link=%zu\n", id,
+                     format_point(to_vec(v->point())).c_str(), std::sqrt(d.sq_radius), d.hits,
+                     link_.size());
       mark_dirty(v);  // re-check after the repair
       insert(d.center, worst->cell, Reason::Manifold);
       return true;
