@@ -167,7 +167,52 @@ class OffPolygons : public std::vector<OffPolygon> {
   ByteBudget* budget_;
 };
 
+// CGAL's OFF header parser doubles the edge count in an int (File_header_OFF_impl.h), which
+// is undefined behaviour for a huge count, before any data is read. So the header's counts are
+// read first, the way CGAL reads them, and each must fit in the file: a vertex, a face and an
+// edge (at most one per corner) all take at least a byte.
+void check_off_header(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream is = open_input(path);
+  char c = 0;
+  while ((is >> c) && c == '#') is >> CGAL::skip_until_EOL;
+  if (!is) return;  // CGAL's reader reports it
+  std::string keyword(1, c);
+  while (is.get(c) && std::isalnum(static_cast<unsigned char>(c))) keyword += c;
+  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return;
+  const bool n_dimensional = keyword.size() >= 4 && keyword[keyword.size() - 4] == 'n';
+  std::vector<const char*> names = {"vertices", "faces", "edges"};
+  if (n_dimensional) names.insert(names.begin(), "dimensions");
+  std::vector<long long> counts;
+  is >> CGAL::skip_comment_OFF >> c;
+  if (std::isdigit(static_cast<unsigned char>(c))) {
+    is.putback(c);
+    long long n = 0;
+    while (counts.size() < names.size() && is >> n) counts.push_back(n);
+  } else {
+    std::string word(1, c);
+    while (is.get(c) && std::isalnum(static_cast<unsigned char>(c))) word += c;
+    // Binary OFF follows each face with its color count (Geomview's format, which CGAL's
+    // writer follows too), but CGAL's polygon-soup reader does not skip it and so takes it
+    // for the next face's corner count.
+    if (word == "BINARY")
+      fail_read(path,
+                "binary OFF is not supported (CGAL 5.5's reader misreads its faces); use ASCII "
+                "OFF, PLY or STL");
+    return;
+  }
+  for (std::size_t k = 0; k < counts.size(); ++k) {
+    if (counts[k] < 0)
+      fail_read(path, "corrupt OFF file: its header claims " + std::to_string(counts[k]) + " " +
+                          names[k]);
+    if (static_cast<std::uintmax_t>(counts[k]) > file_size)
+      fail_read(path, "corrupt or truncated OFF file: it claims " + std::to_string(counts[k]) +
+                          " " + names[k] + ", more than its " + std::to_string(file_size) +
+                          " bytes can hold");
+  }
+}
+
 PolygonSoup read_off(const std::string& path, std::uintmax_t file_size) {
+  check_off_header(path, file_size);
   std::ifstream is = open_input(path);
   ByteBudget budget(file_size);
   OffPoints points(budget);

@@ -1,6 +1,7 @@
 #pragma once
 /// \file io.h
-/// Reading, validating and writing triangle meshes (OFF, OBJ, PLY, STL; ASCII or binary).
+/// Reading, validating and writing triangle meshes: OFF and OBJ (ASCII), PLY and STL (ASCII
+/// or binary).
 
 #include <cstddef>
 #include <cstdint>
@@ -20,9 +21,10 @@ struct PolygonSoup {
 /// True for the extensions rdmesh reads and writes: .off .obj .ply .stl (any case).
 bool is_supported_mesh_extension(const std::string& path);
 
-/// Reads a polygon soup; the format follows the extension.
+/// Reads a polygon soup; the format follows the extension (any case).
 /// \throws IoError when the file is missing or unreadable, the extension is not supported,
-///         or the content cannot be parsed (the message names the file and the problem).
+///         the content cannot be parsed, or counts in it cannot fit in the file (corrupt or
+///         truncated); the message names the file and the problem. Binary OFF is refused.
 PolygonSoup read_polygon_soup(const std::string& path);
 
 /// What `prepare_input` did to the soup on its way to a mesh.

@@ -440,6 +440,33 @@ TEST(IoReadErrors, OffHeaderClaimingHugeCountsIsRefusedBeforeAllocating) {
   EXPECT_THROW(read_polygon_soup(negative), IoError);
 }
 
+TEST(IoReadErrors, OffHeaderClaimingHugeEdgeCountIsRefused) {
+  // CGAL's header parser would overflow an int doubling this count (undefined behaviour).
+  for (const std::string& off : {std::string("OFF\n3 1 1925967010\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                                 std::string("OFF # comment\n# more\n3 1 1925967010\n")}) {
+    const auto e = thrown<IoError>([&] { read_polygon_soup(write_file("edges.off", off)); });
+    ASSERT_TRUE(e);
+    EXPECT_MESSAGE_HAS(*e, "1925967010 edges");
+  }
+}
+
+TEST(IoReadErrors, BinaryOffIsRefused) {
+  // In Geomview's layout (a color count after each face), which CGAL 5.5 misreads.
+  std::string off = "OFF BINARY\n";
+  for (std::int32_t n : {4, 4, 0}) append_big_endian(off, n);
+  const TriangleMesh tet = tetrahedron();
+  for (const Vec3& p : tet.vertices)
+    for (int k = 0; k < 3; ++k) append_big_endian(off, float(p[k]));
+  for (const auto& t : tet.triangles) {
+    append_big_endian(off, std::int32_t(3));
+    for (std::uint32_t v : t) append_big_endian(off, std::int32_t(v));
+    append_big_endian(off, std::int32_t(0));
+  }
+  const auto e = thrown<IoError>([&] { read_polygon_soup(write_file("binary.off", off)); });
+  ASSERT_TRUE(e);
+  EXPECT_MESSAGE_HAS(*e, "binary OFF is not supported");
+}
+
 TEST(IoReadErrors, OffFaceClaimingHugeCornerCountIsRefused) {
   const std::string path =
       write_file("corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n");
