@@ -154,7 +154,7 @@ struct DualResult {
   std::size_t hits = 0;
 };
 
-enum class Reason { Size, Angle, Distance, Manifold, Coverage };
+enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology };
 
 struct Badness {
   bool bad = false;
@@ -169,6 +169,7 @@ struct QueueEntry {
   int index;
   std::uint64_t generation;
   double sq_radius;
+  bool topology = false;  // queued by the topology repair, not by a criterion
 };
 
 // Max-heap on priority; ties broken by vertex ids, so the order never depends on addresses.
@@ -198,6 +199,102 @@ bool clip_line(const Vec3& origin, const Vec3& dir, const Box3& box, double& lo,
   return true;
 }
 
+// --- extraction -------------------------------------------------------------------------
+
+struct ExtractedFacet {
+  std::array<std::uint32_t, 3> v;  // output vertex indices
+  Vec3 surface_normal;
+  Cell_handle cell;  // the facet in the triangulation
+  int index = 0;
+  std::size_t hits = 0;
+};
+
+// The restricted facets as an oriented mesh, with where each triangle comes from.
+struct Snapshot {
+  TriangleMesh mesh;
+  std::vector<ExtractedFacet> facets;  // parallel to mesh.triangles
+  double max_sq_radius = 0.0;
+  double max_center_distance = 0.0;
+};
+
+// Makes the orientation of each edge-connected component consistent by propagation, then
+// orients each component to agree, by area-weighted majority, with the surface normals at
+// the ball centres. Only for a manifold facet set (every edge in at most two facets).
+void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedFacet>& facets) {
+  struct Half {
+    std::uint32_t lo, hi, facet;
+    bool operator<(const Half& o) const {
+      return std::tie(lo, hi, facet) < std::tie(o.lo, o.hi, o.facet);
+    }
+  };
+  std::vector<Half> halves;
+  halves.reserve(facets.size() * 3);
+  for (std::uint32_t f = 0; f < facets.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
+      halves.push_back({std::min(a, b), std::max(a, b), f});
+    }
+  std::sort(halves.begin(), halves.end());
+  // Neighbours across each edge (manifold: at most one).
+  std::vector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  auto edge_slot = [&](std::uint32_t f, std::uint32_t lo, std::uint32_t hi) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
+      if (std::min(a, b) == lo && std::max(a, b) == hi) return k;
+    }
+    return -1;
+  };
+  for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
+    if (halves[i].lo != halves[i + 1].lo || halves[i].hi != halves[i + 1].hi) continue;
+    if (i + 2 < halves.size() && halves[i + 2].lo == halves[i].lo && halves[i + 2].hi == halves[i].hi)
+      return;  // non-manifold edge: leave the per-facet orientation as it is
+    const std::uint32_t f = halves[i].facet, g = halves[i + 1].facet;
+    across[f][edge_slot(f, halves[i].lo, halves[i].hi)] = g;
+    across[g][edge_slot(g, halves[i].lo, halves[i].hi)] = f;
+  }
+  // Directed edge a->b in facet f?
+  auto has_directed = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {
+    for (int k = 0; k < 3; ++k)
+      if (facets[f].v[k] == a && facets[f].v[(k + 1) % 3] == b) return true;
+    return false;
+  };
+  // Reverses facet g; its edge slots 1 and 2 trade places.
+  auto flip = [&](std::uint32_t g) {
+    std::swap(facets[g].v[0], facets[g].v[1]);
+    std::swap(across[g][1], across[g][2]);
+  };
+  std::vector<std::int32_t> component(facets.size(), -1);
+  std::vector<std::uint32_t> stack;
+  std::int32_t ncomp = 0;
+  for (std::uint32_t seed = 0; seed < facets.size(); ++seed) {
+    if (component[seed] >= 0) continue;
+    std::vector<std::uint32_t> members;
+    component[seed] = ncomp;
+    stack.push_back(seed);
+    double vote = 0.0;
+    while (!stack.empty()) {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      const auto& t = facets[f].v;
+      const Vec3 n = cross(vertices[t[1]] - vertices[t[0]], vertices[t[2]] - vertices[t[0]]);
+      vote += dot(n, facets[f].surface_normal);
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t g = across[f][k];
+        if (g == UINT32_MAX || component[g] >= 0) continue;
+        // Consistent neighbours traverse the shared edge in opposite directions.
+        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (has_directed(g, a, b)) flip(g);
+        component[g] = ncomp;
+        stack.push_back(g);
+      }
+    }
+    if (vote < 0.0)
+      for (std::uint32_t f : members) flip(f);
+    ++ncomp;
+  }
+}
+
 class Refiner {
  public:
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
@@ -211,6 +308,10 @@ class Refiner {
     sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
     if (criteria.facet_distance) sq_distance_ = *criteria.facet_distance * *criteria.facet_distance;
     stats_.vertex_budget = budget;
+    if (const std::optional<SurfaceTopology> t = oracle.topology()) {
+      input_genera_ = t->component_genus;
+      std::sort(input_genera_.begin(), input_genera_.end());
+    }
   }
 
   void run() {
@@ -222,6 +323,7 @@ class Refiner {
   }
 
   Result extract();
+  Snapshot snapshot();
 
   // For tests: the duals of all finite facets of the triangulation of `points`.
   std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
@@ -348,7 +450,9 @@ class Refiner {
       const double sq = std::max({squared_distance(h.point, f.p[0]),
                                   squared_distance(h.point, f.p[1]),
                                   squared_distance(h.point, f.p[2])});
-      if (sq > r.sq_radius) {
+      static const bool nearest = std::getenv("RDMESH_EXP_NEAREST") != nullptr;
+      static const bool first = std::getenv("RDMESH_EXP_FIRST") != nullptr;
+      if (r.sq_radius < 0 || (!first && (nearest ? sq < r.sq_radius : sq > r.sq_radius))) {
         r.sq_radius = sq;
         r.center = h.point;
         r.normal = h.normal;
@@ -444,6 +548,7 @@ class Refiner {
       case Reason::Distance: ++stats_.by_distance; break;
       case Reason::Manifold: ++stats_.by_manifold; break;
       case Reason::Coverage: ++stats_.by_coverage; break;
+      case Reason::Topology: ++stats_.by_topology; break;
     }
     on_new_vertex(v);
     return true;
@@ -498,7 +603,8 @@ class Refiner {
         if (e.cell->ball_sq_radius[e.index] != e.sq_radius) continue;  // re-examined since
         const FacetFrame f = frame(e.cell, e.index);
         const DualResult d = examine(e.cell, e.index, f);
-        const Badness b = badness(d, f);
+        const Badness b = e.topology ? Badness{d.restricted, e.priority, Reason::Topology}
+                                     : badness(d, f);
         if (!b.bad) continue;
         if (!budget_left()) return;
         insert(d.center, e.cell, b.reason);
@@ -513,6 +619,7 @@ class Refiner {
         if (status_ != Status::Converged) return;
         continue;
       }
+      if (repair_topology()) continue;
       break;
     }
     if (status_ == Status::Converged) reason_ = "every criterion holds";
@@ -540,33 +647,61 @@ class Refiner {
     double sq_radius;
   };
 
-  // Checks dirty vertices in id order; at the first one whose restricted facets do not
-  // form a single disk (or that has an edge with other than two restricted facets),
-  // inserts the centre of the largest ball among the facets concerned and returns true.
+  // What is wrong at a vertex, most urgent first, and the facet to refine for it.
+  enum class ViolationKind { SingularEdge = 0, BorderEdge = 1, SeveralFans = 2, None = 3 };
+  struct Violation {
+    ViolationKind kind = ViolationKind::None;
+    LinkEdge facet{};
+  };
+  struct QueuedViolation {
+    ViolationKind kind;
+    std::uint32_t vertex;
+    bool operator>(const QueuedViolation& o) const {
+      return std::tie(kind, vertex) > std::tie(o.kind, o.vertex);
+    }
+  };
+
+  // Manifold repair, in CGAL Mesh_3's order: first edges in three or more restricted facets,
+  // then edges in only one, then vertices whose restricted facets form several fans. Dirty
+  // vertices are classified first (in id order); the most urgent violation is then repaired
+  // by inserting the centre of the largest ball among the facets concerned. True when
+  // something was inserted (or the budget stopped the run).
   bool fix_one_manifold_violation() {
     while (!dirty_.empty()) {
       const std::uint32_t id = dirty_.top();
       dirty_.pop();
+      by_id_[id]->info().dirty = false;
+      const Violation found = manifold_violation(by_id_[id]);
+      if (found.kind != ViolationKind::None) violations_.push({found.kind, id});
+    }
+    while (!violations_.empty()) {
+      const auto [kind, id] = violations_.top();
+      violations_.pop();
       const Vertex_handle v = by_id_[id];
-      v->info().dirty = false;
-      const std::optional<LinkEdge> worst = manifold_violation(v);
-      if (!worst) continue;
-      const FacetFrame f = frame(worst->cell, worst->index);
-      const DualResult d = examine(worst->cell, worst->index, f);
+      const Violation now = manifold_violation(v);  // may have changed since it was queued
+      if (now.kind == ViolationKind::None) continue;
+      if (now.kind != kind) {
+        violations_.push({now.kind, id});
+        continue;
+      }
+      const LinkEdge& worst = now.facet;
+      const FacetFrame f = frame(worst.cell, worst.index);
+      const DualResult d = examine(worst.cell, worst.index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
       if (!budget_left()) return true;
       if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
-        std::fprintf(stderr, "manifold v%u %s r=%g hits=%zu link=%zu\n", id,
-                     format_point(to_vec(v->point())).c_str(), std::sqrt(d.sq_radius), d.hits,
-                     link_.size());
+        std::fprintf(stderr, "manifold %d v%u %s r=%g hits=%zu link=%zu\n",
+                     static_cast<int>(kind), id, format_point(to_vec(v->point())).c_str(),
+                     std::sqrt(d.sq_radius), d.hits, link_.size());
       mark_dirty(v);  // re-check after the repair
-      insert(d.center, worst->cell, Reason::Manifold);
+      const Vec3 point = repair_point(v, worst, d);
+      insert(point, worst.cell, Reason::Manifold);
       return true;
     }
     return false;
   }
 
-  std::optional<LinkEdge> manifold_violation(Vertex_handle v) {
+  Violation manifold_violation(Vertex_handle v) {
     link_.clear();
     cells_.clear();
     dt_.incident_cells(v, std::back_inserter(cells_));
@@ -584,36 +719,22 @@ class Refiner {
                          c->ball_sq_radius[i]});
       }
     }
-    if (link_.empty()) return std::nullopt;
+    if (link_.empty()) return {};
     // Largest ball first, ties by ids: the choice never depends on memory layout.
     auto larger = [](const LinkEdge& x, const LinkEdge& y) {
       if (x.sq_radius != y.sq_radius) return x.sq_radius > y.sq_radius;
       return std::tie(x.a, x.b) < std::tie(y.a, y.b);
     };
-    // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
+    // Fans: connected components of the link (facets sharing an edge through v).
     ends_.clear();
     for (const LinkEdge& e : link_) {
       ends_.push_back(e.a);
       ends_.push_back(e.b);
     }
     std::sort(ends_.begin(), ends_.end());
-    for (std::size_t i = 0; i < ends_.size();) {
-      std::size_t j = i;
-      while (j < ends_.size() && ends_[j] == ends_[i]) ++j;
-      if (j - i != 2) {
-        const std::uint32_t w = ends_[i];
-        std::optional<LinkEdge> best;
-        for (const LinkEdge& e : link_)
-          if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
-        return best;
-      }
-      i = j;
-    }
-    // Every link vertex has degree 2: the link is a union of cycles; it must be one.
-    const std::size_t nv = ends_.size() / 2;
     std::vector<std::uint32_t> names(ends_.begin(), ends_.end());
     names.erase(std::unique(names.begin(), names.end()), names.end());
-    std::vector<std::size_t> parent(nv);
+    std::vector<std::size_t> parent(names.size());
     std::iota(parent.begin(), parent.end(), 0);
     auto find = [&](std::size_t x) {
       while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -623,16 +744,163 @@ class Refiner {
       return static_cast<std::size_t>(std::lower_bound(names.begin(), names.end(), id) -
                                       names.begin());
     };
-    std::size_t cycles = nv;
+    std::size_t fans = names.size();
     for (const LinkEdge& e : link_) {
       const std::size_t a = find(slot(e.a)), b = find(slot(e.b));
       if (a != b) {
-        parent[a] = b;
-        --cycles;
+        parent[std::max(a, b)] = std::min(a, b);
+        --fans;
       }
     }
-    if (cycles == 1) return std::nullopt;
-    return *std::min_element(link_.begin(), link_.end(), larger);
+    link_fan_.clear();
+    for (const LinkEdge& e : link_) link_fan_.push_back(find(slot(e.a)));
+    fans_ = fans;
+    // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
+    for (std::size_t i = 0; i < ends_.size();) {
+      std::size_t j = i;
+      while (j < ends_.size() && ends_[j] == ends_[i]) ++j;
+      if (j - i != 2) {
+        const std::uint32_t w = ends_[i];
+        std::optional<LinkEdge> best;
+        for (const LinkEdge& e : link_)
+          if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
+        return {j - i > 2 ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, *best};
+      }
+      i = j;
+    }
+    // Every link vertex has degree 2: the link is a union of cycles; it must be one.
+    if (fans == 1) return {};
+    return {ViolationKind::SeveralFans, *std::min_element(link_.begin(), link_.end(), larger)};
+  }
+
+  // Where to insert to repair a violation at v (link_ and link_fan_ describe v's facets).
+  //
+  // Near a sharp blade (two sheets of S meeting at a dihedral angle below 90 degrees), a
+  // sample v on one sheet is nearer to part of the other sheet than any sample there: v's
+  // restricted Voronoi region has a second piece, the "shadow", and v gets a second fan of
+  // facets whose ball centres lie on the other sheet. Inserting a corner of the shadow (a
+  // ball centre) shrinks it but leaves a smaller shadow, at every scale; inserting the
+  // point of the other sheet nearest to the shadow's middle gives v a mirror partner that
+  // takes the whole shadow, and whose own shadow v covers. So: when v has several fans and
+  // one of them faces away from v's own normal, insert the surface point nearest to the
+  // centroid of that fan's ball centres; otherwise the centre of the largest ball.
+  Vec3 repair_point(Vertex_handle v, const LinkEdge& largest, const DualResult& largest_dual) {
+    static const bool no_shadow = std::getenv("RDMESH_EXP_NOSHADOW") != nullptr;
+    if (no_shadow) return largest_dual.center;
+    const Vec3 pv = to_vec(v->point());
+    const Vec3 nv = oracle_.closest_point(pv).normal;
+    Vec3 sum;
+    std::size_t count = 0;
+    double min_sq_radius = kInfinity;
+    for (const LinkEdge& e : link_) {
+      const FacetFrame f = frame(e.cell, e.index);
+      const DualResult d = examine(e.cell, e.index, f);
+      if (!d.restricted) continue;
+      min_sq_radius = std::min(min_sq_radius, d.sq_radius);
+      // cos 60°: a ball centre whose normal deviates more is on another sheet.
+      if (dot(d.normal, nv) < 0.5) {
+        sum = sum + d.center;
+        ++count;
+      }
+    }
+    if (count == 0 || count == link_.size()) return largest_dual.center;
+    const Vec3 target = oracle_.closest_point(sum / static_cast<double>(count)).point;
+    const Vertex_handle near = dt_.nearest_vertex(to_point(target), largest.cell);
+    // A point on top of an existing vertex repairs nothing: fall back on the largest ball.
+    if (squared_distance(to_vec(near->point()), target) < 1e-6 * min_sq_radius)
+      return largest_dual.center;
+    ++shadow_repairs_;
+    return target;
+  }
+
+  // Topology repair. Size, angle and manifold criteria do not see a handle or a thin part
+  // smaller than ε: the restricted facets may form a closed manifold of another topology.
+  // When the oracle knows S's topology and the restricted facets disagree with it, refine
+  // where the restricted triangulation visibly breaks the topological ball property
+  // (Edelsbrunner–Shah): facets whose dual crosses S more than once, facets turned more
+  // than 60° away from S's normal at their ball centre, and all facets of a component that
+  // encloses negative volume. Round k refines only balls of radius ≥ ε/2^k, so the work is
+  // bounded and sharp edges (where these tests never settle) cannot run away.
+  // True when facets were queued.
+  bool repair_topology() {
+    if (!criteria_.manifold || input_genera_.empty() || topology_round_ >= kMaxTopologyRounds)
+      return false;
+    const Snapshot snap = snapshot();
+    const MeshTopology topo = analyze_topology(snap.mesh);
+    if (topo.closed() && topo.manifold() && topo.sorted_genera() == input_genera_) return false;
+    ++topology_round_;
+    const double sq_floor = sq_size_ / std::pow(4.0, topology_round_);
+    const std::vector<std::uint32_t> component = component_ids(snap.mesh);
+    std::size_t queued = 0;
+    for (std::size_t k = 0; k < snap.facets.size(); ++k) {
+      const ExtractedFacet& e = snap.facets[k];
+      const double sq_radius = e.cell->ball_sq_radius[e.index];
+      if (sq_radius < sq_floor) continue;
+      const auto& t = snap.mesh.triangles[k];
+      const Vec3& a = snap.mesh.vertices[t[0]];
+      const Vec3 n = normalized(cross(snap.mesh.vertices[t[1]] - a, snap.mesh.vertices[t[2]] - a));
+      const bool suspicious = e.hits >= 2 || dot(n, e.surface_normal) < 0.5 ||
+                              topo.components[component[k]].signed_volume < 0.0;
+      if (!suspicious) continue;
+      const FacetFrame f = frame(e.cell, e.index);
+      queue_.push({std::sqrt(sq_radius / sq_size_), f.ids, e.cell, e.index, e.cell->generation,
+                   sq_radius, true});
+      ++queued;
+    }
+    return follow_surface(criteria_.facet_size / std::pow(2.0, topology_round_)) || queued > 0;
+  }
+
+  // Inserts the surface samples farther than `tolerance` from the restricted facets around
+  // their nearest vertex (farthest first, none within tolerance/2 of a vertex): the parts of
+  // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
+  // close. True when something was inserted.
+  bool follow_surface(double tolerance) {
+    if (samples_.empty()) samples_ = oracle_.surface_samples(0.25 * criteria_.facet_size);
+    struct Far {
+      double distance;
+      std::size_t sample;
+      Vertex_handle nearest;
+    };
+    std::vector<Far> far;
+    Vertex_handle hint;
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const Point p = to_point(samples_[k]);
+      hint = dt_.nearest_vertex(p, hint == Vertex_handle() ? Cell_handle() : hint->cell());
+      const double d = distance_to_facets_around(samples_[k], hint);
+      if (d > tolerance) far.push_back({d, k, hint});
+    }
+    std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
+      return x.distance != y.distance ? x.distance > y.distance : x.sample < y.sample;
+    });
+    bool inserted = false;
+    const double sq_min = 0.25 * tolerance * tolerance;
+    for (const Far& candidate : far) {
+      const Point p = to_point(samples_[candidate.sample]);
+      const Vertex_handle near = dt_.nearest_vertex(p, candidate.nearest->cell());
+      if (CGAL::squared_distance(near->point(), p) <= sq_min) continue;
+      if (!budget_left()) return true;
+      inserted |= insert(samples_[candidate.sample], near->cell(), Reason::Topology);
+    }
+    return inserted;
+  }
+
+  // Distance from p to the restricted facets incident to v (to v when it has none).
+  double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
+    double best = squared_distance(p, to_vec(v->point()));
+    cells_.clear();
+    dt_.incident_cells(v, std::back_inserter(cells_));
+    for (Cell_handle c : cells_) {
+      const int iv = c->index(v);
+      for (int i = 0; i < 4; ++i) {
+        if (i == iv || c->ball_sq_radius[i] < 0.0) continue;
+        std::array<Vec3, 3> t;
+        int k = 0;
+        for (int j = 0; j < 4; ++j)
+          if (j != i) t[k++] = to_vec(c->vertex(j)->point());
+        best = std::min(best, squared_distance(p, closest_point_on_triangle(p, t[0], t[1], t[2])));
+      }
+    }
+    return std::sqrt(best);
   }
 
   // Inserts the surface samples that lie farther than ε from every vertex (farthest
@@ -690,12 +958,20 @@ class Refiner {
   std::vector<Vertex_handle> by_id_;
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, QueueOrder> queue_;
   std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
+  std::priority_queue<QueuedViolation, std::vector<QueuedViolation>, std::greater<>> violations_;
   std::vector<Vec3> samples_;
 
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;
   std::vector<Cell_handle> cells_;
   std::vector<LinkEdge> link_;
+  std::vector<std::size_t> link_fan_;  // fan (component of the link) of each entry of link_
+  std::size_t fans_ = 0;
+  std::size_t shadow_repairs_ = 0;
+  // Topology repair: the input's genera (sorted; empty when unknown) and rounds done.
+  static constexpr int kMaxTopologyRounds = 12;
+  std::vector<int> input_genera_;
+  int topology_round_ = 0;
   std::vector<std::uint32_t> ends_;
 
   Status status_ = Status::Converged;
@@ -707,104 +983,11 @@ class Refiner {
   double last_poll_ = 0.0;
 };
 
-// --- extraction -------------------------------------------------------------------------
-
-struct ExtractedFacet {
-  std::array<std::uint32_t, 3> v;  // output vertex indices
-  Vec3 surface_normal;
-};
-
-// Makes the orientation of each edge-connected component consistent by propagation, then
-// orients each component to agree, by area-weighted majority, with the surface normals at
-// the ball centres. Only for a manifold facet set (every edge in at most two facets).
-void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedFacet>& facets) {
-  struct Half {
-    std::uint32_t lo, hi, facet;
-    bool operator<(const Half& o) const {
-      return std::tie(lo, hi, facet) < std::tie(o.lo, o.hi, o.facet);
-    }
-  };
-  std::vector<Half> halves;
-  halves.reserve(facets.size() * 3);
-  for (std::uint32_t f = 0; f < facets.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
-      halves.push_back({std::min(a, b), std::max(a, b), f});
-    }
-  std::sort(halves.begin(), halves.end());
-  // Neighbours across each edge (manifold: at most one).
-  std::vector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
-  auto edge_slot = [&](std::uint32_t f, std::uint32_t lo, std::uint32_t hi) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
-      if (std::min(a, b) == lo && std::max(a, b) == hi) return k;
-    }
-    return -1;
-  };
-  for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
-    if (halves[i].lo != halves[i + 1].lo || halves[i].hi != halves[i + 1].hi) continue;
-    if (i + 2 < halves.size() && halves[i + 2].lo == halves[i].lo && halves[i + 2].hi == halves[i].hi)
-      return;  // non-manifold edge: leave the per-facet orientation as it is
-    const std::uint32_t f = halves[i].facet, g = halves[i + 1].facet;
-    across[f][edge_slot(f, halves[i].lo, halves[i].hi)] = g;
-    across[g][edge_slot(g, halves[i].lo, halves[i].hi)] = f;
-  }
-  // Directed edge a->b in facet f?
-  auto has_directed = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {
-    for (int k = 0; k < 3; ++k)
-      if (facets[f].v[k] == a && facets[f].v[(k + 1) % 3] == b) return true;
-    return false;
-  };
-  // Reverses facet g; its edge slots 1 and 2 trade places.
-  auto flip = [&](std::uint32_t g) {
-    std::swap(facets[g].v[0], facets[g].v[1]);
-    std::swap(across[g][1], across[g][2]);
-  };
-  std::vector<std::int32_t> component(facets.size(), -1);
-  std::vector<std::uint32_t> stack;
-  std::int32_t ncomp = 0;
-  for (std::uint32_t seed = 0; seed < facets.size(); ++seed) {
-    if (component[seed] >= 0) continue;
-    std::vector<std::uint32_t> members;
-    component[seed] = ncomp;
-    stack.push_back(seed);
-    double vote = 0.0;
-    while (!stack.empty()) {
-      const std::uint32_t f = stack.back();
-      stack.pop_back();
-      members.push_back(f);
-      const auto& t = facets[f].v;
-      const Vec3 n = cross(vertices[t[1]] - vertices[t[0]], vertices[t[2]] - vertices[t[0]]);
-      vote += dot(n, facets[f].surface_normal);
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t g = across[f][k];
-        if (g == UINT32_MAX || component[g] >= 0) continue;
-        // Consistent neighbours traverse the shared edge in opposite directions.
-        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
-        if (has_directed(g, a, b)) flip(g);
-        component[g] = ncomp;
-        stack.push_back(g);
-      }
-    }
-    if (vote < 0.0)
-      for (std::uint32_t f : members) flip(f);
-    ++ncomp;
-  }
-}
-
-Result Refiner::extract() {
-  const auto t0 = std::chrono::steady_clock::now();
-  Result result;
-  result.status = status_;
-  result.reason = reason_;
-  result.criteria = criteria_;
-
+Snapshot Refiner::snapshot() {
+  Snapshot snap;
   // Output vertices: those of restricted facets, numbered by insertion order.
   std::vector<std::uint32_t> out_index(by_id_.size(), UINT32_MAX);
   std::vector<ExtractedFacet> facets;
-  double max_sq_radius = 0.0;
-  double max_center_distance = 0.0;
-  std::vector<std::array<std::uint32_t, 3>> id_facets;
   for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it) {
     const Cell_handle c = it->first;
     const int i = it->second;
@@ -819,18 +1002,22 @@ Result Refiner::extract() {
           << "longer meets the surface (seed " << options_.seed << ")";
       throw InternalError(msg.str());
     }
-    max_sq_radius = std::max(max_sq_radius, d.sq_radius);
-    max_center_distance = std::max(max_center_distance, distance(d.center, f.circumcenter));
+    snap.max_sq_radius = std::max(snap.max_sq_radius, d.sq_radius);
+    snap.max_center_distance =
+        std::max(snap.max_center_distance, distance(d.center, f.circumcenter));
     ExtractedFacet e;
     e.v = f.ids;
     e.surface_normal = d.normal;
+    e.cell = c;
+    e.index = i;
+    e.hits = d.hits;
     // Orient by the surface normal at the ball centre.
     const Vec3 n = cross(f.p[1] - f.p[0], f.p[2] - f.p[0]);
     if (dot(n, d.normal) < 0.0) std::swap(e.v[1], e.v[2]);
     facets.push_back(e);
     for (std::uint32_t id : f.ids) out_index[id] = 0;
   }
-  TriangleMesh& mesh = result.mesh;
+  TriangleMesh& mesh = snap.mesh;
   for (std::uint32_t id = 0; id < by_id_.size(); ++id) {
     if (out_index[id] == UINT32_MAX) continue;
     out_index[id] = static_cast<std::uint32_t>(mesh.vertices.size());
@@ -841,13 +1028,26 @@ Result Refiner::extract() {
   orient_components(mesh.vertices, facets);
   // Canonical order: each triangle starts at its smallest index (orientation kept), then
   // triangles sorted.
+  for (ExtractedFacet& e : facets)
+    while (e.v[0] > e.v[1] || e.v[0] > e.v[2]) e.v = {e.v[1], e.v[2], e.v[0]};
+  std::sort(facets.begin(), facets.end(),
+            [](const ExtractedFacet& a, const ExtractedFacet& b) { return a.v < b.v; });
   mesh.triangles.reserve(facets.size());
-  for (const ExtractedFacet& e : facets) {
-    std::array<std::uint32_t, 3> t = e.v;
-    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
-    mesh.triangles.push_back(t);
-  }
-  std::sort(mesh.triangles.begin(), mesh.triangles.end());
+  for (const ExtractedFacet& e : facets) mesh.triangles.push_back(e.v);
+  snap.facets = std::move(facets);
+  return snap;
+}
+
+Result Refiner::extract() {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result result;
+  result.status = status_;
+  result.reason = reason_;
+  result.criteria = criteria_;
+  Snapshot snap = snapshot();
+  result.mesh = std::move(snap.mesh);
+  const double max_sq_radius = snap.max_sq_radius;
+  const double max_center_distance = snap.max_center_distance;
 
   result.quality.max_ball_radius = std::sqrt(max_sq_radius);
   result.quality.max_center_distance = max_center_distance;
@@ -901,7 +1101,8 @@ std::vector<detail::FacetDual> Refiner::probe(const std::vector<Vec3>& points) {
 
 std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,
                                                          const SurfaceOracle& oracle) {
-  const Criteria criteria{.facet_size = oracle.bounding_box().diagonal()};
+  Criteria criteria;
+  criteria.facet_size = oracle.bounding_box().diagonal();
   const Options options;
   Refiner refiner(oracle, criteria, options, points.size());
   return refiner.probe(points);

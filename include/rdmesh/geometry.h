@@ -95,6 +95,11 @@ struct Ray3 {
   Vec3 point(double t) const { return source + t * direction; }
 };
 
+/// The point of the closed triangle (a, b, c) nearest to `p` (Ericson, Real-Time Collision
+/// Detection §5.1.5, by Voronoi regions), in double. Degenerate triangles fall back to the
+/// nearest of their three edges.
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 /// Clips the segment to the box (Liang–Barsky). Returns false when they do not meet;
 /// otherwise sets [t0, t1] ⊂ [0, 1], the parameter range of the segment inside the box.
 inline bool clip_segment(const Segment3& s, const Box3& box, double& t0, double& t1) {

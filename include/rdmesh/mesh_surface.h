@@ -76,6 +76,8 @@ struct RefinementStats {
   std::size_t by_distance = 0;
   std::size_t by_manifold = 0;
   std::size_t by_coverage = 0;  ///< surface points farther than ε from the sample
+  /// facets refined because the restricted facets had another topology than the input's
+  std::size_t by_topology = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

@@ -37,10 +37,7 @@ struct Crossing {
 std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, const Vec3& p,
                                                   const Vec3& q, const Vec3& r);
 
-/// The point of the closed triangle (a, b, c) nearest to `p` (Ericson, Real-Time Collision
-/// Detection §5.1.5, by Voronoi regions), in double. Degenerate triangles fall back to the
-/// nearest of their three edges.
-Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+using rdmesh::closest_point_on_triangle;  // in geometry.h
 
 /// (b − a) × (c − a) normalised: the outward normal of a triangle oriented as the mesh
 /// orients it; the zero vector for a degenerate triangle.

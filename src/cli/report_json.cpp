@@ -103,6 +103,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"by_distance", s.by_distance},
                      {"by_manifold", s.by_manifold},
                      {"by_coverage", s.by_coverage},
+                     {"by_topology", s.by_topology},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include "test_support.h"
@@ -116,7 +118,7 @@ TEST(Cli, DefaultInputIsTheTorusAndReportGoesToStdout) {
 
 TEST(Cli, AllFormatsRoundTrip) {
   Files f;
-  const std::string cube = f.write("cube.off", kQuadCube);
+  const std::string cube = f.write("input.off", kQuadCube);
   for (const char* ext : {".off", ".obj", ".ply", ".stl"}) {
     const std::string out = f.path(std::string("cube") + ext);
     const auto r = run_cli("mesh " + quote(cube) + " -o " + quote(out) + " --size 0.3 --quiet");
@@ -178,14 +180,36 @@ TEST(Cli, RefusesEmptyMesh) {
   expect_refused(f.write("empty.off", "OFF\n0 0 0\n"), "", 3, "empty");
 }
 
+// A binary STL of a tetrahedron whose first corner is `x0, 0, 0` (text formats cannot
+// spell NaN for CGAL's readers; binary ones can carry it).
+std::string binary_stl_tetrahedron(float x0) {
+  const float p[4][3] = {{x0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const int tris[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::string bytes(80, ' ');
+  const std::uint32_t n = 4;
+  bytes.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : tris) {
+    const float normal[3] = {0, 0, 0};
+    bytes.append(reinterpret_cast<const char*>(normal), 12);
+    for (int k : t) bytes.append(reinterpret_cast<const char*>(p[k]), 12);
+    bytes.append(2, '\0');
+  }
+  return bytes;
+}
+
 TEST(Cli, RefusesNaNCoordinates) {
   Files f;
-  expect_refused(f.write("nan.off", tetrahedron("nan 0 0")), "", 3, "vertex 0");
+  expect_refused(f.write("nan.stl", binary_stl_tetrahedron(std::nanf(""))), "", 3, "vertex");
 }
 
 TEST(Cli, RefusesInfiniteCoordinates) {
   Files f;
-  expect_refused(f.write("inf.off", tetrahedron("inf 0 0")), "", 3, "vertex 0");
+  expect_refused(f.write("inf.stl", binary_stl_tetrahedron(INFINITY)), "", 3, "vertex");
+}
+
+TEST(Cli, NaNInATextFileIsAParseError) {
+  Files f;
+  expect_refused(f.write("nan.off", tetrahedron("nan 0 0")), "", 2, "nan.off");
 }
 
 TEST(Cli, RefusesOpenSurfaceWithBorderCount) {
@@ -194,10 +218,11 @@ TEST(Cli, RefusesOpenSurfaceWithBorderCount) {
 
 TEST(Cli, RefusesNonManifoldEdges) {
   Files f;
-  // Two tetrahedra glued on the edge (0,1) plus a fin: the edge 0-1 gets three triangles.
+  // Two closed tetrahedra sharing the edge (0,1): it is in four triangles.
   const std::string text =
-      "OFF\n5 5 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 -1\n"
-      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 1 4\n";
+      "OFF\n6 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 0\n0 0 -1\n"
+      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
+      "3 0 4 1\n3 0 1 5\n3 0 5 4\n3 1 4 5\n";
   expect_refused(f.write("nm.off", text), "", 3, "three or more");
 }
 
@@ -233,7 +258,7 @@ TEST(Cli, RefusesOutputEqualToInput) {
 TEST(Cli, BudgetReachedWritesMeshSoFarAndSaysWhy) {
   Files f;
   const std::string out = f.path("partial.off");
-  const auto r = run_cli("mesh --implicit sphere --size 0.005 --relative --max-vertices 30000 "
+  const auto r = run_cli("mesh --implicit sphere --size 0.005 --relative --max-vertices 20000 "
                          "--quiet --report - -o " +
                          quote(out));
   EXPECT_EQ(r.exit_code, 5) << r.output.substr(0, 2000);

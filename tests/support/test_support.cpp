@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
+#include <unordered_map>
 #include <memory>
 #include <sstream>
 
@@ -98,6 +98,13 @@ class PointGrid {
   void for_near(const Vec3& q, double r, F&& f) const {
     const auto lo = key(q - Vec3{r, r, r});
     const auto hi = key(q + Vec3{r, r, r});
+    const double span = static_cast<double>(hi[0] - lo[0] + 1) *
+                        static_cast<double>(hi[1] - lo[1] + 1) *
+                        static_cast<double>(hi[2] - lo[2] + 1);
+    if (span > static_cast<double>(points_.size())) {  // a huge ball: scan everything
+      for (std::uint32_t i = 0; i < points_.size(); ++i) f(i);
+      return;
+    }
     for (long x = lo[0]; x <= hi[0]; ++x)
       for (long y = lo[1]; y <= hi[1]; ++y)
         for (long z = lo[2]; z <= hi[2]; ++z) {
@@ -114,7 +121,12 @@ class PointGrid {
   }
   const std::vector<Vec3>& points_;
   double cell_;
-  std::map<std::array<long, 3>, std::vector<std::uint32_t>> cells_;
+  struct KeyHash {
+    std::size_t operator()(const std::array<long, 3>& k) const {
+      return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+    }
+  };
+  std::unordered_map<std::array<long, 3>, std::vector<std::uint32_t>, KeyHash> cells_;
 };
 }  // namespace
 
@@ -144,10 +156,19 @@ BallCheck check_surface_delaunay_balls(const TriangleMesh& mesh, const SurfaceOr
     double best = std::numeric_limits<double>::infinity();
     if (clip_segment(line, clip, t0, t1)) {
       surface.all_hits({line.point(t0), line.point(t1)}, hits);
-      for (const SurfaceHit& h : hits) {
-        const double r2 = std::max({squared_distance(h.point, a), squared_distance(h.point, b),
-                                    squared_distance(h.point, c)});
-        if (r2 >= best * best) continue;
+      // Smallest balls first: the first empty one is the answer.
+      std::vector<double> radii2;
+      for (const SurfaceHit& h : hits)
+        radii2.push_back(std::max({squared_distance(h.point, a), squared_distance(h.point, b),
+                                   squared_distance(h.point, c)}));
+      std::vector<std::size_t> order(hits.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::sort(order.begin(), order.end(),
+                [&](std::size_t x, std::size_t y) { return radii2[x] < radii2[y]; });
+      for (std::size_t k : order) {
+        const SurfaceHit& h = hits[k];
+        const double r2 = radii2[k];
+        if (std::isfinite(best)) break;
         bool empty = true;
         grid.for_near(h.point, std::sqrt(r2), [&](std::uint32_t i) {
           if (i == t[0] || i == t[1] || i == t[2]) return;
@@ -202,7 +223,7 @@ void expect_certified(const std::string& what, const TriangleMesh& mesh,
   EXPECT_LE(h.value(), expected.hausdorff_over_size * expected.size)
       << "Hausdorff forward " << h.forward / expected.size << " x size, backward "
       << h.backward / expected.size << " x size";
-  RecordProperty("hausdorff_over_size", std::to_string(h.value() / expected.size));
+  testing::Test::RecordProperty("hausdorff_over_size", std::to_string(h.value() / expected.size));
 
   if (expected.check_self_intersection) {
     const auto pair = find_self_intersection(mesh);
