@@ -11,6 +11,7 @@ const char* to_string(Status status) {
     case Status::Converged: return "converged";
     case Status::VertexLimitReached: return "vertex limit reached";
     case Status::Cancelled: return "cancelled";
+    case Status::NotManifold: return "not a closed manifold";
   }
   return "unknown";
 }

@@ -308,6 +308,8 @@ class Refiner {
     sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
     if (criteria.facet_distance) sq_distance_ = *criteria.facet_distance * *criteria.facet_distance;
     stats_.vertex_budget = budget;
+    deep_repair_allowance_ =
+        std::max<std::size_t>(1000, estimate_vertex_count(oracle.area(), criteria.facet_size) / 2);
     if (const std::optional<SurfaceTopology> t = oracle.topology()) {
       input_genera_ = t->component_genus;
       std::sort(input_genera_.begin(), input_genera_.end());
@@ -450,9 +452,7 @@ class Refiner {
       const double sq = std::max({squared_distance(h.point, f.p[0]),
                                   squared_distance(h.point, f.p[1]),
                                   squared_distance(h.point, f.p[2])});
-      static const bool nearest = std::getenv("RDMESH_EXP_NEAREST") != nullptr;
-      static const bool first = std::getenv("RDMESH_EXP_FIRST") != nullptr;
-      if (r.sq_radius < 0 || (!first && (nearest ? sq < r.sq_radius : sq > r.sq_radius))) {
+      if (sq > r.sq_radius) {
         r.sq_radius = sq;
         r.center = h.point;
         r.normal = h.normal;
@@ -685,6 +685,14 @@ class Refiner {
         continue;
       }
       const LinkEdge& worst = now.facet;
+      const bool deep = worst.sq_radius < kDeepRepair * kDeepRepair * sq_size_;
+      if (worst.sq_radius < kManifoldFloor * kManifoldFloor * sq_size_ ||
+          (deep && deep_repairs_ >= deep_repair_allowance_)) {
+        // Below the floor the repair is not resolving a feature of S but chasing one that
+        // has none at any scale (a sharp blade): leave the vertex; the output is measured.
+        ++stats_.manifold_repairs_abandoned;
+        continue;
+      }
       const FacetFrame f = frame(worst.cell, worst.index);
       const DualResult d = examine(worst.cell, worst.index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
@@ -695,6 +703,7 @@ class Refiner {
                      std::sqrt(d.sq_radius), d.hits, link_.size());
       mark_dirty(v);  // re-check after the repair
       const Vec3 point = repair_point(v, worst, d);
+      if (deep) ++deep_repairs_;
       insert(point, worst.cell, Reason::Manifold);
       return true;
     }
@@ -785,9 +794,11 @@ class Refiner {
   // one of them faces away from v's own normal, insert the surface point nearest to the
   // centroid of that fan's ball centres; otherwise the centre of the largest ball.
   Vec3 repair_point(Vertex_handle v, const LinkEdge& largest, const DualResult& largest_dual) {
-    static const bool no_shadow = std::getenv("RDMESH_EXP_NOSHADOW") != nullptr;
-    if (no_shadow) return largest_dual.center;
     const Vec3 pv = to_vec(v->point());
+    // Only near a sharp crease: elsewhere (two sheets close together across a thin gap)
+    // the other sheet needs samples at the gap's scale, which the largest ball gives.
+    if (!oracle_.nearest_sharp_crease_point(pv, 4.0 * std::sqrt(largest.sq_radius)))
+      return largest_dual.center;
     const Vec3 nv = oracle_.closest_point(pv).normal;
     Vec3 sum;
     std::size_t count = 0;
@@ -809,7 +820,7 @@ class Refiner {
     // A point on top of an existing vertex repairs nothing: fall back on the largest ball.
     if (squared_distance(to_vec(near->point()), target) < 1e-6 * min_sq_radius)
       return largest_dual.center;
-    ++shadow_repairs_;
+    ++stats_.shadow_repairs;
     return target;
   }
 
@@ -825,6 +836,8 @@ class Refiner {
   bool repair_topology() {
     if (!criteria_.manifold || input_genera_.empty() || topology_round_ >= kMaxTopologyRounds)
       return false;
+    // An abandoned manifold repair leaves a violation no topology repair can remove.
+    if (stats_.manifold_repairs_abandoned > 0) return false;
     const Snapshot snap = snapshot();
     const MeshTopology topo = analyze_topology(snap.mesh);
     if (topo.closed() && topo.manifold() && topo.sorted_genera() == input_genera_) return false;
@@ -855,7 +868,7 @@ class Refiner {
   // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
   // close. True when something was inserted.
   bool follow_surface(double tolerance) {
-    if (samples_.empty()) samples_ = oracle_.surface_samples(0.25 * criteria_.facet_size);
+    ensure_samples();
     struct Far {
       double distance;
       std::size_t sample;
@@ -884,6 +897,16 @@ class Refiner {
     return inserted;
   }
 
+  void ensure_samples() {
+    if (!samples_.empty()) return;
+    // Samples every ε/2: with every sample within ε of a vertex, every point of S is within
+    // ε(1 + 1/(2√3)) ≈ 1.29ε of one (a mesh oracle's grid puts each point of S within
+    // spacing/√3 of a sample). A finer grid costs more than the meshing on coarse inputs.
+    samples_ = oracle_.surface_samples(0.5 * criteria_.facet_size);
+    uncovered_.resize(samples_.size());
+    std::iota(uncovered_.begin(), uncovered_.end(), std::size_t{0});
+  }
+
   // Distance from p to the restricted facets incident to v (to v when it has none).
   double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
     double best = squared_distance(p, to_vec(v->point()));
@@ -908,24 +931,32 @@ class Refiner {
   // whatever the restricted facets say: a region of S that no Voronoi edge crosses yet is
   // found here. True when something was inserted.
   bool cover_surface() {
-    if (samples_.empty()) {
-      // Samples every ε/4: every point of S is then within 1.25ε of a vertex at the end.
-      samples_ = oracle_.surface_samples(0.25 * criteria_.facet_size);
-    }
+    ensure_samples();
+    // Inserting points only brings vertices closer: a sample once within ε of a vertex
+    // stays so, and only the others are looked at again.
     struct Far {
       double sq_distance;
       std::size_t sample;
       Vertex_handle nearest;
     };
     std::vector<Far> far;
-    Vertex_handle hint;
-    for (std::size_t k = 0; k < samples_.size(); ++k) {
+    Cell_handle hint;
+    for (const std::size_t k : uncovered_) {
       const Point p = to_point(samples_[k]);
-      // Consecutive samples are close to each other: the last answer is a good start.
-      hint = dt_.nearest_vertex(p, hint == Vertex_handle() ? Cell_handle() : hint->cell());
-      const double sq = CGAL::squared_distance(hint->point(), p);
-      if (sq > sq_size_) far.push_back({sq, k, hint});
+      // Consecutive samples are close to each other: the last cell is a good start. A vertex
+      // of the cell containing p within ε settles it without a nearest-vertex search.
+      hint = dt_.locate(p, hint);
+      bool covered = false;
+      for (int j = 0; j < 4 && !covered; ++j)
+        covered = !dt_.is_infinite(hint->vertex(j)) &&
+                  CGAL::squared_distance(hint->vertex(j)->point(), p) <= sq_size_;
+      if (covered) continue;
+      const Vertex_handle nearest = dt_.nearest_vertex(p, hint);
+      const double sq = CGAL::squared_distance(nearest->point(), p);
+      if (sq > sq_size_) far.push_back({sq, k, nearest});
     }
+    uncovered_.clear();
+    for (const Far& f : far) uncovered_.push_back(f.sample);
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
       return x.sq_distance != y.sq_distance ? x.sq_distance > y.sq_distance : x.sample < y.sample;
     });
@@ -960,6 +991,7 @@ class Refiner {
   std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
   std::priority_queue<QueuedViolation, std::vector<QueuedViolation>, std::greater<>> violations_;
   std::vector<Vec3> samples_;
+  std::vector<std::size_t> uncovered_;  // samples not yet within ε of a vertex (ascending)
 
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;
@@ -967,9 +999,17 @@ class Refiner {
   std::vector<LinkEdge> link_;
   std::vector<std::size_t> link_fan_;  // fan (component of the link) of each entry of link_
   std::size_t fans_ = 0;
-  std::size_t shadow_repairs_ = 0;
+  // Manifold repairs refine balls down to ε/1024, enough for thin gaps and short blades; a
+  // violation that persists below is abandoned, and the result says so. At a long blade the
+  // repair refines the whole crease towards the floor (about 1024 × crease length / ε
+  // points), so repairs below ε/64 ("deep") are limited to half the estimated vertex count
+  // (at least 1000); beyond, deep violations are abandoned too.
+  static constexpr double kManifoldFloor = 1.0 / 1024.0;
+  static constexpr double kDeepRepair = 1.0 / 64.0;
+  std::size_t deep_repairs_ = 0;
+  std::size_t deep_repair_allowance_ = 0;
   // Topology repair: the input's genera (sorted; empty when unknown) and rounds done.
-  static constexpr int kMaxTopologyRounds = 12;
+  static constexpr int kMaxTopologyRounds = 8;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
   std::vector<std::uint32_t> ends_;
@@ -1147,6 +1187,17 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
     q.topology_matches_input = q.closed && q.manifold && q.component_genus == q.input_component_genus;
   }
   q.max_vertex_distance = max_vertex_distance(result.mesh, oracle, options.threads);
+  if (result.status == Status::Converged && !(q.closed && q.manifold && q.oriented)) {
+    result.status = Status::NotManifold;
+    std::ostringstream msg;
+    msg << "size and angle criteria hold, but " << result.stats.manifold_repairs_abandoned
+        << " manifold repairs were abandoned (their balls below size/1024, or below size/64 once the allowance for such small repairs was spent) (sharp creases, where faces "
+           "meet at less than 90 degrees, make them repeat at every scale): the output has "
+        << topo.border_edges << " border and " << topo.non_manifold_edges
+        << " non-manifold edges, " << topo.non_manifold_vertices
+        << " non-manifold vertices; sharp-feature protection is not implemented yet";
+    result.reason = msg.str();
+  }
   result.timings.measurement_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -38,6 +38,11 @@ enum class Status {
   Converged,           ///< no facet, edge or vertex is bad: every criterion holds
   VertexLimitReached,  ///< stopped at `Options::max_vertices`; the mesh is returned as is
   Cancelled,           ///< `Options::cancel` returned true
+  /// Every size, angle and distance criterion holds, but manifold repairs were abandoned
+  /// (their balls fell below size/1024, or below size/64 after half the estimated vertex
+  /// count of such repairs, typically at a sharp blade where the violation repeats at
+  /// every scale) and the output is not a closed manifold there.
+  NotManifold,
 };
 const char* to_string(Status status);
 
@@ -78,6 +83,12 @@ struct RefinementStats {
   std::size_t by_coverage = 0;  ///< surface points farther than ε from the sample
   /// facets refined because the restricted facets had another topology than the input's
   std::size_t by_topology = 0;
+  /// manifold violations left alone because their balls were too small (see
+  /// Status::NotManifold)
+  std::size_t manifold_repairs_abandoned = 0;
+  /// manifold repairs at a sharp crease that inserted the other side's point nearest to
+  /// the vertex's second fan instead of the largest ball's centre
+  std::size_t shadow_repairs = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

@@ -74,6 +74,15 @@ class SurfaceOracle {
   /// \pre spacing > 0.
   virtual std::vector<Vec3> surface_samples(double spacing) const = 0;
 
+  /// The point of a sharp crease of S nearest to `p`, if one lies within `radius`: a crease
+  /// is an edge where S turns by more than 90 degrees, so that its two sides meet at an
+  /// acute angle (a blade, or a narrow groove). Smooth surfaces have none (the default).
+  virtual std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const {
+    (void)p;
+    (void)radius;
+    return std::nullopt;
+  }
+
   /// Area of S (exact for meshes and spheres, within 1% otherwise).
   virtual double area() const = 0;
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "rdmesh/errors.h"
 
@@ -235,6 +236,100 @@ MeshOracleBase::MeshOracleBase(TriangleMesh mesh, const std::string& who)
   for (const auto& tri : mesh_.triangles)
     normals_.push_back(
         triangle_normal(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]));
+  find_sharp_creases();
+}
+
+void MeshOracleBase::find_sharp_creases() {
+  // Edges of exactly two triangles whose normals are more than 90 degrees apart.
+  struct Half {
+    std::uint32_t lo, hi, triangle;
+    bool operator<(const Half& o) const {
+      return std::tie(lo, hi, triangle) < std::tie(o.lo, o.hi, o.triangle);
+    }
+  };
+  std::vector<Half> halves;
+  halves.reserve(3 * mesh_.triangles.size());
+  for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh_.triangles[t][k], b = mesh_.triangles[t][(k + 1) % 3];
+      halves.push_back({std::min(a, b), std::max(a, b), t});
+    }
+  std::sort(halves.begin(), halves.end());
+  double total = 0.0;
+  for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
+    const Half& x = halves[i];
+    const Half& y = halves[i + 1];
+    if (x.lo != y.lo || x.hi != y.hi) continue;
+    if (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi) continue;
+    if (dot(normals_[x.triangle], normals_[y.triangle]) >= 0.0) continue;
+    creases_.push_back({mesh_.vertices[x.lo], mesh_.vertices[x.hi]});
+    total += distance(mesh_.vertices[x.lo], mesh_.vertices[x.hi]);
+  }
+  if (creases_.empty()) return;
+  // Cells about as long as the average crease edge: each query looks at a few cells.
+  crease_cell_ = std::max(total / static_cast<double>(creases_.size()), 1e-9 * box_.diagonal());
+  for (std::uint32_t k = 0; k < creases_.size(); ++k) {
+    Box3 b;
+    b.extend(creases_[k][0]);
+    b.extend(creases_[k][1]);
+    const long x0 = static_cast<long>(std::floor(b.min.x / crease_cell_));
+    const long y0 = static_cast<long>(std::floor(b.min.y / crease_cell_));
+    const long z0 = static_cast<long>(std::floor(b.min.z / crease_cell_));
+    const long x1 = static_cast<long>(std::floor(b.max.x / crease_cell_));
+    const long y1 = static_cast<long>(std::floor(b.max.y / crease_cell_));
+    const long z1 = static_cast<long>(std::floor(b.max.z / crease_cell_));
+    for (long x = x0; x <= x1; ++x)
+      for (long y = y0; y <= y1; ++y)
+        for (long z = z0; z <= z1; ++z) crease_grid_[crease_key(x, y, z)].push_back(k);
+  }
+}
+
+std::uint64_t MeshOracleBase::crease_key(long x, long y, long z) const {
+  // 21 bits per axis (the grid spans the bounding box at the crease-edge scale).
+  auto part = [](long v) { return static_cast<std::uint64_t>(v) & 0x1FFFFF; };
+  return part(x) | (part(y) << 21) | (part(z) << 42);
+}
+
+std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
+                                                               double radius) const {
+  if (creases_.empty() || !(radius > 0.0)) return std::nullopt;
+  auto nearest_on = [&](std::uint32_t k) {
+    const Vec3& a = creases_[k][0];
+    const Vec3 ab = creases_[k][1] - a;
+    const double len2 = squared_norm(ab);
+    const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    return a + t * ab;
+  };
+  std::optional<Vec3> best;
+  double best2 = radius * radius;
+  auto consider = [&](std::uint32_t k) {
+    const Vec3 q = nearest_on(k);
+    const double d2 = squared_distance(p, q);
+    if (d2 <= best2) {
+      best2 = d2;
+      best = q;
+    }
+  };
+  const long x0 = static_cast<long>(std::floor((p.x - radius) / crease_cell_));
+  const long y0 = static_cast<long>(std::floor((p.y - radius) / crease_cell_));
+  const long z0 = static_cast<long>(std::floor((p.z - radius) / crease_cell_));
+  const long x1 = static_cast<long>(std::floor((p.x + radius) / crease_cell_));
+  const long y1 = static_cast<long>(std::floor((p.y + radius) / crease_cell_));
+  const long z1 = static_cast<long>(std::floor((p.z + radius) / crease_cell_));
+  const double cells = static_cast<double>(x1 - x0 + 1) * static_cast<double>(y1 - y0 + 1) *
+                       static_cast<double>(z1 - z0 + 1);
+  if (cells > static_cast<double>(creases_.size())) {  // a large radius: scan every crease
+    for (std::uint32_t k = 0; k < creases_.size(); ++k) consider(k);
+    return best;
+  }
+  for (long x = x0; x <= x1; ++x)
+    for (long y = y0; y <= y1; ++y)
+      for (long z = z0; z <= z1; ++z) {
+        const auto it = crease_grid_.find(crease_key(x, y, z));
+        if (it == crease_grid_.end()) continue;
+        for (std::uint32_t k : it->second) consider(k);
+      }
+  return best;
 }
 
 std::vector<Vec3> MeshOracleBase::initial_points(std::size_t per_component,

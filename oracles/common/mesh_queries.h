@@ -7,7 +7,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <array>
 #include <optional>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,9 @@ class MeshOracleBase : public SurfaceOracle {
   std::vector<Vec3> surface_samples(double spacing) const override;
   double area() const override { return area_; }
   std::optional<SurfaceTopology> topology() const override { return topology_; }
+  std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override;
+  /// Number of sharp crease edges found in the input.
+  std::size_t sharp_crease_edges() const { return creases_.size(); }
 
   const TriangleMesh& mesh() const { return mesh_; }
 
@@ -114,6 +119,12 @@ class MeshOracleBase : public SurfaceOracle {
   double merge_distance_ = 0.0;
   std::optional<SurfaceTopology> topology_;
   std::vector<Vec3> normals_;
+  // Sharp crease edges (endpoints) and a uniform grid over them for nearest-point queries.
+  std::vector<std::array<Vec3, 2>> creases_;
+  double crease_cell_ = 0.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> crease_grid_;
+  std::uint64_t crease_key(long x, long y, long z) const;
+  void find_sharp_creases();
 };
 
 }  // namespace rdmesh::mesh_queries

@@ -104,6 +104,8 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"by_manifold", s.by_manifold},
                      {"by_coverage", s.by_coverage},
                      {"by_topology", s.by_topology},
+                     {"manifold_repairs_abandoned", s.manifold_repairs_abandoned},
+                     {"shadow_repairs", s.shadow_repairs},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};
