@@ -19,8 +19,6 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -697,10 +695,6 @@ class Refiner {
       const DualResult d = examine(worst.cell, worst.index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
       if (!budget_left()) return true;
-      if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
-        std::fprintf(stderr, "manifold %d v%u %s r=%g hits=%zu link=%zu\n",
-                     static_cast<int>(kind), id, format_point(to_vec(v->point())).c_str(),
-                     std::sqrt(d.sq_radius), d.hits, link_.size());
       mark_dirty(v);  // re-check after the repair
       const Vec3 point = repair_point(v, worst, d);
       if (deep) ++deep_repairs_;
@@ -710,8 +704,9 @@ class Refiner {
     return false;
   }
 
-  Violation manifold_violation(Vertex_handle v) {
-    link_.clear();
+  // Calls f(c, i, iv) once for each restricted facet (c, i) through v (iv = c->index(v)).
+  template <class F>
+  void for_each_restricted_facet_around(Vertex_handle v, F&& f) {
     cells_.clear();
     dt_.incident_cells(v, std::back_inserter(cells_));
     for (Cell_handle c : cells_) {
@@ -719,15 +714,21 @@ class Refiner {
       for (int i = 0; i < 4; ++i) {
         if (i == iv || c->ball_sq_radius[i] < 0.0) continue;
         if (&*c > &*c->neighbor(i)) continue;  // each facet once (both cells are incident)
-        if (dt_.is_infinite(c, i)) continue;
-        std::array<std::uint32_t, 2> other{};
-        int k = 0;
-        for (int j = 0; j < 4; ++j)
-          if (j != i && j != iv) other[k++] = c->vertex(j)->info().id;
-        link_.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
-                         c->ball_sq_radius[i]});
+        f(c, i, iv);
       }
     }
+  }
+
+  Violation manifold_violation(Vertex_handle v) {
+    link_.clear();
+    for_each_restricted_facet_around(v, [&](Cell_handle c, int i, int iv) {
+      std::array<std::uint32_t, 2> other{};
+      int k = 0;
+      for (int j = 0; j < 4; ++j)
+        if (j != i && j != iv) other[k++] = c->vertex(j)->info().id;
+      link_.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
+                       c->ball_sq_radius[i]});
+    });
     if (link_.empty()) return {};
     // Largest ball first, ties by ids: the choice never depends on memory layout.
     auto larger = [](const LinkEdge& x, const LinkEdge& y) {
@@ -910,19 +911,13 @@ class Refiner {
   // Distance from p to the restricted facets incident to v (to v when it has none).
   double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
     double best = squared_distance(p, to_vec(v->point()));
-    cells_.clear();
-    dt_.incident_cells(v, std::back_inserter(cells_));
-    for (Cell_handle c : cells_) {
-      const int iv = c->index(v);
-      for (int i = 0; i < 4; ++i) {
-        if (i == iv || c->ball_sq_radius[i] < 0.0) continue;
-        std::array<Vec3, 3> t;
-        int k = 0;
-        for (int j = 0; j < 4; ++j)
-          if (j != i) t[k++] = to_vec(c->vertex(j)->point());
-        best = std::min(best, squared_distance(p, closest_point_on_triangle(p, t[0], t[1], t[2])));
-      }
-    }
+    for_each_restricted_facet_around(v, [&](Cell_handle c, int i, int) {
+      std::array<Vec3, 3> t;
+      int k = 0;
+      for (int j = 0; j < 4; ++j)
+        if (j != i) t[k++] = to_vec(c->vertex(j)->point());
+      best = std::min(best, squared_distance(p, closest_point_on_triangle(p, t[0], t[1], t[2])));
+    });
     return std::sqrt(best);
   }
 

@@ -150,6 +150,22 @@ TEST(Cli, DuplicateTrianglesAreTolerated) {
   EXPECT_TRUE(j["quality"]["topology_matches_input"].get<bool>());
 }
 
+TEST(Cli, ZeroAreaTrianglesAreTolerated) {
+  Files f;
+  // The cube with its bottom edge 0-1 split at vertex 8: the bottom is a pentagon through
+  // 8, the front keeps the edge 0-1, and a zero-area triangle (1, 0, 8) closes the seam.
+  const std::string text =
+      "OFF\n9 7 0\n"
+      "-1 -1 -1\n1 -1 -1\n1 1 -1\n-1 1 -1\n-1 -1 1\n1 -1 1\n1 1 1\n-1 1 1\n0 -1 -1\n"
+      "5 0 3 2 1 8\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n3 1 0 8\n";
+  const std::string in = f.write("seam.off", text);
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.3 --quiet --report -");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_GE(j["input"]["repairs"]["zero_area_triangles"].get<int>(), 1);
+  EXPECT_TRUE(j["quality"]["topology_matches_input"].get<bool>());
+}
+
 TEST(Cli, RefusesMissingFile) {
   expect_refused("/nonexistent/dir/missing.off", "", 2, "missing.off");
 }

@@ -17,6 +17,7 @@
 #include <limits>
 #include <unordered_map>
 #include <memory>
+#include <numbers>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -34,6 +35,40 @@ std::string meshes_dir() {
 }
 
 std::string mesh_path(const std::string& name) { return (fs::path(meshes_dir()) / name).string(); }
+
+TriangleMesh tetrahedron(Vec3 offset, double size) {
+  TriangleMesh m;
+  m.vertices = {offset, offset + Vec3{size, 0, 0}, offset + Vec3{0, size, 0},
+                offset + Vec3{0, 0, size}};
+  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+
+TriangleMesh grid_torus(int n, int m, double big_r, double small_r) {
+  TriangleMesh t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * std::numbers::pi * i / n;
+      const double v = 2 * std::numbers::pi * j / m;
+      t.vertices.push_back({(big_r + small_r * std::cos(v)) * std::cos(u),
+                            (big_r + small_r * std::cos(v)) * std::sin(u), small_r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t(((i % n) * m) + (j % m)); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      t.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return t;
+}
+
+TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
+  TriangleMesh m = a;
+  const auto shift = std::uint32_t(a.vertices.size());
+  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto t : b.triangles) m.triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
+  return m;
+}
 
 TriangleMesh load_shared_mesh(const std::string& name) {
   return prepare_input(read_polygon_soup(mesh_path(name))).mesh;

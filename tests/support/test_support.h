@@ -19,6 +19,16 @@ std::string meshes_dir();
 /// Path of a shared mesh by file name ("elephant.off").
 std::string mesh_path(const std::string& name);
 
+/// A closed tetrahedron with outward normals, corner at `offset`, legs of length `size`.
+TriangleMesh tetrahedron(Vec3 offset = {}, double size = 1.0);
+
+/// A torus of revolution around z (radii big_r > small_r) as an n × m grid of quads cut in
+/// two, outward normals.
+TriangleMesh grid_torus(int n, int m, double big_r = 2.0, double small_r = 0.5);
+
+/// Both meshes in one (b's indices shifted).
+TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b);
+
 /// Reads and prepares a shared mesh (throws on failure).
 TriangleMesh load_shared_mesh(const std::string& name);
 

@@ -10,20 +10,18 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
+#include "test_support.h"
 
 namespace rdmesh {
 namespace {
 
+using test::concatenate;
+using test::grid_torus;
+using test::tetrahedron;
+
 // ---------------------------------------------------------------------------------------
 // Shapes. All closed ones are oriented with outward normals.
 
-TriangleMesh tetrahedron(Vec3 offset = {}) {
-  TriangleMesh m;
-  m.vertices = {offset + Vec3{0, 0, 0}, offset + Vec3{1, 0, 0}, offset + Vec3{0, 1, 0},
-                offset + Vec3{0, 0, 1}};
-  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return m;
-}
 
 TriangleMesh unit_cube(Vec3 offset = {}) {
   TriangleMesh m;
@@ -39,31 +37,7 @@ TriangleMesh unit_cube(Vec3 offset = {}) {
 }
 
 // A torus of revolution around z (radii R > r) as an n × m grid of quads cut in two.
-TriangleMesh torus(int n, int m, double big_r = 2.0, double small_r = 0.5) {
-  TriangleMesh t;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double u = 2 * std::numbers::pi * i / n;
-      const double v = 2 * std::numbers::pi * j / m;
-      t.vertices.push_back({(big_r + small_r * std::cos(v)) * std::cos(u),
-                            (big_r + small_r * std::cos(v)) * std::sin(u), small_r * std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return std::uint32_t(((i % n) * m) + (j % m)); };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      t.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return t;
-}
 
-TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
-  TriangleMesh m = a;
-  const auto shift = std::uint32_t(a.vertices.size());
-  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
-  for (auto t : b.triangles) m.triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
-  return m;
-}
 
 int total_euler(const MeshTopology& topo) {
   int chi = 0;
@@ -225,7 +199,7 @@ TEST(TopologyClosed, CubeIsASphereOfVolumeOne) {
 }
 
 TEST(TopologyClosed, TorusHasGenusOne) {
-  const TriangleMesh t = torus(24, 12);
+  const TriangleMesh t = grid_torus(24, 12);
   const MeshTopology topo = analyze_topology(t);
   EXPECT_EQ(topo.vertices, 24u * 12u);
   EXPECT_EQ(topo.triangles, 2u * 24u * 12u);
@@ -269,7 +243,7 @@ TEST(TopologyComponents, TwoDisjointCubesAreTwoSpheres) {
 
 TEST(TopologyComponents, IdsAreNumberedInOrderOfFirstTriangle) {
   // Triangles of a torus and a tetrahedron, interleaved, the tetrahedron first.
-  const TriangleMesh both = concatenate(tetrahedron({10, 0, 0}), torus(8, 6));
+  const TriangleMesh both = concatenate(tetrahedron({10, 0, 0}), grid_torus(8, 6));
   TriangleMesh m;
   m.vertices = both.vertices;
   std::vector<bool> is_tet;

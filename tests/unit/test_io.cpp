@@ -30,43 +30,15 @@ namespace rdmesh {
 namespace {
 
 namespace fs = std::filesystem;
+using test::concatenate;
+using test::grid_torus;
+using test::tetrahedron;
 
 // ---------------------------------------------------------------------------------------
 // Shapes and helpers.
 
-TriangleMesh tetrahedron(Vec3 offset = {}, double size = 1.0) {
-  TriangleMesh m;
-  m.vertices = {offset, offset + Vec3{size, 0, 0}, offset + Vec3{0, size, 0},
-                offset + Vec3{0, 0, size}};
-  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return m;
-}
 
-TriangleMesh torus(int n, int m, double big_r = 2.0, double small_r = 0.5) {
-  TriangleMesh t;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double u = 2 * std::numbers::pi * i / n;
-      const double v = 2 * std::numbers::pi * j / m;
-      t.vertices.push_back({(big_r + small_r * std::cos(v)) * std::cos(u),
-                            (big_r + small_r * std::cos(v)) * std::sin(u), small_r * std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return std::uint32_t(((i % n) * m) + (j % m)); };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      t.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return t;
-}
 
-TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
-  TriangleMesh m = a;
-  const auto shift = std::uint32_t(a.vertices.size());
-  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
-  for (auto t : b.triangles) m.triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
-  return m;
-}
 
 PolygonSoup soup_of(const TriangleMesh& m) {
   PolygonSoup s;
@@ -238,7 +210,7 @@ TriangleMesh awkward_mesh() {
                   {-9.87654321e10, std::nextafter(1.0, 2.0), 0.3},
                   {std::numbers::pi, std::numbers::e, std::numbers::sqrt2}};
   tet.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return concatenate(torus(12, 7), tet);
+  return concatenate(grid_torus(12, 7), tet);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -960,7 +932,7 @@ class FileSizeLimit {
 
 TEST(IoWrite, FailureMidwayLeavesTheExistingTargetUntouched) {
   const std::string dir = test::temp_dir();
-  const TriangleMesh big = torus(200, 100);  // several MB in every format
+  const TriangleMesh big = grid_torus(200, 100);  // several MB in every format
   for (const char* ext : {".off", ".obj", ".ply", ".stl"}) {
     const std::string path = dir + "/mesh" + ext;
     write_text_file_atomically(path, "precious");
@@ -1026,7 +998,7 @@ TEST(ExactSelfIntersection, AnswerIsTheSmallestPairWhateverTheOrder) {
 }
 
 TEST(ExactSelfIntersection, CleanClosedMeshesHaveNone) {
-  EXPECT_FALSE(find_self_intersection(torus(24, 12)));
+  EXPECT_FALSE(find_self_intersection(grid_torus(24, 12)));
   EXPECT_FALSE(find_self_intersection(tetrahedron()));
   EXPECT_FALSE(find_self_intersection(prepare_input(quad_cube()).mesh));
   EXPECT_FALSE(find_self_intersection(concatenate(tetrahedron(), tetrahedron({1.5, 0, 0}))));
