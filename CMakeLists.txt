@@ -59,6 +59,7 @@ add_library(rdmesh_core STATIC
   src/exact_checks.cpp
   src/export.cpp
   src/tetgen_ready.cpp
+  src/solid.cpp
 )
 add_library(rdmesh::core ALIAS rdmesh_core)
 target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -88,6 +89,11 @@ target_link_libraries(rdmesh_oracle_aabb PUBLIC rdmesh::core
                       PRIVATE rdmesh_oracle_common CGAL::CGAL)
 target_compile_options(rdmesh_oracle_aabb PRIVATE ${RDMESH_WARNINGS})
 
+add_library(rdmesh_oracle_solid STATIC oracles/solid/solid_oracle.cpp)
+add_library(rdmesh::oracle_solid ALIAS rdmesh_oracle_solid)
+target_link_libraries(rdmesh_oracle_solid PUBLIC rdmesh::core PRIVATE rdmesh::oracle_embree TBB::tbb)
+target_compile_options(rdmesh_oracle_solid PRIVATE ${RDMESH_WARNINGS})
+
 add_library(rdmesh_oracle_implicit STATIC oracles/implicit/implicit_oracle.cpp
                                           oracles/implicit/random_surface.cpp)
 add_library(rdmesh::oracle_implicit ALIAS rdmesh_oracle_implicit)
@@ -97,7 +103,7 @@ target_compile_options(rdmesh_oracle_implicit PRIVATE ${RDMESH_WARNINGS})
 # ---------------------------------------------------------------------------------------
 # rdmesh::verify — the independent certificate (its own Delaunay triangulation, the exact
 # AABB oracle).
-add_library(rdmesh_verify STATIC src/verify.cpp)
+add_library(rdmesh_verify STATIC src/verify.cpp src/solid_reference.cpp)
 add_library(rdmesh::verify ALIAS rdmesh_verify)
 target_link_libraries(rdmesh_verify PUBLIC rdmesh::core PRIVATE rdmesh::oracle_aabb CGAL::CGAL)
 target_compile_options(rdmesh_verify PRIVATE ${RDMESH_WARNINGS})
@@ -115,7 +121,7 @@ target_compile_options(rdmesh_tetgen PRIVATE ${RDMESH_WARNINGS})
 add_executable(rdmesh src/cli/main.cpp src/cli/report_json.cpp)
 target_include_directories(rdmesh PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rdmesh PRIVATE rdmesh::core rdmesh::verify rdmesh::oracle_embree
-                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::tetgen
+                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::oracle_solid rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh PRIVATE ${RDMESH_WARNINGS})
 target_compile_definitions(rdmesh PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
@@ -126,7 +132,7 @@ add_library(rdmesh_cli_lib STATIC src/cli/main.cpp src/cli/report_json.cpp)
 target_compile_definitions(rdmesh_cli_lib PRIVATE RDMESH_CLI_NO_MAIN=1 RDMESH_VERSION="${PROJECT_VERSION}")
 target_include_directories(rdmesh_cli_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh::core rdmesh::verify rdmesh::oracle_embree
-                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::tetgen
+                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::oracle_solid rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh_cli_lib PRIVATE ${RDMESH_WARNINGS})
 set_target_properties(rdmesh_cli_lib PROPERTIES EXCLUDE_FROM_ALL TRUE)

@@ -189,6 +189,83 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between
       mesh, false, [&](const Pair& p) { return group[p.first] != group[p.second]; });
 }
 
+std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_group_pairs(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
+  check_indices_and_coordinates(mesh, "intersecting_group_pairs");
+  if (group.size() != mesh.triangles.size())
+    throw InvalidInputError("intersecting_group_pairs: " + std::to_string(group.size()) +
+                            " group labels for " + std::to_string(mesh.triangles.size()) +
+                            " triangles");
+  std::vector<Point> points;
+  points.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
+  std::vector<Box> boxes;
+  boxes.reserve(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) continue;
+    boxes.emplace_back(points[tri[0]].bbox() + points[tri[1]].bbox() + points[tri[2]].bbox(), t);
+  }
+  std::vector<const Box*> box_pointers;
+  box_pointers.reserve(boxes.size());
+  for (const Box& b : boxes) box_pointers.push_back(&b);
+  std::vector<Pair> found;  // kept sorted: a pair already known skips the exact test
+  auto callback = [&](const Box* x, const Box* y) {
+    std::uint32_t gi = group[x->info()];
+    std::uint32_t gj = group[y->info()];
+    if (gi == gj) return;
+    if (gj < gi) std::swap(gi, gj);
+    const Pair key{gi, gj};
+    const auto at = std::lower_bound(found.begin(), found.end(), key);
+    if (at != found.end() && *at == key) return;
+    if (triangles_intersect(mesh.triangles[x->info()], mesh.triangles[y->info()], points))
+      found.insert(at, key);
+  };
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
+                                                      callback);
+  return found;
+}
+
+std::vector<CrossingSegment> crossing_segments(const TriangleMesh& mesh) {
+  check_indices_and_coordinates(mesh, "crossing_segments");
+  std::vector<Point> points;
+  points.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
+  std::vector<Box> boxes;
+  boxes.reserve(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) continue;
+    boxes.emplace_back(points[tri[0]].bbox() + points[tri[1]].bbox() + points[tri[2]].bbox(), t);
+  }
+  std::vector<const Box*> box_pointers;
+  box_pointers.reserve(boxes.size());
+  for (const Box& b : boxes) box_pointers.push_back(&b);
+  std::vector<CrossingSegment> out;
+  auto triangle = [&](std::uint32_t t) {
+    const auto& tri = mesh.triangles[t];
+    return Triangle(points[tri[0]], points[tri[1]], points[tri[2]]);
+  };
+  auto callback = [&](const Box* x, const Box* y) {
+    const std::uint32_t i = std::min(x->info(), y->info());
+    const std::uint32_t j = std::max(x->info(), y->info());
+    if (!triangles_cross(mesh.triangles[i], mesh.triangles[j], points)) return;
+    const auto meet = CGAL::intersection(triangle(i), triangle(j));
+    if (!meet) return;
+    if (const Segment* s = boost::get<Segment>(&*meet)) {
+      const Point& a = s->source();
+      const Point& b = s->target();
+      out.push_back({{a.x(), a.y(), a.z()}, {b.x(), b.y(), b.z()}, i, j});
+    }
+  };
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
+                                                      callback);
+  std::sort(out.begin(), out.end(), [](const CrossingSegment& a, const CrossingSegment& b) {
+    return std::pair(a.first, a.second) < std::pair(b.first, b.second);
+  });
+  return out;
+}
+
 bool is_inside_closed_surface(const TriangleMesh& mesh,
                               const std::vector<std::uint32_t>& triangles, const Vec3& point) {
   Box3 box;

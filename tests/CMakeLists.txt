@@ -10,7 +10,7 @@ get_filename_component(RDMESH_MESHES_DIR "${RDMESH_MESHES_DIR}" ABSOLUTE)
 add_library(rdmesh_test_support STATIC support/test_support.cpp)
 target_include_directories(rdmesh_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(rdmesh_test_support PUBLIC rdmesh::core rdmesh::verify rdmesh::oracle_embree
-                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::tetgen GTest::gtest)
+                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::oracle_solid rdmesh::tetgen GTest::gtest)
 target_compile_definitions(rdmesh_test_support PUBLIC
   RDMESH_MESHES_DIR="${RDMESH_MESHES_DIR}"
   RDMESH_CLI_PATH="$<TARGET_FILE:rdmesh>")

@@ -42,6 +42,26 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const Trian
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
 
+/// Every pair of groups (g, h), g < h, that have triangles meeting each other (the contacts
+/// `find_intersection_between_groups` counts), sorted. Degenerate triangles are ignored.
+/// \pre `group.size() == mesh.triangles.size()`.
+/// \throws InvalidInputError as find_intersection_between_groups.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_group_pairs(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
+
+/// Where two triangles cross: the segment they share (computed with exact predicates,
+/// endpoints rounded to double).
+struct CrossingSegment {
+  Vec3 a, b;
+  std::uint32_t first = 0, second = 0;  ///< the two triangles, first < second
+};
+
+/// The crossing segments of every pair of triangles that cross (as `find_crossing` counts
+/// them), sorted by triangle pair: the curves along which the sheets of a self-intersecting
+/// surface pass through each other.
+/// \throws InvalidInputError as find_self_intersection.
+std::vector<CrossingSegment> crossing_segments(const TriangleMesh& mesh);
+
 /// Whether `point` lies inside the solid bounded by the triangles `triangles` of `mesh` (a
 /// closed surface; its orientation does not matter), by the parity of the crossings of a ray
 /// from `point`, decided with exact orientation predicates. A ray that passes through an edge

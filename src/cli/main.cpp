@@ -46,6 +46,7 @@
 #include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
 #include "rdmesh/random_surface.h"
+#include "rdmesh/solid.h"
 #include "rdmesh/verify.h"
 #include "rdmesh/tetgen_bridge.h"
 #include "rdmesh/tetgen_ready.h"
@@ -130,6 +131,7 @@ struct MeshArgs {
   std::uint64_t seed = 0;
   bool quiet = false;
   bool verify = false;
+  bool solid = false;
   std::string report;
 };
 
@@ -143,6 +145,7 @@ struct VerifyArgs {
   std::optional<double> max_hausdorff;
   bool no_hausdorff = false;
   bool quiet = false;
+  bool solid = false;
   std::string report;
 };
 
@@ -222,11 +225,18 @@ bool write_report(const std::string& where, const nlohmann::json& report) {
 
 // The reference surface of an independent check: the exact AABB oracle over the input
 // file, or a fresh analytic oracle (never the oracle that built the mesh).
+// The surface a mesh of `mesh_input` is checked against: the prepared input, or with --solid
+// the boundary of its solid computed by CGAL's autorefinement (not the oracle that meshed it).
+rdmesh::TriangleMesh solid_reference_of(const rdmesh::TriangleMesh& prepared) {
+  return rdmesh::solid_boundary_reference(rdmesh::orient_for_solid(prepared).mesh);
+}
+
 std::unique_ptr<rdmesh::SurfaceOracle> make_reference(const std::string& input,
-                                                      const std::string& implicit) {
-  if (!input.empty())
-    return rdmesh::make_aabb_oracle(
-        rdmesh::prepare_input(rdmesh::read_polygon_soup(input)).mesh);
+                                                      const std::string& implicit, bool solid) {
+  if (!input.empty()) {
+    rdmesh::TriangleMesh prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(input)).mesh;
+    return rdmesh::make_aabb_oracle(solid ? solid_reference_of(prepared) : std::move(prepared));
+  }
   return make_named_implicit(implicit.empty() ? "torus" : implicit);
 }
 
@@ -238,6 +248,10 @@ struct SurfaceRun {
   rdmesh::StageTimings stage;
   rdmesh::ReportSettings settings;
   rdmesh::Result result;
+  // The surface `--verify` checks against (empty for analytic surfaces): the prepared
+  // input, or with --solid the reference boundary of its solid.
+  std::optional<rdmesh::TriangleMesh> reference;
+  nlohmann::json solid;  // the report's "solid" section (null without --solid)
 };
 
 void check_output_path(const MeshArgs& args) {
@@ -247,6 +261,9 @@ void check_output_path(const MeshArgs& args) {
                                     "' is the input file; choose another path (or --force)"};
   if (!args.input.empty() && !args.implicit.empty())
     throw ExitError{kExitUsage, "give either an input file or --implicit, not both"};
+  if (args.solid && args.input.empty())
+    throw ExitError{kExitUsage, "--solid needs an input file (the analytic surfaces are "
+                                "already the boundaries of their solids)"};
 }
 
 // The dry run's check of the criteria (no input is read, so --relative is not applied).
@@ -274,32 +291,83 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input));
     // A surface that crosses itself has no manifold to recover where its sheets cross.
     // (Touching contacts, as zero-area seam triangles leave, are tolerated.)
-    if (const auto pair = rdmesh::find_crossing(prepared.mesh)) {
-      const auto& tri = prepared.mesh.triangles[pair->first];
-      const rdmesh::Vec3 at = (prepared.mesh.vertices[tri[0]] + prepared.mesh.vertices[tri[1]] +
-                               prepared.mesh.vertices[tri[2]]) / 3.0;
-      std::ostringstream msg;
-      msg << "the input surface intersects itself: triangles " << pair->first << " and "
-          << pair->second << " (after merging duplicate points) cross near (" << at.x << ", "
-          << at.y << ", " << at.z
-          << "); rdmesh meshes surfaces that do not cross themselves";
-      throw rdmesh::InvalidInputError(msg.str());
+    if (!args.solid) {
+      if (const auto pair = rdmesh::find_crossing(prepared.mesh)) {
+        const auto& tri = prepared.mesh.triangles[pair->first];
+        const rdmesh::Vec3 at = (prepared.mesh.vertices[tri[0]] + prepared.mesh.vertices[tri[1]] +
+                                 prepared.mesh.vertices[tri[2]]) / 3.0;
+        std::ostringstream msg;
+        msg << "the input surface intersects itself: triangles " << pair->first << " and "
+            << pair->second << " (after merging duplicate points) cross near (" << at.x << ", "
+            << at.y << ", " << at.z
+            << "); to mesh the boundary of the solid it encloses (the union of the "
+               "overlapping parts), run again with --solid";
+        throw rdmesh::InvalidInputError(msg.str());
+      }
     }
     stage.load_s = seconds_since(t);
     info.source = args.input;
     info.mesh_topology = rdmesh::analyze_topology(prepared.mesh);
-    for (std::size_t c = 0; c < info.mesh_topology->components.size(); ++c)
-      if (info.mesh_topology->components[c].signed_volume < 0)
-        run.warnings.push_back("input component " + std::to_string(c) +
-                           " encloses a negative volume: its normals point inward (or it "
-                           "bounds a cavity); the output is oriented as the input there");
     info.repairs = prepared.repairs;
     info.vertices = prepared.mesh.vertices.size();
     info.facets = prepared.mesh.triangles.size();
     t = Clock::now();
     rdmesh::EmbreeOracleOptions eo;
     eo.threads = args.threads;
-    oracle = rdmesh::make_embree_oracle(std::move(prepared.mesh), eo);
+    if (args.solid) {
+      rdmesh::SolidOrientation oriented = rdmesh::orient_for_solid(std::move(prepared.mesh));
+      for (std::size_t c = 0; c < oriented.flipped.size(); ++c)
+        if (oriented.flipped[c])
+          run.warnings.push_back(
+              "input component " + std::to_string(c) + " was turned the other way out: at " +
+              "nesting depth " + std::to_string(oriented.nesting_depth[c]) + " it bounds " +
+              (oriented.nesting_depth[c] % 2 == 0 ? "material (normals out)" : "a cavity (normals in)"));
+      rdmesh::SolidOracleOptions so;
+      so.embree = eo;
+      nlohmann::json reference_section;
+      try {
+        const auto t_ref = Clock::now();
+        run.reference = rdmesh::solid_boundary_reference(oriented.mesh);
+        const rdmesh::MeshTopology rt = rdmesh::analyze_topology(*run.reference);
+        if (rt.closed() && rt.manifold()) {
+          rdmesh::SurfaceTopology topo;
+          topo.component_genus = rt.sorted_genera();
+          so.topology = topo;
+        }
+        reference_section = {{"method", "CGAL autorefinement, buried patches removed"},
+                             {"triangles", run.reference->triangles.size()},
+                             {"closed_manifold", rt.closed() && rt.manifold()},
+                             {"components", rt.components.size()},
+                             {"component_genus", rt.sorted_genera()},
+                             {"seconds", seconds_since(t_ref)}};
+      } catch (const rdmesh::InvalidInputError& e) {
+        run.reference.reset();
+        run.warnings.push_back(std::string("the solid's topology is unknown: ") + e.what());
+        reference_section = {{"error", e.what()}};
+      }
+      const std::size_t pairs = oriented.intersecting_components.size();
+      auto solid_oracle = rdmesh::make_solid_oracle(std::move(oriented.mesh), so);
+      const rdmesh::SolidInputInfo& si = solid_oracle->solid_info();
+      run.solid = {{"winding_number", ">= 1/2"},
+                   {"input_triangles", si.triangles},
+                   {"buried_triangles", si.buried_triangles},
+                   {"partly_buried_triangles", si.partly_buried_triangles},
+                   {"flipped_components", oriented.flipped_components},
+                   {"nesting_depth", oriented.nesting_depth},
+                   {"intersecting_component_pairs", pairs},
+                   {"boundary_area", si.boundary_area},
+                   {"groove_segments", si.groove_segments},
+                   {"reference", reference_section}};
+      oracle = std::move(solid_oracle);
+    } else {
+      for (std::size_t c = 0; c < info.mesh_topology->components.size(); ++c)
+        if (info.mesh_topology->components[c].signed_volume < 0)
+          run.warnings.push_back("input component " + std::to_string(c) +
+                                 " encloses a negative volume: its normals point inward (or it "
+                                 "bounds a cavity); the output is oriented as the input there");
+      if (args.verify) run.reference = prepared.mesh;
+      oracle = rdmesh::make_embree_oracle(std::move(prepared.mesh), eo);
+    }
     stage.oracle_build_s = seconds_since(t);
   } else {
     const std::string name = args.implicit.empty() ? "torus" : args.implicit;
@@ -463,7 +531,9 @@ int run_verify(const VerifyArgs& args) {
   if (!args.input.empty() && !args.implicit.empty())
     return fail(kExitUsage, "give either an input file or --implicit, not both");
   const auto t = Clock::now();
-  const auto reference = make_reference(args.input, args.implicit);
+  if (args.solid && args.input.empty())
+    return fail(kExitUsage, "--solid needs the input file");
+  const auto reference = make_reference(args.input, args.implicit, args.solid);
   if (!reference) return fail(kExitUsage, "unknown --implicit surface '" + args.implicit + "'");
   const rdmesh::PolygonSoup soup = rdmesh::read_polygon_soup(args.mesh);
   rdmesh::TriangleMesh mesh;
@@ -499,6 +569,21 @@ int run_verify(const VerifyArgs& args) {
               << "\n";
   }
   return verdict.passed() ? kExitOk : kExitChecksFailed;
+}
+
+// The report of the meshing itself; with --solid, what the input's triangles enclose.
+nlohmann::json make_surface_report(const SurfaceRun& run) {
+  nlohmann::json report = rdmesh::make_report(run.info, run.settings, run.result, run.stage);
+  if (!run.solid.is_null()) {
+    report["solid"] = run.solid;
+    // The input's own components, next to the solid's (report["input"]["components"]).
+    if (run.info.mesh_topology) {
+      std::vector<int> genera = run.info.mesh_topology->sorted_genera();
+      report["solid"]["input_components"] = genera.size();
+      report["solid"]["input_component_genus"] = genera;
+    }
+  }
+  return report;
 }
 
 rdmesh::TetgenReadiness check_readiness(SurfaceRun& run) {
@@ -559,7 +644,7 @@ int run_mesh(const MeshArgs& args) {
   run.stage.write_s = seconds_since(t);
   if (!args.output.empty()) ready = check_readiness(run);
 
-  nlohmann::json report = rdmesh::make_report(run.info, run.settings, run.result, run.stage);
+  nlohmann::json report = make_surface_report(run);
   add_warnings(args, run, report);
   std::string tail;
   if (ready) {
@@ -569,7 +654,11 @@ int run_mesh(const MeshArgs& args) {
   int code = surface_exit_code(run.result);
   if (args.verify) {
     const auto t_verify = Clock::now();
-    const auto reference = make_reference(args.input, args.implicit);
+    if (args.input.empty() == false && !run.reference)
+      throw ExitError{kExitInvalidInput, "--verify: there is no reference surface to check "
+                                         "against (see the warnings)"};
+    const auto reference = run.reference ? rdmesh::make_aabb_oracle(*run.reference)
+                                         : make_reference(args.input, args.implicit, false);
     rdmesh::VerifyOptions vo;
     vo.size = run.criteria.facet_size;
     vo.angle_deg = run.criteria.facet_angle_deg;
@@ -661,7 +750,7 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
       tail = "; " + std::to_string(tetgen.quality->tetrahedra) + " tetrahedra, boundary preserved";
     }
   }
-  nlohmann::json report = rdmesh::make_report(run.info, run.settings, run.result, run.stage);
+  nlohmann::json report = make_surface_report(run);
   add_warnings(args, run, report);
   report["tetgen_ready"] = rdmesh::readiness_report(ready);
   report["tetgen"] = rdmesh::tetgen_report(tetgen);
@@ -722,6 +811,11 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "output with '-'.");
   cmd->add_flag("-q,--quiet", args.quiet,
                 "No progress line and no summary on standard error (errors still are).");
+  cmd->add_flag("--solid", args.solid,
+                "Mesh the boundary of the solid the input encloses (winding number >= 1/2) "
+                "instead of the input surface itself: for inputs whose components overlap "
+                "or whose sheets pass through each other. Each component is first oriented "
+                "by its nesting depth (outward at even depth, inward at odd: a cavity).");
 }
 
 }  // namespace
@@ -796,6 +890,10 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   verify->add_option("--max-hausdorff", vargs.max_hausdorff,
                      "Fail when the two-sided Hausdorff distance exceeds this length. Default: "
                      "measured and reported only.");
+  verify->add_flag("--solid", vargs.solid,
+                   "The mesh represents the boundary of the solid the input encloses (as "
+                   "`mesh --solid` makes): it is checked against that boundary, computed by "
+                   "CGAL's exact autorefinement of the input.");
   verify->add_flag("--no-hausdorff", vargs.no_hausdorff,
                    "Skip the Hausdorff measurement (the slowest check).");
   verify->add_option("--report", vargs.report,

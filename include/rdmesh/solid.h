@@ -1,0 +1,90 @@
+#pragma once
+/// \file solid.h
+/// Solid mode: the surface meshed is the boundary of the solid a closed (possibly
+/// self-intersecting, overlapping) triangle mesh encloses, {x : winding number(x) ≥ 1/2},
+/// not the triangle mesh itself. Where two sheets cross, the parts buried inside the solid
+/// are not surface.
+///
+/// Three pieces, in three targets:
+///  - `orient_for_solid` (rdmesh::core): makes the winding number mean what the user meant,
+///    from each component's nesting depth;
+///  - `make_solid_oracle` (rdmesh::oracle_solid): the SurfaceOracle the refiner uses, a
+///    winding-number filter over the Embree oracle;
+///  - `solid_boundary_reference` (rdmesh::verify): the same boundary computed another way
+///    (CGAL's exact autorefinement of the input, buried patches removed), for `verify` and
+///    for the solid's topology.
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "rdmesh/mesh.h"
+#include "rdmesh/mesh_oracles.h"
+#include "rdmesh/oracle.h"
+
+namespace rdmesh {
+
+/// The input with each component's orientation fixed for the solid it bounds.
+struct SolidOrientation {
+  TriangleMesh mesh;                  ///< same vertices and triangles, some flipped
+  std::vector<int> nesting_depth;     ///< per component (component_ids order)
+  std::vector<bool> flipped;          ///< per component: its triangles were reversed
+  std::size_t flipped_components = 0;
+  /// Pairs of components whose triangles meet (they overlap or touch), sorted.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_components;
+};
+
+/// Orients every edge-connected component of `mesh` by its nesting depth: the number of
+/// other components that enclose it entirely (every one of its vertices inside, exact
+/// parity test, and no contact between the two). A component at even depth is made to
+/// enclose a positive volume (normals out), one at odd depth a negative one (a cavity).
+/// So an inside-out component standing alone is turned right way out, a shell inside a
+/// shell bounds the material between them whichever way the input oriented it, and
+/// overlapping components (depth 0, touching) all point outward and their union is the
+/// solid.
+/// \pre every component is closed and consistently oriented (as `prepare_input` leaves it).
+SolidOrientation orient_for_solid(TriangleMesh mesh);
+
+/// What the solid oracle found out about its input at construction.
+struct SolidInputInfo {
+  std::size_t triangles = 0;
+  std::size_t buried_triangles = 0;         ///< no sample of the triangle is on the boundary
+  std::size_t partly_buried_triangles = 0;  ///< some samples are, some are not
+  double boundary_area = 0.0;               ///< estimated from the samples of each triangle
+  /// Crossing segments of two sheets whose outward normals are more than 90 degrees apart,
+  /// on the boundary: narrow grooves, reported as sharp creases.
+  std::size_t groove_segments = 0;
+};
+
+/// The solid-boundary oracle. Its hits are the crossings of an input triangle where the
+/// winding number steps between 0 and 1 (inside on one side, outside on the other), with the
+/// normal pointing out of the solid.
+class SolidSurfaceOracle : public SurfaceOracle {
+ public:
+  virtual const SolidInputInfo& solid_info() const = 0;
+};
+
+struct SolidOracleOptions {
+  EmbreeOracleOptions embree;
+  /// The solid boundary's topology, when known (e.g. from `solid_boundary_reference`): the
+  /// refiner's topology repair then aims at it.
+  std::optional<SurfaceTopology> topology;
+};
+
+/// Solid-boundary oracle over `oriented` (the mesh of `orient_for_solid`). The winding
+/// number of a point is the signed count of the crossings of a ray from it (Embree, each
+/// hit recomputed in double precision), the majority of up to three rays; along a query
+/// segment it then changes by ±1 at each input crossing, so one winding number per segment
+/// (only for segments that meet the input at all) classifies every crossing.
+/// \throws as make_embree_oracle.
+std::unique_ptr<SolidSurfaceOracle> make_solid_oracle(TriangleMesh oriented,
+                                                      const SolidOracleOptions& options = {});
+
+/// The boundary of the solid computed independently of the oracle: CGAL's autorefinement
+/// of `oriented` (exact predicates; no two triangles cross afterwards), with the patches
+/// buried inside the union removed and the cuts stitched. A closed triangle mesh.
+/// \throws InvalidInputError when CGAL cannot complete it (reports which step failed).
+TriangleMesh solid_boundary_reference(const TriangleMesh& oriented);
+
+}  // namespace rdmesh

@@ -1,0 +1,410 @@
+// The solid-boundary oracle: the surface is ∂{x : w(x) ≥ 1/2}, w the winding number of the
+// (oriented, closed, possibly self-crossing) input.
+//
+// For closed consistently oriented triangle sets w is an integer, and it steps by exactly
+// ±1 across every input triangle: +1 entering through the back of a triangle, −1 leaving
+// through its front (normals point out). A crossing of a query segment with triangle t is
+// therefore on the solid's boundary iff w steps between 0 and 1 there. The refiner's
+// segments are classified with one winding number, at the segment's source, and the
+// steps of the input crossings Embree reports along it; the source's winding number is the
+// signed count of the crossings of a ray to outside the box, the majority of up to three
+// rays in fixed directions (a ray grazing an edge can miscount; two disagreeing rays are
+// settled by a third).
+//
+// Everything else the interface asks (samples, initial points, area, closest point) comes
+// from points on the input triangles kept when they are on the boundary: a point p on
+// triangle t is when the short segment through p along t's normal has a boundary crossing.
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "rdmesh/errors.h"
+#include "rdmesh/exact_checks.h"
+#include "rdmesh/solid.h"
+
+namespace rdmesh {
+namespace {
+
+// Half length of the probe segment through a surface point, × box diagonal: far above the
+// float error of the Embree scene (≈ 1e-7 × diagonal), far below any feature size that
+// matters; a point nearer than this to another sheet may be misclassified.
+constexpr double kProbeHalfLength = 1e-5;
+// Spacing of the classification samples on each triangle, × box diagonal; at least 2×2
+// sub-triangles per triangle.
+constexpr double kClassificationSpacing = 1.0 / 250.0;
+constexpr int kMinSubdivisions = 2;
+// Directions of the winding rays: fixed, irrational slopes, far apart.
+constexpr std::array<Vec3, 3> kRayDirections = {Vec3{0.5773502691896258, 0.5773502691896258, 0.5773502691896258},
+                                                Vec3{-0.8017837257372732, 0.2672612419124244, 0.5345224838248488},
+                                                Vec3{0.2182178902359924, -0.8728715609439696, 0.4364357804719848}};
+
+struct Sample {
+  Vec3 point;
+  std::uint32_t triangle;
+};
+
+// Centroids of the n×n sub-triangles of triangle (a, b, c): strictly inside it.
+template <class F>
+void subtriangle_centroids(const Vec3& a, const Vec3& b, const Vec3& c, int n, F&& emit) {
+  const Vec3 u = (b - a) / static_cast<double>(n);
+  const Vec3 v = (c - a) / static_cast<double>(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; i + j < n; ++j) {
+      emit(a + (i + 1.0 / 3.0) * u + (j + 1.0 / 3.0) * v);
+      if (i + j < n - 1) emit(a + (i + 2.0 / 3.0) * u + (j + 2.0 / 3.0) * v);
+    }
+}
+
+Vec3 nearest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = squared_norm(ab);
+  const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+int subdivisions(const Vec3& a, const Vec3& b, const Vec3& c, double spacing, int at_least) {
+  const double longest = std::sqrt(
+      std::max({squared_distance(a, b), squared_distance(b, c), squared_distance(c, a)}));
+  const double n = std::ceil(longest / spacing);
+  return std::max(at_least, static_cast<int>(std::min(n, 1e4)));
+}
+
+class SolidOracle final : public SolidSurfaceOracle {
+ public:
+  SolidOracle(TriangleMesh mesh, const SolidOracleOptions& options)
+      : mesh_(mesh), topology_(options.topology) {
+    base_ = make_embree_oracle(std::move(mesh), options.embree);
+    box_ = base_->bounding_box();
+    diagonal_ = box_.diagonal();
+    probe_ = kProbeHalfLength * diagonal_;
+    component_ = component_ids(mesh_);
+    classify();
+    find_grooves();
+  }
+
+  const SolidInputInfo& solid_info() const override { return info_; }
+
+  Box3 bounding_box() const override { return box_; }
+
+  std::optional<SurfaceHit> first_hit(const Segment3& segment) const override {
+    std::vector<SurfaceHit> hits;
+    all_hits(segment, hits);
+    if (hits.empty()) return std::nullopt;
+    return hits.front();
+  }
+
+  void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
+    base_->all_hits(segment, hits);
+    if (hits.empty()) return;
+    int w = winding(segment.source);
+    const Vec3 direction = segment.target - segment.source;
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      // Leaving through the front of a triangle (its normal along the segment) lowers w.
+      const int after = dot(hits[k].normal, direction) > 0.0 ? w - 1 : w + 1;
+      if ((w >= 1) != (after >= 1)) hits[kept++] = hits[k];
+      w = after;
+    }
+    hits.resize(kept);
+  }
+
+  ClosestPoint closest_point(const Vec3& p) const override {
+    const ClosestPoint near = base_->closest_point(p);
+    if (on_boundary(near.point, near.normal)) return near;
+    // The input point nearest to p is buried: the nearest boundary sample, then the point
+    // of its triangle nearest to p when that one is on the boundary.
+    const Sample* best = nearest_boundary_sample(p);
+    if (!best) return near;  // no boundary at all (every triangle buried)
+    const auto& tri = mesh_.triangles[best->triangle];
+    const Vec3 n = normal_of(best->triangle);
+    const Vec3 q = closest_point_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]],
+                                             mesh_.vertices[tri[2]]);
+    ClosestPoint out;
+    out.point = on_boundary(q, n) ? q : best->point;
+    out.distance = std::sqrt(squared_distance(p, out.point));
+    out.normal = n;
+    out.primitive = best->triangle;
+    return out;
+  }
+
+  // The input oracle's initial points and samples, less those buried in the solid: where
+  // nothing is buried (disjoint components) they are the same, and so is the mesh.
+  std::vector<Vec3> initial_points(std::size_t per_component, std::uint64_t seed) const override {
+    std::vector<Vec3> points = keep_on_boundary(base_->initial_points(per_component, seed));
+    // A component that lost most of its points to the solid gets some of its boundary
+    // samples instead (farthest-point order, from a seeded start), so that every component
+    // of the boundary, made of pieces of the input's components, has a few.
+    std::vector<std::size_t> have(by_component_.size(), 0);
+    for (const Vec3& p : points) {
+      const ClosestPoint c = base_->closest_point(p);
+      if (c.primitive >= 0) ++have[component_[static_cast<std::size_t>(c.primitive)]];
+    }
+    for (std::size_t c = 0; c < by_component_.size(); ++c) {
+      const std::vector<std::uint32_t>& samples = by_component_[c];
+      if (samples.empty() || 2 * have[c] >= per_component) continue;
+      std::vector<double> gap(samples.size(), std::numeric_limits<double>::infinity());
+      std::size_t next = static_cast<std::size_t>(seed % samples.size());
+      for (std::size_t k = 0; k < std::min(per_component, samples.size()); ++k) {
+        const Vec3 chosen = boundary_samples_[samples[next]].point;
+        points.push_back(chosen);
+        std::size_t farthest = 0;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+          gap[i] = std::min(gap[i], squared_distance(boundary_samples_[samples[i]].point, chosen));
+          if (gap[i] > gap[farthest]) farthest = i;
+        }
+        if (gap[farthest] == 0.0) break;
+        next = farthest;
+      }
+    }
+    return points;
+  }
+
+  std::vector<Vec3> surface_samples(double spacing) const override {
+    return keep_on_boundary(base_->surface_samples(spacing));
+  }
+
+  // The input's own sharp creases, and the grooves where two sheets cross at more than 90
+  // degrees (the solid's boundary turns sharply there, as at a blade).
+  std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override {
+    std::optional<Vec3> best = base_->nearest_sharp_crease_point(p, radius);
+    double best2 = best ? squared_distance(p, *best) : radius * radius;
+    if (grooves_.empty() || !(radius > 0.0)) return best;
+    auto consider = [&](std::uint32_t k) {
+      const Vec3 q = nearest_on_segment(p, grooves_[k][0], grooves_[k][1]);
+      const double d2 = squared_distance(p, q);
+      if (d2 <= best2) {
+        best2 = d2;
+        best = q;
+      }
+    };
+    const std::array<long, 3> lo = groove_cell({p.x - radius, p.y - radius, p.z - radius});
+    const std::array<long, 3> hi = groove_cell({p.x + radius, p.y + radius, p.z + radius});
+    const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
+                         static_cast<double>(hi[2] - lo[2] + 1);
+    if (cells > static_cast<double>(grooves_.size())) {
+      for (std::uint32_t k = 0; k < grooves_.size(); ++k) consider(k);
+      return best;
+    }
+    for (long x = lo[0]; x <= hi[0]; ++x)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long z = lo[2]; z <= hi[2]; ++z) {
+          const auto it = groove_grid_.find(key({x, y, z}));
+          if (it == groove_grid_.end()) continue;
+          for (std::uint32_t k : it->second) consider(k);
+        }
+    return best;
+  }
+
+  double area() const override { return info_.boundary_area; }
+
+  std::optional<SurfaceTopology> topology() const override { return topology_; }
+
+  std::string description() const override {
+    return "boundary of the solid (winding number >= 1/2) enclosed by " +
+           std::to_string(mesh_.triangles.size()) + " triangles, " +
+           std::to_string(info_.buried_triangles) + " of them buried; " + base_->description();
+  }
+
+ private:
+  enum class State : std::uint8_t { kVisible, kPartial, kBuried };
+
+  Vec3 normal_of(std::uint32_t t) const {
+    const auto& tri = mesh_.triangles[t];
+    const Vec3 n = cross(mesh_.vertices[tri[1]] - mesh_.vertices[tri[0]],
+                         mesh_.vertices[tri[2]] - mesh_.vertices[tri[0]]);
+    const double len = norm(n);
+    return len > 0.0 ? n / len : n;
+  }
+
+  // Signed crossings of the ray from p along d (leaving through a front: +1).
+  int ray_winding(const Vec3& p, const Vec3& d, std::vector<SurfaceHit>& hits) const {
+    const double reach = std::sqrt(squared_distance(p, box_.center())) + diagonal_;
+    base_->all_hits(Segment3{p, p + reach * d}, hits);
+    int w = 0;
+    for (const SurfaceHit& h : hits) w += dot(h.normal, d) > 0.0 ? 1 : -1;
+    return w;
+  }
+
+  int winding(const Vec3& p) const {
+    thread_local std::vector<SurfaceHit> hits;
+    const int w0 = ray_winding(p, kRayDirections[0], hits);
+    const int w1 = ray_winding(p, kRayDirections[1], hits);
+    if (w0 == w1) return w0;
+    const int w2 = ray_winding(p, kRayDirections[2], hits);
+    return w2 == w1 ? w1 : w0;
+  }
+
+  // The points of `points` (on the input) that are on the solid's boundary, in order.
+  std::vector<Vec3> keep_on_boundary(std::vector<Vec3> points) const {
+    if (info_.buried_triangles == 0 && info_.partly_buried_triangles == 0) return points;
+    std::vector<char> keep(points.size(), 0);
+    tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t k) {
+      const ClosestPoint c = base_->closest_point(points[k]);
+      keep[k] = c.primitive >= 0 &&
+                state_[static_cast<std::size_t>(c.primitive)] != State::kBuried &&
+                on_boundary(c.point, c.normal);
+    });
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (keep[k]) points[kept++] = points[k];
+    points.resize(kept);
+    return points;
+  }
+
+  // Whether the point p of an input triangle with unit normal n is on the solid's boundary.
+  bool on_boundary(const Vec3& p, const Vec3& n) const {
+    thread_local std::vector<SurfaceHit> hits;
+    all_hits(Segment3{p - probe_ * n, p + probe_ * n}, hits);
+    return !hits.empty();
+  }
+
+  void classify() {
+    const std::size_t nt = mesh_.triangles.size();
+    state_.assign(nt, State::kVisible);
+    std::vector<std::vector<Sample>> kept(nt);
+    std::vector<double> area(nt, 0.0);
+    const double spacing = kClassificationSpacing * diagonal_;
+    tbb::parallel_for(std::size_t{0}, nt, [&](std::size_t t) {
+      const auto& tri = mesh_.triangles[t];
+      const Vec3 &a = mesh_.vertices[tri[0]], &b = mesh_.vertices[tri[1]], &c = mesh_.vertices[tri[2]];
+      const Vec3 n = normal_of(static_cast<std::uint32_t>(t));
+      std::size_t total = 0;
+      subtriangle_centroids(a, b, c, subdivisions(a, b, c, spacing, kMinSubdivisions),
+                            [&](const Vec3& p) {
+                              ++total;
+                              if (on_boundary(p, n)) kept[t].push_back({p, static_cast<std::uint32_t>(t)});
+                            });
+      state_[t] = kept[t].size() == total ? State::kVisible
+                  : kept[t].empty()       ? State::kBuried
+                                          : State::kPartial;
+      area[t] = 0.5 * norm(cross(b - a, c - a)) * static_cast<double>(kept[t].size()) /
+                static_cast<double>(total);
+    });
+    info_.triangles = nt;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (state_[t] == State::kBuried) ++info_.buried_triangles;
+      if (state_[t] == State::kPartial) ++info_.partly_buried_triangles;
+      info_.boundary_area += area[t];
+      boundary_samples_.insert(boundary_samples_.end(), kept[t].begin(), kept[t].end());
+    }
+    for (std::uint32_t k = 0; k < boundary_samples_.size(); ++k) {
+      const std::uint32_t c = component_[boundary_samples_[k].triangle];
+      if (c >= by_component_.size()) by_component_.resize(c + 1);
+      by_component_[c].push_back(k);
+    }
+    // A uniform grid over the samples for the closest-point fallback.
+    cell_ = std::max(spacing * 4.0, std::numeric_limits<double>::min());
+    for (std::uint32_t k = 0; k < boundary_samples_.size(); ++k)
+      grid_[key(cell_index(boundary_samples_[k].point))].push_back(k);
+  }
+
+  // Crossing segments of two sheets whose outward normals are more than 90 degrees apart,
+  // on the solid's boundary: there the air between them is a wedge narrower than 90 degrees.
+  void find_grooves() {
+    for (const CrossingSegment& s : crossing_segments(mesh_)) {
+      const Vec3 na = normal_of(s.first);
+      const Vec3 nb = normal_of(s.second);
+      if (!(dot(na, nb) < 0.0)) continue;
+      // The air wedge lies along na + nb; a crease buried in a third body has none.
+      const Vec3 mid = 0.5 * (s.a + s.b);
+      const Vec3 out = na + nb;
+      const double len = norm(out);
+      if (len > 1e-6 && winding(mid + (10.0 * probe_ / len) * out) != 0) continue;
+      grooves_.push_back({s.a, s.b});
+    }
+    groove_cell_size_ = kClassificationSpacing * diagonal_ * 4.0;
+    for (std::uint32_t k = 0; k < grooves_.size(); ++k) {
+      const Vec3& a = grooves_[k][0];
+      const Vec3& b = grooves_[k][1];
+      const std::array<long, 3> lo = groove_cell({std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)});
+      const std::array<long, 3> hi = groove_cell({std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)});
+      for (long x = lo[0]; x <= hi[0]; ++x)
+        for (long y = lo[1]; y <= hi[1]; ++y)
+          for (long z = lo[2]; z <= hi[2]; ++z) groove_grid_[key({x, y, z})].push_back(k);
+    }
+    info_.groove_segments = grooves_.size();
+  }
+
+  std::array<long, 3> groove_cell(const Vec3& p) const {
+    return {static_cast<long>(std::floor((p.x - box_.min.x) / groove_cell_size_)),
+            static_cast<long>(std::floor((p.y - box_.min.y) / groove_cell_size_)),
+            static_cast<long>(std::floor((p.z - box_.min.z) / groove_cell_size_))};
+  }
+
+  std::array<long, 3> cell_index(const Vec3& p) const {
+    return {static_cast<long>(std::floor((p.x - box_.min.x) / cell_)),
+            static_cast<long>(std::floor((p.y - box_.min.y) / cell_)),
+            static_cast<long>(std::floor((p.z - box_.min.z) / cell_))};
+  }
+  static std::uint64_t key(const std::array<long, 3>& c) {
+    return (static_cast<std::uint64_t>(c[0]) * 73856093u) ^
+           (static_cast<std::uint64_t>(c[1]) * 19349663u) ^
+           (static_cast<std::uint64_t>(c[2]) * 83492791u);
+  }
+
+  // The boundary sample nearest to p: grid shells of growing radius until the best found is
+  // nearer than every unvisited cell.
+  const Sample* nearest_boundary_sample(const Vec3& p) const {
+    if (boundary_samples_.empty()) return nullptr;
+    const std::array<long, 3> c = cell_index(p);
+    std::size_t best = boundary_samples_.size();
+    double best2 = std::numeric_limits<double>::infinity();
+    const long max_ring = static_cast<long>(std::ceil(
+        (std::sqrt(squared_distance(p, box_.center())) + diagonal_) / cell_)) + 1;
+    for (long r = 0; r <= max_ring; ++r) {
+      for (long x = c[0] - r; x <= c[0] + r; ++x)
+        for (long y = c[1] - r; y <= c[1] + r; ++y)
+          for (long z = c[2] - r; z <= c[2] + r; ++z) {
+            if (std::max({std::labs(x - c[0]), std::labs(y - c[1]), std::labs(z - c[2])}) != r)
+              continue;  // only the shell
+            const auto it = grid_.find(key({x, y, z}));
+            if (it == grid_.end()) continue;
+            for (std::uint32_t k : it->second) {
+              const double d2 = squared_distance(p, boundary_samples_[k].point);
+              if (d2 < best2 || (d2 == best2 && k < best)) {  // ties: the smaller index
+                best2 = d2;
+                best = k;
+              }
+            }
+          }
+      // Cells beyond ring r are at least r × cell away.
+      if (std::sqrt(best2) <= static_cast<double>(r) * cell_) break;
+    }
+    return best < boundary_samples_.size() ? &boundary_samples_[best] : nullptr;
+  }
+
+  TriangleMesh mesh_;
+  std::optional<SurfaceTopology> topology_;
+  std::unique_ptr<SurfaceOracle> base_;
+  Box3 box_;
+  double diagonal_ = 0.0;
+  double probe_ = 0.0;
+  std::vector<std::uint32_t> component_;
+  std::vector<State> state_;
+  std::vector<Sample> boundary_samples_;
+  std::vector<std::vector<std::uint32_t>> by_component_;  // boundary sample ids per component
+  SolidInputInfo info_;
+  double cell_ = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+  std::vector<std::array<Vec3, 2>> grooves_;
+  double groove_cell_size_ = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> groove_grid_;
+};
+
+}  // namespace
+
+std::unique_ptr<SolidSurfaceOracle> make_solid_oracle(TriangleMesh oriented,
+                                                      const SolidOracleOptions& options) {
+  return std::make_unique<SolidOracle>(std::move(oriented), options);
+}
+
+}  // namespace rdmesh
