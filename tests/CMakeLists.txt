@@ -39,6 +39,7 @@ add_executable(rdmesh_e2e_tests
   e2e/test_cli.cpp
   e2e/test_verify.cpp
   e2e/test_tetgen.cpp
+  e2e/test_solid.cpp
 )
 target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(rdmesh_e2e_tests rdmesh)

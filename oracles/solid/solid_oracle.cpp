@@ -264,7 +264,12 @@ class SolidOracle final : public SolidSurfaceOracle {
   bool on_boundary(const Vec3& p, const Vec3& n) const {
     thread_local std::vector<SurfaceHit> hits;
     all_hits(Segment3{p - probe_ * n, p + probe_ * n}, hits);
-    return !hits.empty();
+    // The boundary crossing must be p's own: another sheet within the probe's reach (near a
+    // crossing curve) may be the boundary while p is buried.
+    const double tolerance = 1e-3 * probe_;
+    for (const SurfaceHit& h : hits)
+      if (squared_distance(h.point, p) <= tolerance * tolerance) return true;
+    return false;
   }
 
   void classify() {

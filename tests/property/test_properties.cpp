@@ -16,6 +16,7 @@
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
+#include "rdmesh/solid.h"
 #include "rdmesh/testing.h"
 #include "rdmesh/verify.h"
 #include "test_support.h"
@@ -189,6 +190,84 @@ RC_GTEST_PROP(TestingHeader, CertifiedMeshesHaveTheirKnownProperties, ()) {
   double volume = 0.0;
   for (const ComponentTopology& c : t.components) volume += c.signed_volume;
   RC_ASSERT(std::abs(volume - m.volume) <= m.volume_tolerance);
+}
+
+// Random unions of overlapping spheres and ellipsoids, meshed in solid mode. Each pair of
+// shapes is drawn either clearly overlapping, with the two surfaces meeting at no more than
+// 90 degrees between their normals at the crossing (centre distance² ≤ 0.8 (r₁² + r₂²) for
+// the inscribed radii; a narrower groove is the sharp-feature case solid mode does not
+// promise), or clearly apart; the union's components are then counted from the pairs alone.
+struct Blob {
+  Vec3 centre;
+  Vec3 axes;
+  double inner() const { return std::min({axes.x, axes.y, axes.z}); }
+  double outer() const { return std::max({axes.x, axes.y, axes.z}); }
+};
+
+RC_GTEST_PROP(SolidUnions, MeshesPassVerifyWithTheUnionsComponents, ()) {
+  const int count = *rc::gen::inRange(2, 5);
+  std::vector<Blob> blobs;
+  for (int k = 0; k < count; ++k) {
+    Blob b;
+    const double r = *rc::gen::inRange(60, 121) / 100.0;
+    const bool sphere = *rc::gen::arbitrary<bool>();
+    b.axes = sphere ? Vec3{r, r, r}
+                    : Vec3{r, r * *rc::gen::inRange(80, 101) / 100.0, r * *rc::gen::inRange(80, 101) / 100.0};
+    if (k > 0) {
+      const Blob& other = blobs[static_cast<std::size_t>(*rc::gen::inRange(0, k))];
+      const double theta = *rc::gen::inRange(0, 6284) / 1000.0;
+      const double z = *rc::gen::inRange(-1000, 1001) / 1000.0;
+      const Vec3 dir{std::sqrt(1 - z * z) * std::cos(theta), std::sqrt(1 - z * z) * std::sin(theta), z};
+      const bool overlap = *rc::gen::inRange(0, 4) > 0;
+      const double d = overlap ? *rc::gen::inRange(40, 101) / 100.0 *
+                                     std::sqrt(0.8 * (b.inner() * b.inner() + other.inner() * other.inner()))
+                               : b.outer() + other.outer() + 0.5;
+      b.centre = other.centre + d * dir;
+    }
+    blobs.push_back(b);
+  }
+  // Every pair must be clearly one or the other; the overlaps give the components.
+  std::vector<int> parent(blobs.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < blobs.size(); ++i)
+    for (std::size_t j = i + 1; j < blobs.size(); ++j) {
+      const double d2 = squared_distance(blobs[i].centre, blobs[j].centre);
+      const double ri = blobs[i].inner(), rj = blobs[j].inner();
+      const bool overlap = d2 <= 0.8 * (ri * ri + rj * rj);
+      const double apart = blobs[i].outer() + blobs[j].outer() + 0.3;
+      RC_PRE(overlap || d2 >= apart * apart);
+      if (overlap) parent[find(static_cast<int>(i))] = find(static_cast<int>(j));
+    }
+  std::size_t components = 0;
+  for (std::size_t i = 0; i < parent.size(); ++i) components += find(static_cast<int>(i)) == static_cast<int>(i);
+
+  TriangleMesh input;
+  for (const Blob& b : blobs) input = test::concatenate(input, test::icosphere(4, b.centre, b.axes));
+  const SolidOrientation oriented = orient_for_solid(input);
+  RC_ASSERT(oriented.flipped_components == 0u);
+  const TriangleMesh boundary = solid_boundary_reference(oriented.mesh);
+  SolidOracleOptions so;
+  SurfaceTopology topo;
+  topo.component_genus = analyze_topology(boundary).sorted_genera();
+  so.topology = topo;
+  RC_ASSERT(topo.component_genus.size() == components);
+  const auto oracle = make_solid_oracle(oriented.mesh, so);
+  const double size = 0.08;
+  const Result r = mesh(*oracle, size);
+  RC_LOG() << blobs.size() << " shapes, " << components << " components: " << r.reason << "\n";
+  RC_ASSERT(r.status == Status::Converged);
+  const auto reference = make_aabb_oracle(boundary);
+  VerifyOptions o;
+  o.size = size;
+  o.hausdorff = false;
+  const VerifyReport v = verify_mesh(r.mesh, *reference, o);
+  RC_LOG() << format_verdicts(v);
+  RC_ASSERT(v.passed());
+  RC_ASSERT(analyze_topology(r.mesh).components.size() == components);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/mesh_oracles.h"
 
+#include <map>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -62,6 +63,46 @@ TriangleMesh grid_torus(int n, int m, double big_r, double small_r) {
       t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
   return t;
+}
+
+TriangleMesh icosphere(int levels, Vec3 centre, Vec3 axes) {
+  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleMesh m;
+  m.vertices = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> middle;
+    auto mid = [&](std::uint32_t a, std::uint32_t b) {
+      const auto key = std::minmax(a, b);
+      const auto it = middle.find(key);
+      if (it != middle.end()) return it->second;
+      m.vertices.push_back(0.5 * (m.vertices[a] + m.vertices[b]));
+      return middle[key] = static_cast<std::uint32_t>(m.vertices.size() - 1);
+    };
+    std::vector<std::array<std::uint32_t, 3>> finer;
+    for (const auto& t : m.triangles) {
+      const std::uint32_t ab = mid(t[0], t[1]), bc = mid(t[1], t[2]), ca = mid(t[2], t[0]);
+      finer.push_back({t[0], ab, ca});
+      finer.push_back({t[1], bc, ab});
+      finer.push_back({t[2], ca, bc});
+      finer.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(finer);
+  }
+  for (Vec3& v : m.vertices) {
+    const Vec3 u = v / norm(v);
+    v = centre + Vec3{axes.x * u.x, axes.y * u.y, axes.z * u.z};
+  }
+  return m;
+}
+
+TriangleMesh flipped(TriangleMesh mesh) {
+  for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  return mesh;
 }
 
 TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {

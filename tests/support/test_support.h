@@ -26,6 +26,14 @@ TriangleMesh tetrahedron(Vec3 offset = {}, double size = 1.0);
 /// two, outward normals.
 TriangleMesh grid_torus(int n, int m, double big_r = 2.0, double small_r = 0.5);
 
+/// An ellipsoid with semi-axes `axes` centred at `centre`: the icosahedron subdivided
+/// `levels` times (20·4^levels triangles), projected on the unit sphere, then scaled;
+/// outward normals.
+TriangleMesh icosphere(int levels, Vec3 centre = {}, Vec3 axes = {1, 1, 1});
+
+/// The mesh with every triangle reversed (normals inward).
+TriangleMesh flipped(TriangleMesh mesh);
+
 /// Both meshes in one (b's indices shifted).
 TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b);
 

@@ -1,0 +1,257 @@
+// Solid mode: the boundary of the solid a self-intersecting or overlapping input encloses.
+// Every case is generated here (icospheres, a grid torus) except `bones`; each result is
+// checked by verify against the solid's boundary computed the other way (CGAL's
+// autorefinement), never against the oracle that built it.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "rdmesh/exact_checks.h"
+#include "rdmesh/io.h"
+#include "rdmesh/mesh_oracles.h"
+#include "rdmesh/mesh_surface.h"
+#include "rdmesh/solid.h"
+#include "rdmesh/verify.h"
+#include "test_support.h"
+
+namespace rdmesh {
+namespace {
+
+using test::quote;
+
+// A unit vector in no special direction: shifted copies of a mesh along an axis would share
+// coordinate planes, a degenerate crossing.
+const Vec3 kSlant = Vec3{0.8, 0.36, 0.48};
+
+struct SolidRun {
+  SolidOrientation oriented;
+  SolidInputInfo info;
+  Result result;
+};
+
+SolidRun mesh_solid(const TriangleMesh& input, double size) {
+  SolidRun run;
+  PolygonSoup soup{input.vertices, {}};
+  for (const auto& t : input.triangles) soup.faces.push_back({t[0], t[1], t[2]});
+  run.oriented = orient_for_solid(prepare_input(soup).mesh);
+  const TriangleMesh reference = solid_boundary_reference(run.oriented.mesh);
+  SolidOracleOptions options;
+  SurfaceTopology topo;
+  topo.component_genus = analyze_topology(reference).sorted_genera();
+  options.topology = topo;
+  const auto oracle = make_solid_oracle(run.oriented.mesh, options);
+  run.info = oracle->solid_info();
+  Criteria criteria;
+  criteria.facet_size = size;
+  run.result = mesh_surface(*oracle, criteria);
+  return run;
+}
+
+// verify against the independently computed boundary: every check, topology included.
+void expect_verified(const std::string& what, const SolidRun& run, double size,
+                     const std::vector<int>& genera) {
+  ASSERT_EQ(run.result.status, Status::Converged) << what << ": " << run.result.reason;
+  const auto reference = make_aabb_oracle(solid_boundary_reference(run.oriented.mesh));
+  const MeshTopology topo = analyze_topology(run.result.mesh);
+  EXPECT_EQ(topo.sorted_genera(), genera) << what;
+  test::Expectations e;
+  e.size = size;
+  e.genera = genera;
+  test::expect_certified(what, run.result.mesh, *reference, e);
+  for (const auto& c : topo.components) EXPECT_GT(c.signed_volume, 0.0) << what << ": normals out";
+}
+
+TEST(SolidMode, TwoOverlappingSpheresAreOneGenusZeroComponent) {
+  const TriangleMesh input =
+      test::concatenate(test::icosphere(4), test::icosphere(4, 1.2 * kSlant));
+  const SolidRun run = mesh_solid(input, 0.05);
+  EXPECT_GT(run.info.buried_triangles, 500u) << "each sphere buries a cap of the other";
+  EXPECT_GT(run.info.partly_buried_triangles, 0u);
+  EXPECT_EQ(run.oriented.flipped_components, 0u);
+  ASSERT_EQ(run.oriented.intersecting_components.size(), 1u);
+  expect_verified("two spheres", run, 0.05, {0});
+  // No output vertex is inside either sphere (beyond the input's facetting).
+  for (const Vec3& v : run.result.mesh.vertices) {
+    EXPECT_GT(norm(v), 0.99) << "vertex inside the first sphere";
+    EXPECT_GT(norm(v - 1.2 * kSlant), 0.99) << "vertex inside the second sphere";
+  }
+}
+
+TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
+  // The tube (radius 0.3) passes through a sphere of radius 0.5 centred on its core circle.
+  const TriangleMesh input = test::concatenate(test::grid_torus(96, 32, 1.0, 0.3),
+                                               test::icosphere(4, {1.0, 0.0, 0.0}, {0.5, 0.5, 0.5}));
+  const SolidRun run = mesh_solid(input, 0.04);
+  EXPECT_GT(run.info.buried_triangles, 0u);
+  expect_verified("torus through sphere", run, 0.04, {1});
+}
+
+TEST(SolidMode, InsideOutComponentIsTurnedAndMeshedOutward) {
+  const TriangleMesh input =
+      test::concatenate(test::flipped(test::icosphere(4)), test::icosphere(4, 1.1 * kSlant));
+  const SolidRun run = mesh_solid(input, 0.05);
+  EXPECT_EQ(run.oriented.flipped_components, 1u);
+  EXPECT_TRUE(run.oriented.flipped[0]);
+  expect_verified("inside-out sphere overlapping another", run, 0.05, {0});
+}
+
+TEST(SolidMode, NestingDepthDecidesMaterialAndCavity) {
+  // A shell (outer sphere, inner sphere both facing out as given) and inside the cavity a
+  // ball facing in: depths 0, 1, 2; the inner sphere becomes a cavity wall, the ball material.
+  const TriangleMesh input = test::concatenate(
+      test::concatenate(test::icosphere(3, {}, {3, 3, 3}), test::icosphere(3, {}, {2, 2, 2})),
+      test::flipped(test::icosphere(3, {}, {1, 1, 1})));
+  const SolidOrientation o = orient_for_solid(input);
+  EXPECT_EQ(o.nesting_depth, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(o.flipped, (std::vector<bool>{false, true, true}));
+  const MeshTopology t = analyze_topology(o.mesh);
+  EXPECT_GT(t.components[0].signed_volume, 0.0);
+  EXPECT_LT(t.components[1].signed_volume, 0.0);
+  EXPECT_GT(t.components[2].signed_volume, 0.0);
+  EXPECT_TRUE(o.intersecting_components.empty());
+}
+
+TEST(SolidMode, DisjointComponentsGiveTheSameMeshInBothModes) {
+  // Two separate spheres and a shell (inner wall facing in): nothing is buried, so the solid
+  // oracle answers as the plain one and the output is the same, vertex for vertex.
+  const TriangleMesh input = test::concatenate(
+      test::concatenate(test::icosphere(3, {}, {2, 2, 2}), test::flipped(test::icosphere(3))),
+      test::icosphere(3, 5.0 * kSlant));
+  Criteria criteria;
+  criteria.facet_size = 0.15;
+  const Result plain = mesh_surface(*make_embree_oracle(input), criteria);
+  const SolidOrientation o = orient_for_solid(input);
+  EXPECT_EQ(o.flipped_components, 0u);
+  const auto solid_oracle = make_solid_oracle(o.mesh);
+  EXPECT_EQ(solid_oracle->solid_info().buried_triangles, 0u);
+  const Result solid = mesh_surface(*solid_oracle, criteria);
+  ASSERT_EQ(plain.status, Status::Converged) << plain.reason;
+  ASSERT_EQ(solid.status, Status::Converged) << solid.reason;
+  EXPECT_EQ(plain.mesh.vertices, solid.mesh.vertices);
+  EXPECT_EQ(plain.mesh.triangles, solid.mesh.triangles);
+}
+
+TEST(SolidOracle, KeepsOnlyTheCrossingsBetweenInsideAndOutside) {
+  const TriangleMesh input =
+      test::concatenate(test::icosphere(3), test::icosphere(3, 1.0 * kSlant));
+  const auto plain = make_embree_oracle(input);
+  const auto solid = make_solid_oracle(orient_for_solid(input).mesh);
+  // Along the line of centres: four input crossings, the outer two are the boundary.
+  const Segment3 s{-2.0 * kSlant, 3.0 * kSlant};
+  std::vector<SurfaceHit> all, boundary;
+  plain->all_hits(s, all);
+  solid->all_hits(s, boundary);
+  ASSERT_EQ(all.size(), 4u);
+  ASSERT_EQ(boundary.size(), 2u);
+  EXPECT_NEAR(boundary[0].t, all[0].t, 1e-12);
+  EXPECT_NEAR(boundary[1].t, all[3].t, 1e-12);
+  EXPECT_LT(dot(boundary[0].normal, kSlant), 0.0) << "normal out of the solid";
+  EXPECT_GT(dot(boundary[1].normal, kSlant), 0.0);
+  // A segment inside the overlap region meets only buried sheets.
+  EXPECT_FALSE(solid->first_hit(Segment3{0.2 * kSlant, 0.8 * kSlant}));
+  // The closest boundary point to a point in the overlap is on the boundary, not on the
+  // buried cap that is nearer.
+  const ClosestPoint c = solid->closest_point(0.5 * kSlant + Vec3{0, 0, 0.0});
+  EXPECT_GT(norm(c.point), 0.98);
+  EXPECT_GT(norm(c.point - kSlant), 0.98);
+  // Samples and initial points are on the boundary too.
+  for (const Vec3& p : solid->surface_samples(0.1)) {
+    ASSERT_GT(norm(p), 0.98);
+    ASSERT_GT(norm(p - kSlant), 0.98);
+  }
+  const double union_area = solid->area();
+  const double one = surface_area(test::icosphere(3));
+  // Two unit spheres at distance 1: each keeps 3/4 of its area (a cap of height 1/2 is buried).
+  EXPECT_NEAR(union_area, 1.5 * one, 0.02 * one);
+}
+
+TEST(SolidCli, PlainModeRefusesACrossingInputAndPointsToSolid) {
+  const std::string dir = test::temp_dir();
+  const std::string in = dir + "/two.off";
+  write_mesh(in, test::concatenate(test::icosphere(3), test::icosphere(3, 1.2 * kSlant)));
+  const auto plain = test::run_cli("mesh " + quote(in) + " -o " + quote(dir + "/plain.off"));
+  EXPECT_EQ(plain.exit_code, 3) << plain.output;
+  EXPECT_NE(plain.output.find("triangles"), std::string::npos) << plain.output;
+  EXPECT_NE(plain.output.find("--solid"), std::string::npos) << plain.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/plain.off"));
+
+  const std::string out = dir + "/solid.off";
+  const auto solid = test::run_cli("mesh " + quote(in) + " --solid --relative --size 0.02 -o " +
+                                   quote(out) + " --report " + quote(dir + "/r.json") + " -q");
+  ASSERT_EQ(solid.exit_code, 0) << solid.output;
+  const auto report = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+  EXPECT_GT(report["solid"]["buried_triangles"].get<int>(), 0);
+  EXPECT_EQ(report["solid"]["input_components"], 2);
+  EXPECT_EQ(report["solid"]["reference"]["components"], 1);
+  EXPECT_EQ(report["input"]["components"], 1) << "the solid's components";
+  EXPECT_TRUE(report["guarantees"]["topology"]["holds"].get<bool>());
+  EXPECT_TRUE(report["tetgen_ready"]["all"].get<bool>()) << report["tetgen_ready"].dump();
+
+  // verify --solid accepts it; plain verify (against the crossing input) does not.
+  const auto ok = test::run_cli("verify " + quote(in) + " " + quote(out) +
+                                " --solid --relative --size 0.02 -q");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  const auto wrong = test::run_cli("verify " + quote(in) + " " + quote(out) +
+                                   " --relative --size 0.02 -q");
+  EXPECT_EQ(wrong.exit_code, 1) << wrong.output;
+
+  // mesh --solid --verify puts the same verdict in the report.
+  const auto checked = test::run_cli("mesh " + quote(in) + " --solid --relative --size 0.02 -o " +
+                                     quote(dir + "/checked.off") + " --verify -q");
+  EXPECT_EQ(checked.exit_code, 0) << checked.output;
+
+  // Then on to TetGen in one command.
+  const auto tet = test::run_cli("tet " + quote(in) + " --solid --relative --size 0.02 -o " +
+                                 quote(dir + "/two.mesh") + " -q");
+  EXPECT_EQ(tet.exit_code, 0) << tet.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/two.mesh"));
+}
+
+TEST(SolidCli, SolidNeedsAFile) {
+  const auto r = test::run_cli("mesh --implicit sphere --solid");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--solid"), std::string::npos) << r.output;
+}
+
+// bones: 26 overlapping bones. Their union has grooves narrower than 90 degrees where two
+// bones cross at a shallow angle; there the manifold criterion chases the crease at every
+// scale (as at femur's blades) and the run ends "not a closed manifold" (exit 5). What the
+// output does promise is checked: every facet a restricted Delaunay facet of the solid's
+// boundary with a ball <= size, angles >= 30, no self-intersection, vertices on the
+// boundary, and completeness.
+TEST(SolidReal, BonesFacetsAreRestrictedDelaunayFacetsOfTheUnion) {
+  const std::string dir = test::temp_dir();
+  const std::string out = dir + "/bones.off";
+  const auto run = test::run_cli("mesh " + quote(test::mesh_path("bones.off")) +
+                                 " --solid -o " + quote(out) + " --report " +
+                                 quote(dir + "/r.json") + " -q");
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 5) << run.output;
+  const auto report = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+  EXPECT_EQ(report["solid"]["input_components"], 26);
+  EXPECT_GT(report["solid"]["buried_triangles"].get<int>(), 0);
+  EXPECT_TRUE(report["solid"]["reference"]["closed_manifold"].get<bool>());
+  EXPECT_EQ(report["solid"]["reference"]["components"], 9);
+  const auto verdict = test::run_cli("verify " + quote(test::mesh_path("bones.off")) + " " +
+                                     quote(out) + " --solid --no-hausdorff --report " +
+                                     quote(dir + "/v.json") + " -q");
+  const auto v = nlohmann::json::parse(test::read_file(dir + "/v.json"))["verify"]["checks"];
+  for (const auto& [name, check] : v.items()) {
+    if (name == "closed_oriented_manifold" || name == "topology") continue;
+    EXPECT_TRUE(check["passed"].get<bool>()) << name << ": " << check.dump();
+  }
+  EXPECT_TRUE(v.contains("restricted_delaunay") && v.contains("complete"));
+  if (run.exit_code == 0) {
+    EXPECT_EQ(verdict.exit_code, 0) << verdict.output;
+    const auto poly = test::run_cli("mesh " + quote(test::mesh_path("bones.off")) +
+                                    " --solid -q -o " + quote(dir + "/bones.poly"));
+    ASSERT_EQ(poly.exit_code, 0) << poly.output;
+    const auto tet = test::run_command("tetgen -pYQ " + quote(dir + "/bones.poly"));
+    EXPECT_EQ(tet.exit_code, 0) << tet.output;
+  }
+}
+
+}  // namespace
+}  // namespace rdmesh
