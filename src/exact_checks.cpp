@@ -102,23 +102,19 @@ bool triangles_cross(const std::array<std::uint32_t, 3>& a, const std::array<std
   return false;
 }
 
-// The smallest intersecting pair among the pairs `counts` accepts. A degenerate triangle t
-// counts as (t, t), as in CGAL, when `degenerate_counts`.
-// `meet` decides a candidate pair (default: any contact other than shared corners and edges).
-template <class Counts>
-std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool degenerate_counts,
-                                               Counts counts,
-                                               decltype(&triangles_intersect) meet = &triangles_intersect) {
+// The mesh's points as CGAL points.
+std::vector<Point> cgal_points(const TriangleMesh& mesh) {
   std::vector<Point> points;
   points.reserve(mesh.vertices.size());
   for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
+  return points;
+}
 
-  // The answer is the smallest pair, so that it does not depend on the order in which the box
-  // intersection reports candidates.
-  std::optional<Pair> best;
-  auto offer = [&](Pair pair) {
-    if (!best || pair < *best) best = pair;
-  };
+// Calls pair(i, j) for every two non-degenerate triangles whose bounding boxes meet (CGAL's
+// box intersection), and degenerate(t) for each degenerate one.
+template <class Pair, class Degenerate>
+void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& points, Pair&& pair,
+                       Degenerate&& degenerate) {
   std::vector<Box> boxes;
   boxes.reserve(mesh.triangles.size());
   for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -127,7 +123,7 @@ std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool de
     const Point& b = points[tri[1]];
     const Point& c = points[tri[2]];
     if (CGAL::collinear(a, b, c)) {
-      if (degenerate_counts) offer({t, t});
+      degenerate(t);
       continue;
     }
     boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), t);
@@ -135,17 +131,36 @@ std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool de
   std::vector<const Box*> box_pointers;
   box_pointers.reserve(boxes.size());
   for (const Box& b : boxes) box_pointers.push_back(&b);
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(
+      box_pointers.begin(), box_pointers.end(),
+      [&](const Box* x, const Box* y) { pair(x->info(), y->info()); });
+}
 
-  auto callback = [&](const Box* x, const Box* y) {
-    const std::uint32_t i = x->info();
-    const std::uint32_t j = y->info();
-    const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
-    if (best && !(pair < *best)) return;  // cannot improve the answer: skip the exact test
-    if (!counts(pair)) return;
-    if (meet(mesh.triangles[pair.first], mesh.triangles[pair.second], points)) offer(pair);
+// The smallest intersecting pair among the pairs `counts` accepts. A degenerate triangle t
+// counts as (t, t), as in CGAL, when `degenerate_counts`.
+// `meet` decides a candidate pair (default: any contact other than shared corners and edges).
+template <class Counts>
+std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool degenerate_counts,
+                                               Counts counts,
+                                               decltype(&triangles_intersect) meet = &triangles_intersect) {
+  const std::vector<Point> points = cgal_points(mesh);
+  // The answer is the smallest pair, so that it does not depend on the order in which the box
+  // intersection reports candidates.
+  std::optional<Pair> best;
+  auto offer = [&](Pair pair) {
+    if (!best || pair < *best) best = pair;
   };
-  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
-                                                      callback);
+  for_each_box_pair(
+      mesh, points,
+      [&](std::uint32_t i, std::uint32_t j) {
+        const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
+        if (best && !(pair < *best)) return;  // cannot improve the answer: skip the exact test
+        if (!counts(pair)) return;
+        if (meet(mesh.triangles[pair.first], mesh.triangles[pair.second], points)) offer(pair);
+      },
+      [&](std::uint32_t t) {
+        if (degenerate_counts) offer({t, t});
+      });
   return best;
 }
 
@@ -196,70 +211,47 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_group_pairs(
     throw InvalidInputError("intersecting_group_pairs: " + std::to_string(group.size()) +
                             " group labels for " + std::to_string(mesh.triangles.size()) +
                             " triangles");
-  std::vector<Point> points;
-  points.reserve(mesh.vertices.size());
-  for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
-  std::vector<Box> boxes;
-  boxes.reserve(mesh.triangles.size());
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& tri = mesh.triangles[t];
-    if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) continue;
-    boxes.emplace_back(points[tri[0]].bbox() + points[tri[1]].bbox() + points[tri[2]].bbox(), t);
-  }
-  std::vector<const Box*> box_pointers;
-  box_pointers.reserve(boxes.size());
-  for (const Box& b : boxes) box_pointers.push_back(&b);
+  const std::vector<Point> points = cgal_points(mesh);
   std::vector<Pair> found;  // kept sorted: a pair already known skips the exact test
-  auto callback = [&](const Box* x, const Box* y) {
-    std::uint32_t gi = group[x->info()];
-    std::uint32_t gj = group[y->info()];
-    if (gi == gj) return;
-    if (gj < gi) std::swap(gi, gj);
-    const Pair key{gi, gj};
-    const auto at = std::lower_bound(found.begin(), found.end(), key);
-    if (at != found.end() && *at == key) return;
-    if (triangles_intersect(mesh.triangles[x->info()], mesh.triangles[y->info()], points))
-      found.insert(at, key);
-  };
-  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
-                                                      callback);
+  for_each_box_pair(
+      mesh, points,
+      [&](std::uint32_t i, std::uint32_t j) {
+        std::uint32_t gi = group[i];
+        std::uint32_t gj = group[j];
+        if (gi == gj) return;
+        if (gj < gi) std::swap(gi, gj);
+        const Pair key{gi, gj};
+        const auto at = std::lower_bound(found.begin(), found.end(), key);
+        if (at != found.end() && *at == key) return;
+        if (triangles_intersect(mesh.triangles[i], mesh.triangles[j], points)) found.insert(at, key);
+      },
+      [](std::uint32_t) {});
   return found;
 }
 
 std::vector<CrossingSegment> crossing_segments(const TriangleMesh& mesh) {
   check_indices_and_coordinates(mesh, "crossing_segments");
-  std::vector<Point> points;
-  points.reserve(mesh.vertices.size());
-  for (const Vec3& v : mesh.vertices) points.emplace_back(v.x, v.y, v.z);
-  std::vector<Box> boxes;
-  boxes.reserve(mesh.triangles.size());
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& tri = mesh.triangles[t];
-    if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) continue;
-    boxes.emplace_back(points[tri[0]].bbox() + points[tri[1]].bbox() + points[tri[2]].bbox(), t);
-  }
-  std::vector<const Box*> box_pointers;
-  box_pointers.reserve(boxes.size());
-  for (const Box& b : boxes) box_pointers.push_back(&b);
+  const std::vector<Point> points = cgal_points(mesh);
   std::vector<CrossingSegment> out;
   auto triangle = [&](std::uint32_t t) {
     const auto& tri = mesh.triangles[t];
     return Triangle(points[tri[0]], points[tri[1]], points[tri[2]]);
   };
-  auto callback = [&](const Box* x, const Box* y) {
-    const std::uint32_t i = std::min(x->info(), y->info());
-    const std::uint32_t j = std::max(x->info(), y->info());
-    if (!triangles_cross(mesh.triangles[i], mesh.triangles[j], points)) return;
-    const auto meet = CGAL::intersection(triangle(i), triangle(j));
-    if (!meet) return;
-    if (const Segment* s = boost::get<Segment>(&*meet)) {
-      const Point& a = s->source();
-      const Point& b = s->target();
-      out.push_back({{a.x(), a.y(), a.z()}, {b.x(), b.y(), b.z()}, i, j});
-    }
-  };
-  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(box_pointers.begin(), box_pointers.end(),
-                                                      callback);
+  for_each_box_pair(
+      mesh, points,
+      [&](std::uint32_t x, std::uint32_t y) {
+        const std::uint32_t i = std::min(x, y);
+        const std::uint32_t j = std::max(x, y);
+        if (!triangles_cross(mesh.triangles[i], mesh.triangles[j], points)) return;
+        const auto meet = CGAL::intersection(triangle(i), triangle(j));
+        if (!meet) return;
+        if (const Segment* s = boost::get<Segment>(&*meet)) {
+          const Point& a = s->source();
+          const Point& b = s->target();
+          out.push_back({{a.x(), a.y(), a.z()}, {b.x(), b.y(), b.z()}, i, j});
+        }
+      },
+      [](std::uint32_t) {});
   std::sort(out.begin(), out.end(), [](const CrossingSegment& a, const CrossingSegment& b) {
     return std::pair(a.first, a.second) < std::pair(b.first, b.second);
   });
