@@ -152,7 +152,7 @@ struct DualResult {
   std::size_t hits = 0;
 };
 
-enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology };
+enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Mirror };
 
 struct Badness {
   bool bad = false;
@@ -567,9 +567,25 @@ class Refiner {
       case Reason::Manifold: ++stats_.by_manifold; break;
       case Reason::Coverage: ++stats_.by_coverage; break;
       case Reason::Topology: ++stats_.by_topology; break;
+      case Reason::Mirror: ++stats_.by_mirror; break;
     }
     on_new_vertex(v);
     return true;
+  }
+
+  // After inserting p to refine a facet whose ball has squared radius sq_radius: near a
+  // narrow sharp crease, p's mirror image across it too (SurfaceOracle::
+  // mirror_across_sharp_crease), so that the sample stays symmetric there and no Voronoi cell
+  // of one side reaches across the wedge to the other. A mirror on top of an existing vertex
+  // (p on the crease, or a pair already in place) is skipped.
+  void insert_mirror(const Vec3& p, double sq_radius) {
+    const Cell_handle hint = by_id_.back()->cell();  // p's vertex, just inserted
+    const std::optional<Vec3> m = oracle_.mirror_across_sharp_crease(p, std::sqrt(sq_radius));
+    if (!m || !is_finite(*m)) return;
+    const Vertex_handle near = dt_.nearest_vertex(to_point(*m), hint);
+    if (squared_distance(to_vec(near->point()), *m) < kMirrorGap * kMirrorGap * sq_radius) return;
+    if (!budget_left()) return;
+    insert(*m, near->cell(), Reason::Mirror);
   }
 
   void insert_initial_sample() {
@@ -625,7 +641,7 @@ class Refiner {
                                      : badness(d, f);
         if (!b.bad) continue;
         if (!budget_left()) return;
-        insert(d.center, e.cell, b.reason);
+        if (insert(d.center, e.cell, b.reason)) insert_mirror(d.center, d.sq_radius);
         continue;
       }
       if (criteria_.manifold && fix_one_manifold_violation()) {
@@ -718,7 +734,7 @@ class Refiner {
       mark_dirty(v);  // re-check after the repair
       const Vec3 point = repair_point(v, worst, d);
       if (deep) ++deep_repairs_;
-      insert(point, worst.cell, Reason::Manifold);
+      if (insert(point, worst.cell, Reason::Manifold)) insert_mirror(point, worst.sq_radius);
       return true;
     }
     return false;
@@ -1026,6 +1042,8 @@ class Refiner {
   std::size_t deep_repair_allowance_ = 0;
   // Topology repair: the input's genera (sorted; empty when unknown) and rounds done.
   static constexpr int kMaxTopologyRounds = 8;
+  // A mirror is not inserted when an existing vertex is within this many ball radii of it.
+  static constexpr double kMirrorGap = 0.25;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
   std::vector<std::uint32_t> ends_;

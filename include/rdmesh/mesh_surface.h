@@ -89,6 +89,9 @@ struct RefinementStats {
   /// manifold repairs at a sharp crease that inserted the other side's point nearest to
   /// the vertex's second fan instead of the largest ball's centre
   std::size_t shadow_repairs = 0;
+  /// Mirror images inserted across sharp creases (when the oracle offers mirrors): each
+  /// insertion near a crease is paired with its mirror on the other side.
+  std::size_t by_mirror = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

@@ -83,6 +83,19 @@ class SurfaceOracle {
     return std::nullopt;
   }
 
+  /// The point of S mirroring `p` across a narrow sharp crease near it, if the oracle knows
+  /// one: `p` reflected in the plane that bisects the crease's wedge, then brought back onto
+  /// S. `scale` is the radius of the surface Delaunay ball whose refinement inserted `p`; the
+  /// oracle decides from it and the wedge's angle whether `p` is near enough to need a
+  /// mirror. The refiner then inserts the mirror too, so that the sample is locally
+  /// symmetric and no sample's Voronoi cell reaches across the wedge to the other side.
+  /// Default: none.
+  virtual std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const {
+    (void)p;
+    (void)scale;
+    return std::nullopt;
+  }
+
   /// Area of S (exact for meshes and spheres, within 1% otherwise).
   virtual double area() const = 0;
 

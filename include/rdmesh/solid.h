@@ -11,8 +11,8 @@
 ///  - `make_solid_oracle` (rdmesh::oracle_solid): the SurfaceOracle the refiner uses, a
 ///    winding-number filter over the Embree oracle;
 ///  - `solid_boundary_reference` (rdmesh::verify): the same boundary computed another way
-///    (CGAL's exact autorefinement of the input, buried patches removed), for `verify` and
-///    for the solid's topology.
+///    (CGAL's exact autorefinement of the input, buried triangles removed by exact winding
+///    numbers), for `verify` and for the solid's topology.
 
 #include <cstddef>
 #include <memory>
@@ -81,9 +81,11 @@ struct SolidOracleOptions {
 std::unique_ptr<SolidSurfaceOracle> make_solid_oracle(TriangleMesh oriented,
                                                       const SolidOracleOptions& options = {});
 
-/// The boundary of the solid computed independently of the oracle: CGAL's autorefinement
-/// of `oriented` (exact predicates; no two triangles cross afterwards), with the patches
-/// buried inside the union removed and the cuts stitched. A closed triangle mesh.
+/// The boundary of the solid computed independently of the oracle: CGAL's autorefinement of
+/// `oriented` (no two triangles cross afterwards), then each refined triangle kept when the
+/// exact winding number is 0 just in front of it and 1 just behind it (signed ray crossings
+/// with exact predicates through a CGAL AABB tree), copies of the crossing-curve points
+/// merged. Enclosed air pockets are cavities: their walls are kept.
 /// \throws InvalidInputError when CGAL cannot complete it (reports which step failed).
 TriangleMesh solid_boundary_reference(const TriangleMesh& oriented);
 

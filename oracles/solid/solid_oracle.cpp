@@ -5,8 +5,9 @@
 // ±1 across every input triangle: +1 entering through the back of a triangle, −1 leaving
 // through its front (normals point out). A crossing of a query segment with triangle t is
 // therefore on the solid's boundary iff w steps between 0 and 1 there. The refiner's
-// segments are classified with one winding number, at the segment's source, and the
-// steps of the input crossings Embree reports along it; the source's winding number is the
+// segments are classified with one winding number, at the middle of the widest gap between
+// the input crossings Embree reports along it, and the steps of those crossings; that
+// point's winding number is the
 // signed count of the crossings of a ray to outside the box, the majority of up to three
 // rays in fixed directions (a ray grazing an edge can miscount; two disagreeing rays are
 // settled by a third).
@@ -46,6 +47,13 @@ constexpr int kMinSubdivisions = 2;
 constexpr std::array<Vec3, 3> kRayDirections = {Vec3{0.5773502691896258, 0.5773502691896258, 0.5773502691896258},
                                                 Vec3{-0.8017837257372732, 0.2672612419124244, 0.5345224838248488},
                                                 Vec3{0.2182178902359924, -0.8728715609439696, 0.4364357804719848}};
+
+// Mirrors across grooves (see mirror_across_sharp_crease).
+constexpr double kMirrorMaxWedgeDeg = 40.0;
+constexpr double kMirrorReach = 2.0;
+constexpr double kMirrorOffSurface = 0.25;
+constexpr double kRadiansPerDegree = 0.017453292519943295;
+constexpr double kDegreesPerRadian = 57.295779513082320877;
 
 struct Sample {
   Vec3 point;
@@ -105,12 +113,28 @@ class SolidOracle final : public SolidSurfaceOracle {
   void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
     base_->all_hits(segment, hits);
     if (hits.empty()) return;
-    int w = winding(segment.source);
     const Vec3 direction = segment.target - segment.source;
+    // Leaving through the front of a triangle (its normal along the segment) lowers w.
+    auto step = [&](const SurfaceHit& h) { return dot(h.normal, direction) > 0.0 ? -1 : 1; };
+    // w is counted at the middle of the widest gap between crossings (or the segment's
+    // ends), as far from every sheet on the segment as it gets: at a point nearly on a sheet
+    // the rays could count that sheet or not, and the whole segment would be misread.
+    std::size_t gap = 0;  // the gap before hits[gap] (hits.size(): after the last)
+    double widest = hits.front().t;
+    for (std::size_t k = 1; k <= hits.size(); ++k) {
+      const double width = (k < hits.size() ? hits[k].t : 1.0) - hits[k - 1].t;
+      if (width > widest) {
+        widest = width;
+        gap = k;
+      }
+    }
+    const double lo = gap == 0 ? 0.0 : hits[gap - 1].t;
+    const double hi = gap == hits.size() ? 1.0 : hits[gap].t;
+    int w = winding(segment.point(0.5 * (lo + hi)));
+    for (std::size_t k = 0; k < gap; ++k) w -= step(hits[k]);  // back to the source
     std::size_t kept = 0;
     for (std::size_t k = 0; k < hits.size(); ++k) {
-      // Leaving through the front of a triangle (its normal along the segment) lowers w.
-      const int after = dot(hits[k].normal, direction) > 0.0 ? w - 1 : w + 1;
+      const int after = w + step(hits[k]);
       if ((w >= 1) != (after >= 1)) hits[kept++] = hits[k];
       w = after;
     }
@@ -176,32 +200,33 @@ class SolidOracle final : public SolidSurfaceOracle {
   // degrees (the solid's boundary turns sharply there, as at a blade).
   std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override {
     std::optional<Vec3> best = base_->nearest_sharp_crease_point(p, radius);
-    double best2 = best ? squared_distance(p, *best) : radius * radius;
-    if (grooves_.empty() || !(radius > 0.0)) return best;
-    auto consider = [&](std::uint32_t k) {
-      const Vec3 q = nearest_on_segment(p, grooves_[k][0], grooves_[k][1]);
-      const double d2 = squared_distance(p, q);
-      if (d2 <= best2) {
-        best2 = d2;
-        best = q;
-      }
-    };
-    const std::array<long, 3> lo = groove_cell({p.x - radius, p.y - radius, p.z - radius});
-    const std::array<long, 3> hi = groove_cell({p.x + radius, p.y + radius, p.z + radius});
-    const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
-                         static_cast<double>(hi[2] - lo[2] + 1);
-    if (cells > static_cast<double>(grooves_.size())) {
-      for (std::uint32_t k = 0; k < grooves_.size(); ++k) consider(k);
-      return best;
-    }
-    for (long x = lo[0]; x <= hi[0]; ++x)
-      for (long y = lo[1]; y <= hi[1]; ++y)
-        for (long z = lo[2]; z <= hi[2]; ++z) {
-          const auto it = groove_grid_.find(key({x, y, z}));
-          if (it == groove_grid_.end()) continue;
-          for (std::uint32_t k : it->second) consider(k);
-        }
+    const double reach = best ? std::sqrt(squared_distance(p, *best)) : radius;
+    if (const auto g = nearest_groove(p, reach)) best = g->second;
     return best;
+  }
+
+  // Across a narrow groove (wedge below kMirrorMaxWedgeDeg), for points within
+  // kMirrorReach × scale / sin(wedge) of it: there the other sheet is nearer than a ball
+  // radius. The mirror is the reflection in the plane through the nearest crease point whose
+  // normal is the difference of the two sheets' normals (the wedge's bisector plane),
+  // brought onto the boundary; none when that moves it by more than kMirrorOffSurface × its
+  // distance to the crease (the sheets curve away from their tangent planes there).
+  // Measured on two unit spheres overlapping at distance 1.95 (wedge 26 degrees): without
+  // mirrors the manifold repairs are abandoned by the thousand, with them the run converges;
+  // wider wedges (52 degrees at distance 1.8) converge without and are left alone, as
+  // mirroring them there broke convergence.
+  std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
+    const auto g = nearest_groove(p, 8.0 * scale);
+    if (!g) return std::nullopt;
+    const double wedge = groove_wedge_deg_[g->first];
+    if (wedge > kMirrorMaxWedgeDeg) return std::nullopt;
+    const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
+    const double from_crease = std::sqrt(squared_distance(p, g->second));
+    if (from_crease > reach) return std::nullopt;
+    const Vec3& m = groove_mirror_normal_[g->first];
+    const ClosestPoint c = closest_point(p - (2.0 * dot(p - g->second, m)) * m);
+    if (c.distance > kMirrorOffSurface * from_crease) return std::nullopt;
+    return c.point;
   }
 
   double area() const override { return info_.boundary_area; }
@@ -312,6 +337,37 @@ class SolidOracle final : public SolidSurfaceOracle {
       grid_[key(cell_index(boundary_samples_[k].point))].push_back(k);
   }
 
+  // The groove segment nearest to p within radius, and its point nearest to p.
+  std::optional<std::pair<std::uint32_t, Vec3>> nearest_groove(const Vec3& p, double radius) const {
+    if (grooves_.empty() || !(radius > 0.0)) return std::nullopt;
+    std::optional<std::pair<std::uint32_t, Vec3>> best;
+    double best2 = radius * radius;
+    auto consider = [&](std::uint32_t k) {
+      const Vec3 q = nearest_on_segment(p, grooves_[k][0], grooves_[k][1]);
+      const double d2 = squared_distance(p, q);
+      if (d2 < best2 || (d2 == best2 && best && k < best->first)) {
+        best2 = d2;
+        best = std::pair{k, q};
+      }
+    };
+    const std::array<long, 3> lo = groove_cell({p.x - radius, p.y - radius, p.z - radius});
+    const std::array<long, 3> hi = groove_cell({p.x + radius, p.y + radius, p.z + radius});
+    const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
+                         static_cast<double>(hi[2] - lo[2] + 1);
+    if (cells > static_cast<double>(grooves_.size())) {
+      for (std::uint32_t k = 0; k < grooves_.size(); ++k) consider(k);
+      return best;
+    }
+    for (long x = lo[0]; x <= hi[0]; ++x)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long z = lo[2]; z <= hi[2]; ++z) {
+          const auto it = groove_grid_.find(key({x, y, z}));
+          if (it == groove_grid_.end()) continue;
+          for (std::uint32_t k : it->second) consider(k);
+        }
+    return best;
+  }
+
   // Crossing segments of two sheets whose outward normals are more than 90 degrees apart,
   // on the solid's boundary: there the air between them is a wedge narrower than 90 degrees.
   void find_grooves() {
@@ -325,6 +381,9 @@ class SolidOracle final : public SolidSurfaceOracle {
       const double len = norm(out);
       if (len > 1e-6 && winding(mid + (10.0 * probe_ / len) * out) != 0) continue;
       grooves_.push_back({s.a, s.b});
+      const Vec3 diff = na - nb;
+      groove_mirror_normal_.push_back(diff / norm(diff));
+      groove_wedge_deg_.push_back(180.0 - std::atan2(norm(cross(na, nb)), dot(na, nb)) * kDegreesPerRadian);
     }
     groove_cell_size_ = kClassificationSpacing * diagonal_ * 4.0;
     for (std::uint32_t k = 0; k < grooves_.size(); ++k) {
@@ -401,6 +460,8 @@ class SolidOracle final : public SolidSurfaceOracle {
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
   std::vector<std::array<Vec3, 2>> grooves_;
+  std::vector<Vec3> groove_mirror_normal_;
+  std::vector<double> groove_wedge_deg_;  // unit normal of each groove's bisector plane
   double groove_cell_size_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> groove_grid_;
 };

@@ -334,7 +334,7 @@ SurfaceRun mesh_input(const MeshArgs& args) {
           topo.component_genus = rt.sorted_genera();
           so.topology = topo;
         }
-        reference_section = {{"method", "CGAL autorefinement, buried patches removed"},
+        reference_section = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},
                              {"triangles", run.reference->triangles.size()},
                              {"closed_manifold", rt.closed() && rt.manifold()},
                              {"components", rt.components.size()},

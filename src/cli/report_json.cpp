@@ -107,6 +107,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"by_topology", s.by_topology},
                      {"manifold_repairs_abandoned", s.manifold_repairs_abandoned},
                      {"shadow_repairs", s.shadow_repairs},
+                     {"by_mirror", s.by_mirror},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};
