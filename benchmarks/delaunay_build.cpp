@@ -76,42 +76,60 @@ RestrictedDelaunayCheck check_restricted_delaunay(const TriangleMesh& mesh,
       ++out.not_delaunay;
       continue;
     }
-    // The dual from exactly constructed circumcentres (Epeck), rounded once: the cells
-    // next to a restricted facet are often nearly flat (four sample points on one flat
-    // input triangle), where a circumcentre computed in double can land on the wrong side.
+    // The dual lies on the facet's axis: the line through its circumcentre, normal to it,
+    // which the facet's own (well-shaped) vertices give to full precision. Only the
+    // interval comes from the cells' circumcentres, constructed exactly (Epeck) and
+    // projected on the axis. (Taking the segment between the two rounded circumcentres
+    // instead, as this check once did, loses every digit when a nearly flat cell puts one
+    // of them 1e15 away: clipping such a segment to the box leaves endpoints off the axis by
+    // ~1e15 × 1e-16, and the crossing, with its ball, lands far from the facet's true one.)
     const int l = 6 - i - j - k;
     const DtInfo::Cell_handle n = c->neighbor(l);
-    auto exact_center = [](DtInfo::Cell_handle cell) {
+    const Point& a = c->vertex((l + 1) % 4)->point();
+    const Point& b = c->vertex((l + 2) % 4)->point();
+    const Point& d = c->vertex((l + 3) % 4)->point();
+    const EK::Point_3 ea(a.x(), a.y(), a.z()), eb(b.x(), b.y(), b.z()), ed(d.x(), d.y(), d.z());
+    const EK::Point_3 ecc = CGAL::circumcenter(ea, eb, ed);
+    const Vec3 centre{CGAL::to_double(ecc.x()), CGAL::to_double(ecc.y()), CGAL::to_double(ecc.z())};
+    const Vec3 pa{a.x(), a.y(), a.z()}, pb{b.x(), b.y(), b.z()}, pd{d.x(), d.y(), d.z()};
+    const Vec3 axis = normalized(cross(pb - pa, pd - pa));
+    // Position along the axis of a cell's circumcentre, exactly, then rounded.
+    auto along = [&](DtInfo::Cell_handle cell) {
       const auto e = [&](int m) {
         const Point& p = cell->vertex(m)->point();
         return EK::Point_3(p.x(), p.y(), p.z());
       };
       const EK::Point_3 o = CGAL::circumcenter(e(0), e(1), e(2), e(3));
-      return Vec3{CGAL::to_double(o.x()), CGAL::to_double(o.y()), CGAL::to_double(o.z())};
+      const EK::Vector_3 u(axis.x, axis.y, axis.z);
+      return CGAL::to_double((o - ecc) * u);
     };
-    Segment3 s;
-    bool ok = false;
+    double lo = 0.0, hi = 0.0;
     if (!dt.is_infinite(c) && !dt.is_infinite(n)) {
-      // Clipped to the box like a ray: a nearly flat cell's circumcentre can be 1e15 away,
-      // and a crossing computed along so long a segment loses all its digits.
-      const Segment3 full{exact_center(c), exact_center(n)};
-      double t0 = 0.0, t1 = 1.0;
-      ok = clip_segment(full, clip, t0, t1);
-      if (ok) s = {full.point(t0), full.point(t1)};
+      lo = along(c);
+      hi = along(n);
+      if (hi < lo) std::swap(lo, hi);
     } else {
       const DtInfo::Cell_handle fin = dt.is_infinite(c) ? n : c;
       const int opposite = dt.is_infinite(c) ? n->index(c) : l;
-      // Away from the finite cell's fourth vertex, along the facet's normal.
-      const Point& a = c->vertex((l + 1) % 4)->point();
-      const Point& b = c->vertex((l + 2) % 4)->point();
-      const Point& d = c->vertex((l + 3) % 4)->point();
-      const Vec3 pa{a.x(), a.y(), a.z()}, pb{b.x(), b.y(), b.z()}, pd{d.x(), d.y(), d.z()};
-      Vec3 normal = cross(pb - pa, pd - pa);
-      // The side of the fourth vertex is decided exactly: the finite cell is often nearly
-      // flat, and a rounded sign would send the ray through the surface's far side.
+      const double s0 = along(fin);
+      // The ray leaves the finite cell's circumcentre away from its fourth vertex; the
+      // side is decided exactly.
       const Point& q = fin->vertex(opposite)->point();
-      if (CGAL::orientation(a, b, d, q) == CGAL::POSITIVE) normal = -normal;
-      ok = clip_ray(exact_center(fin), normal, clip, s);
+      const bool q_above = CGAL::orientation(a, b, d, q) == CGAL::POSITIVE;
+      lo = q_above ? -std::numeric_limits<double>::infinity() : s0;
+      hi = q_above ? s0 : std::numeric_limits<double>::infinity();
+    }
+    Segment3 s;
+    double t0 = 0.0, t1 = 0.0;
+    // The axis clipped to the box, then to the interval.
+    const double reach = 2.0 * clip.diagonal() + distance(centre, clip.center());
+    const Segment3 line{centre - reach * axis, centre + reach * axis};
+    bool ok = clip_segment(line, clip, t0, t1);
+    if (ok) {
+      const double from = std::max(lo, -reach + 2.0 * reach * t0);
+      const double to = std::min(hi, -reach + 2.0 * reach * t1);
+      ok = from <= to;
+      if (ok) s = {centre + from * axis, centre + to * axis};
     }
     if (ok) surface.all_hits(s, hits);
     if (!ok || hits.empty()) {
