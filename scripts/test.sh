@@ -3,11 +3,12 @@
 # ctest; then builds the same suite with AddressSanitizer and UndefinedBehaviorSanitizer
 # (RelWithDebInfo, build-asan/) and runs it again, leak detection on, any report fatal.
 #
-# The sanitized pass leaves out one test, the real-mesh certification of cheese at 1% of
-# the diagonal (92 s in Release, about ten minutes under the sanitizers, where ctest's
-# 900 s limit would be near); cheese at 2% and every other test run sanitized.
-# `--sanitizers-full` runs it too; `--no-sanitizers` skips the sanitized pass. Other
-# arguments go to ctest.
+# The sanitized pass leaves out the two parametrised real-mesh suites (MeshReal: 23
+# certification runs at 2%, 1% and 0.5% of the diagonal; TetgenShared: 11 TetGen hand-offs),
+# which take about twenty times longer under the sanitizers than in Release (cheese alone
+# over four minutes) and would put CI past its limit; the engine code they run is run
+# sanitized by the e2e, CLI and property tests on smaller inputs. `--sanitizers-full` runs
+# them too; `--no-sanitizers` skips the sanitized pass. Other arguments go to ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=partial
@@ -31,7 +32,7 @@ if [ "$sanitize" != none ]; then
     -DRDMESH_BUILD_TESTS=ON -DRDMESH_BUILD_BENCHMARKS=OFF
   cmake --build build-asan -j"$jobs"
   exclude=()
-  if [ "$sanitize" = partial ]; then exclude=(-E 'cheese_10permille'); fi
+  if [ "$sanitize" = partial ]; then exclude=(-E 'MeshReal|TetgenShared'); fi
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs" ${exclude[@]+"${exclude[@]}"} \
