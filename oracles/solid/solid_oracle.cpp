@@ -6,15 +6,16 @@
 // through its front (normals point out). A crossing of a query segment with triangle t is
 // therefore on the solid's boundary iff w steps between 0 and 1 there. The refiner's
 // segments are classified with one winding number, at the middle of the widest gap between
-// the input crossings Embree reports along it, and the steps of those crossings; that
-// point's winding number is the
-// signed count of the crossings of a ray to outside the box, the majority of up to three
-// rays in fixed directions (a ray grazing an edge can miscount; two disagreeing rays are
-// settled by a third).
+// the input crossings Embree reports along it, and the steps of those crossings. That
+// point's winding number is the signed count of the crossings of a ray to outside the box,
+// the majority of up to three rays in fixed directions (a ray grazing an edge can miscount;
+// two disagreeing rays are settled by a third).
 //
 // Everything else the interface asks (samples, initial points, area, closest point) comes
 // from points on the input triangles kept when they are on the boundary: a point p on
-// triangle t is when the short segment through p along t's normal has a boundary crossing.
+// triangle t is when the short segment through p along t's normal has a boundary crossing
+// at p itself. Grooves (where two sheets cross with their normals more than 90 degrees
+// apart) are reported as sharp creases, and narrow ones offer mirror points.
 
 #include <tbb/parallel_for.h>
 
