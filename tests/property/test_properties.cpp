@@ -38,6 +38,16 @@ Result mesh(const SurfaceOracle& oracle, double size, int threads = 0) {
   return mesh_surface(oracle, c, o);
 }
 
+// verify_mesh against `reference` with ε = size, Hausdorff skipped; the verdicts are logged.
+void assert_passes_verify(const TriangleMesh& mesh, const SurfaceOracle& reference, double size) {
+  VerifyOptions o;
+  o.size = size;
+  o.hausdorff = false;
+  const VerifyReport v = verify_mesh(mesh, reference, o);
+  RC_LOG() << format_verdicts(v);
+  RC_ASSERT(v.passed());
+}
+
 SurfaceRequest draw_request(int max_components) {
   SurfaceRequest r;
   r.components = *rc::gen::inRange(1, max_components + 1);
@@ -165,13 +175,7 @@ RC_GTEST_PROP(RealMeshes, MovedAndScaledStillCertifiedAndSameSize, ()) {
   RC_LOG() << name << " at scale " << scale << ": " << r.mesh.vertices.size() << " vertices vs "
            << u.vertices << " unmoved; " << r.reason << "\n";
   RC_ASSERT(r.status == Status::Converged);
-  const auto reference = make_aabb_oracle(moved);
-  VerifyOptions o;
-  o.size = size;
-  o.hausdorff = false;
-  const VerifyReport v = verify_mesh(r.mesh, *reference, o);
-  RC_LOG() << format_verdicts(v);
-  RC_ASSERT(v.passed());
+  assert_passes_verify(r.mesh, *make_aabb_oracle(moved), size);
   const double ratio = static_cast<double>(r.mesh.vertices.size()) / u.vertices;
   RC_ASSERT(ratio >= 0.95);
   RC_ASSERT(ratio <= 1.05);
@@ -260,13 +264,7 @@ RC_GTEST_PROP(SolidUnions, MeshesPassVerifyWithTheUnionsComponents, ()) {
   const Result r = mesh(*oracle, size);
   RC_LOG() << blobs.size() << " shapes, " << components << " components: " << r.reason << "\n";
   RC_ASSERT(r.status == Status::Converged);
-  const auto reference = make_aabb_oracle(boundary);
-  VerifyOptions o;
-  o.size = size;
-  o.hausdorff = false;
-  const VerifyReport v = verify_mesh(r.mesh, *reference, o);
-  RC_LOG() << format_verdicts(v);
-  RC_ASSERT(v.passed());
+  assert_passes_verify(r.mesh, *make_aabb_oracle(boundary), size);
   RC_ASSERT(analyze_topology(r.mesh).components.size() == components);
 }
 
