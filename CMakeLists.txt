@@ -91,7 +91,8 @@ target_compile_options(rdmesh_oracle_aabb PRIVATE ${RDMESH_WARNINGS})
 
 add_library(rdmesh_oracle_solid STATIC oracles/solid/solid_oracle.cpp)
 add_library(rdmesh::oracle_solid ALIAS rdmesh_oracle_solid)
-target_link_libraries(rdmesh_oracle_solid PUBLIC rdmesh::core PRIVATE rdmesh::oracle_embree TBB::tbb)
+target_link_libraries(rdmesh_oracle_solid PUBLIC rdmesh::core
+                      PRIVATE rdmesh::oracle_embree rdmesh_oracle_common TBB::tbb)
 target_compile_options(rdmesh_oracle_solid PRIVATE ${RDMESH_WARNINGS})
 
 add_library(rdmesh_oracle_implicit STATIC oracles/implicit/implicit_oracle.cpp

@@ -255,81 +255,120 @@ void MeshOracleBase::find_sharp_creases() {
       halves.push_back({std::min(a, b), std::max(a, b), t});
     }
   std::sort(halves.begin(), halves.end());
-  double total = 0.0;
   for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
     const Half& x = halves[i];
     const Half& y = halves[i + 1];
     if (x.lo != y.lo || x.hi != y.hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi) continue;
     if (dot(normals_[x.triangle], normals_[y.triangle]) >= 0.0) continue;
-    creases_.push_back({mesh_.vertices[x.lo], mesh_.vertices[x.hi]});
-    total += distance(mesh_.vertices[x.lo], mesh_.vertices[x.hi]);
+    const Vec3& a = mesh_.vertices[x.lo];
+    const Vec3& b = mesh_.vertices[x.hi];
+    creases_.add(a, b, normals_[x.triangle], normals_[y.triangle]);
   }
-  if (creases_.empty()) return;
-  // Cells about as long as the average crease edge: each query looks at a few cells.
-  crease_cell_ = std::max(total / static_cast<double>(creases_.size()), 1e-9 * box_.diagonal());
-  for (std::uint32_t k = 0; k < creases_.size(); ++k) {
-    Box3 b;
-    b.extend(creases_[k][0]);
-    b.extend(creases_[k][1]);
-    const long x0 = static_cast<long>(std::floor(b.min.x / crease_cell_));
-    const long y0 = static_cast<long>(std::floor(b.min.y / crease_cell_));
-    const long z0 = static_cast<long>(std::floor(b.min.z / crease_cell_));
-    const long x1 = static_cast<long>(std::floor(b.max.x / crease_cell_));
-    const long y1 = static_cast<long>(std::floor(b.max.y / crease_cell_));
-    const long z1 = static_cast<long>(std::floor(b.max.z / crease_cell_));
-    for (long x = x0; x <= x1; ++x)
-      for (long y = y0; y <= y1; ++y)
-        for (long z = z0; z <= z1; ++z) crease_grid_[crease_key(x, y, z)].push_back(k);
-  }
-}
-
-std::uint64_t MeshOracleBase::crease_key(long x, long y, long z) const {
-  // 21 bits per axis (the grid spans the bounding box at the crease-edge scale).
-  auto part = [](long v) { return static_cast<std::uint64_t>(v) & 0x1FFFFF; };
-  return part(x) | (part(y) << 21) | (part(z) << 42);
+  creases_.build(box_.min, 1e-9 * box_.diagonal());
 }
 
 std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
                                                                double radius) const {
-  if (creases_.empty() || !(radius > 0.0)) return std::nullopt;
-  auto nearest_on = [&](std::uint32_t k) {
-    const Vec3& a = creases_[k][0];
-    const Vec3 ab = creases_[k][1] - a;
-    const double len2 = squared_norm(ab);
-    const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-    return a + t * ab;
-  };
-  std::optional<Vec3> best;
+  const auto n = creases_.nearest(p, radius);
+  if (!n) return std::nullopt;
+  return n->point;
+}
+
+std::optional<Vec3> MeshOracleBase::mirror_across_sharp_crease(const Vec3& p,
+                                                               double scale) const {
+  return creases_.mirror(*this, p, scale);
+}
+
+void CreaseIndex::add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb) {
+  segments_.push_back({a, b});
+  constexpr double kDegreesPerRadian = 57.295779513082320877;
+  wedge_deg_.push_back(180.0 - std::atan2(norm(cross(na, nb)), dot(na, nb)) * kDegreesPerRadian);
+  const Vec3 diff = na - nb;
+  const double len = norm(diff);
+  mirror_normal_.push_back(len > 0.0 ? diff / len : diff);
+}
+
+std::array<long, 3> CreaseIndex::cell(const Vec3& p) const {
+  return {static_cast<long>(std::floor((p.x - origin_.x) / cell_)),
+          static_cast<long>(std::floor((p.y - origin_.y) / cell_)),
+          static_cast<long>(std::floor((p.z - origin_.z) / cell_))};
+}
+
+std::uint64_t CreaseIndex::key(const std::array<long, 3>& c) {
+  // 21 bits per axis (the grid spans the bounding box at the crease-segment scale).
+  auto part = [](long v) { return static_cast<std::uint64_t>(v) & 0x1FFFFF; };
+  return part(c[0]) | (part(c[1]) << 21) | (part(c[2]) << 42);
+}
+
+void CreaseIndex::build(const Vec3& origin, double min_cell) {
+  origin_ = origin;
+  grid_.clear();
+  if (segments_.empty()) return;
+  // Cells about as long as the average crease segment: each query looks at a few cells.
+  double total = 0.0;
+  for (const auto& s : segments_) total += distance(s[0], s[1]);
+  cell_ = std::max(total / static_cast<double>(segments_.size()), min_cell);
+  for (std::uint32_t k = 0; k < segments_.size(); ++k) {
+    Box3 b;
+    b.extend(segments_[k][0]);
+    b.extend(segments_[k][1]);
+    const std::array<long, 3> lo = cell(b.min), hi = cell(b.max);
+    for (long x = lo[0]; x <= hi[0]; ++x)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long z = lo[2]; z <= hi[2]; ++z) grid_[key({x, y, z})].push_back(k);
+  }
+}
+
+std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double radius) const {
+  if (segments_.empty() || !(radius > 0.0)) return std::nullopt;
+  std::optional<Nearest> best;
   double best2 = radius * radius;
   auto consider = [&](std::uint32_t k) {
-    const Vec3 q = nearest_on(k);
+    const Vec3& a = segments_[k][0];
+    const Vec3 ab = segments_[k][1] - a;
+    const double len2 = squared_norm(ab);
+    const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec3 q = a + t * ab;
     const double d2 = squared_distance(p, q);
-    if (d2 <= best2) {
+    if (d2 < best2 || (d2 == best2 && (!best || k < best->crease))) {
       best2 = d2;
-      best = q;
+      best = Nearest{k, q};
     }
   };
-  const long x0 = static_cast<long>(std::floor((p.x - radius) / crease_cell_));
-  const long y0 = static_cast<long>(std::floor((p.y - radius) / crease_cell_));
-  const long z0 = static_cast<long>(std::floor((p.z - radius) / crease_cell_));
-  const long x1 = static_cast<long>(std::floor((p.x + radius) / crease_cell_));
-  const long y1 = static_cast<long>(std::floor((p.y + radius) / crease_cell_));
-  const long z1 = static_cast<long>(std::floor((p.z + radius) / crease_cell_));
-  const double cells = static_cast<double>(x1 - x0 + 1) * static_cast<double>(y1 - y0 + 1) *
-                       static_cast<double>(z1 - z0 + 1);
-  if (cells > static_cast<double>(creases_.size())) {  // a large radius: scan every crease
-    for (std::uint32_t k = 0; k < creases_.size(); ++k) consider(k);
+  const std::array<long, 3> lo = cell({p.x - radius, p.y - radius, p.z - radius});
+  const std::array<long, 3> hi = cell({p.x + radius, p.y + radius, p.z + radius});
+  const double cells = static_cast<double>(hi[0] - lo[0] + 1) *
+                       static_cast<double>(hi[1] - lo[1] + 1) *
+                       static_cast<double>(hi[2] - lo[2] + 1);
+  if (cells > static_cast<double>(segments_.size())) {  // a large radius: scan every crease
+    for (std::uint32_t k = 0; k < segments_.size(); ++k) consider(k);
     return best;
   }
-  for (long x = x0; x <= x1; ++x)
-    for (long y = y0; y <= y1; ++y)
-      for (long z = z0; z <= z1; ++z) {
-        const auto it = crease_grid_.find(crease_key(x, y, z));
-        if (it == crease_grid_.end()) continue;
+  for (long x = lo[0]; x <= hi[0]; ++x)
+    for (long y = lo[1]; y <= hi[1]; ++y)
+      for (long z = lo[2]; z <= hi[2]; ++z) {
+        const auto it = grid_.find(key({x, y, z}));
+        if (it == grid_.end()) continue;
         for (std::uint32_t k : it->second) consider(k);
       }
   return best;
+}
+
+std::optional<Vec3> CreaseIndex::mirror(const SurfaceOracle& closest, const Vec3& p,
+                                        double scale) const {
+  const auto g = nearest(p, 8.0 * scale);
+  if (!g) return std::nullopt;
+  const double wedge = wedge_deg_[g->crease];
+  if (wedge > kMirrorMaxWedgeDeg) return std::nullopt;
+  constexpr double kRadiansPerDegree = 0.017453292519943295;
+  const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
+  const double from_crease = std::sqrt(squared_distance(p, g->point));
+  if (from_crease > reach) return std::nullopt;
+  const Vec3& m = mirror_normal_[g->crease];
+  const ClosestPoint c = closest.closest_point(p - (2.0 * dot(p - g->point, m)) * m);
+  if (c.distance > kMirrorOffSurface * from_crease) return std::nullopt;
+  return c.point;
 }
 
 std::vector<Vec3> MeshOracleBase::initial_points(std::size_t per_component,

@@ -84,6 +84,48 @@ std::optional<SurfaceTopology> mesh_surface_topology(const TriangleMesh& mesh);
 /// range or a non-finite coordinate (with the vertex id).
 void validate_mesh(const TriangleMesh& mesh, const std::string& who);
 
+/// Sharp crease segments where two sheets meet at a wedge narrower than 90 degrees (an
+/// input edge whose triangles' normals are more than 90 degrees apart, or the crossing of
+/// two sheets), each with its wedge angle and the bisector plane's normal, and a uniform
+/// grid over them for nearest-point queries. Shared by the mesh oracles (input creases) and
+/// the solid oracle (grooves between crossing sheets).
+class CreaseIndex {
+ public:
+  struct Nearest {
+    std::uint32_t crease;
+    Vec3 point;
+  };
+  /// Adds the crease [a, b] between sheets with unit outward normals na and nb.
+  void add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb);
+  /// Builds the grid (call once, after the last add): cells as long as the mean crease
+  /// segment, at least `min_cell`, counted from `origin`.
+  void build(const Vec3& origin, double min_cell);
+  std::size_t size() const { return segments_.size(); }
+  /// The crease nearest to p within `radius` and its point nearest to p (ties: lowest id).
+  std::optional<Nearest> nearest(const Vec3& p, double radius) const;
+  /// `p` mirrored across a crease narrower than kMirrorMaxWedgeDeg near it, brought onto
+  /// the surface by `closest` (see SurfaceOracle::mirror_across_sharp_crease): the
+  /// reflection in the wedge's bisector plane through the nearest crease point, for points
+  /// within kMirrorReach × scale / sin(wedge) of it (where the other sheet is nearer than a
+  /// ball radius); none when the surface point is more than kMirrorOffSurface × p's
+  /// distance to the crease from the reflection (the sheets curve away there).
+  std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale) const;
+
+  static constexpr double kMirrorMaxWedgeDeg = 40.0;
+  static constexpr double kMirrorReach = 2.0;
+  static constexpr double kMirrorOffSurface = 0.25;
+
+ private:
+  std::array<long, 3> cell(const Vec3& p) const;
+  static std::uint64_t key(const std::array<long, 3>& c);
+  std::vector<std::array<Vec3, 2>> segments_;
+  std::vector<double> wedge_deg_;
+  std::vector<Vec3> mirror_normal_;  // unit normal of each crease's bisector plane
+  Vec3 origin_;
+  double cell_ = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+};
+
 /// The part of SurfaceOracle that needs no spatial index, shared by the mesh oracles.
 /// Holds the mesh and the quantities computed once from it.
 class MeshOracleBase : public SurfaceOracle {
@@ -98,6 +140,9 @@ class MeshOracleBase : public SurfaceOracle {
   double area() const override { return area_; }
   std::optional<SurfaceTopology> topology() const override { return topology_; }
   std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override;
+  /// Mirrors across the input's blades and grooves narrower than
+  /// CreaseIndex::kMirrorMaxWedgeDeg (CreaseIndex::mirror).
+  std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override;
   /// Number of sharp crease edges found in the input.
   std::size_t sharp_crease_edges() const { return creases_.size(); }
 
@@ -119,11 +164,7 @@ class MeshOracleBase : public SurfaceOracle {
   double merge_distance_ = 0.0;
   std::optional<SurfaceTopology> topology_;
   std::vector<Vec3> normals_;
-  // Sharp crease edges (endpoints) and a uniform grid over them for nearest-point queries.
-  std::vector<std::array<Vec3, 2>> creases_;
-  double crease_cell_ = 0.0;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> crease_grid_;
-  std::uint64_t crease_key(long x, long y, long z) const;
+  CreaseIndex creases_;  // input edges whose triangles' normals are > 90 degrees apart
   void find_sharp_creases();
 };
 

@@ -32,6 +32,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/solid.h"
+#include "mesh_queries.h"
 
 namespace rdmesh {
 namespace {
@@ -49,12 +50,6 @@ constexpr std::array<Vec3, 3> kRayDirections = {Vec3{0.5773502691896258, 0.57735
                                                 Vec3{-0.8017837257372732, 0.2672612419124244, 0.5345224838248488},
                                                 Vec3{0.2182178902359924, -0.8728715609439696, 0.4364357804719848}};
 
-// Mirrors across grooves (see mirror_across_sharp_crease).
-constexpr double kMirrorMaxWedgeDeg = 40.0;
-constexpr double kMirrorReach = 2.0;
-constexpr double kMirrorOffSurface = 0.25;
-constexpr double kRadiansPerDegree = 0.017453292519943295;
-constexpr double kDegreesPerRadian = 57.295779513082320877;
 
 struct Sample {
   Vec3 point;
@@ -71,13 +66,6 @@ void subtriangle_centroids(const Vec3& a, const Vec3& b, const Vec3& c, int n, F
       emit(a + (i + 1.0 / 3.0) * u + (j + 1.0 / 3.0) * v);
       if (i + j < n - 1) emit(a + (i + 2.0 / 3.0) * u + (j + 2.0 / 3.0) * v);
     }
-}
-
-Vec3 nearest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double len2 = squared_norm(ab);
-  const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
 }
 
 int subdivisions(const Vec3& a, const Vec3& b, const Vec3& c, double spacing, int at_least) {
@@ -202,32 +190,16 @@ class SolidOracle final : public SolidSurfaceOracle {
   std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override {
     std::optional<Vec3> best = base_->nearest_sharp_crease_point(p, radius);
     const double reach = best ? std::sqrt(squared_distance(p, *best)) : radius;
-    if (const auto g = nearest_groove(p, reach)) best = g->second;
+    if (const auto g = grooves_.nearest(p, reach)) best = g->point;
     return best;
   }
 
-  // Across a narrow groove (wedge below kMirrorMaxWedgeDeg), for points within
-  // kMirrorReach × scale / sin(wedge) of it: there the other sheet is nearer than a ball
-  // radius. The mirror is the reflection in the plane through the nearest crease point whose
-  // normal is the difference of the two sheets' normals (the wedge's bisector plane),
-  // brought onto the boundary; none when that moves it by more than kMirrorOffSurface × its
-  // distance to the crease (the sheets curve away from their tangent planes there).
-  // Measured on two unit spheres overlapping at distance 1.95 (wedge 26 degrees): without
-  // mirrors the manifold repairs are abandoned by the thousand, with them the run converges;
-  // wider wedges (52 degrees at distance 1.8) converge without and are left alone, as
-  // mirroring them there broke convergence.
+  // Across a narrow groove (CreaseIndex::mirror). Measured on two unit spheres overlapping
+  // at distance 1.95 (wedge 26 degrees): without mirrors the manifold repairs are abandoned
+  // by the thousand, with them the run converges; wider wedges (52 degrees at distance 1.8)
+  // converge without and are left alone, as mirroring them there broke convergence.
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
-    const auto g = nearest_groove(p, 8.0 * scale);
-    if (!g) return std::nullopt;
-    const double wedge = groove_wedge_deg_[g->first];
-    if (wedge > kMirrorMaxWedgeDeg) return std::nullopt;
-    const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
-    const double from_crease = std::sqrt(squared_distance(p, g->second));
-    if (from_crease > reach) return std::nullopt;
-    const Vec3& m = groove_mirror_normal_[g->first];
-    const ClosestPoint c = closest_point(p - (2.0 * dot(p - g->second, m)) * m);
-    if (c.distance > kMirrorOffSurface * from_crease) return std::nullopt;
-    return c.point;
+    return grooves_.mirror(*this, p, scale);
   }
 
   double area() const override { return info_.boundary_area; }
@@ -338,37 +310,6 @@ class SolidOracle final : public SolidSurfaceOracle {
       grid_[key(cell_index(boundary_samples_[k].point))].push_back(k);
   }
 
-  // The groove segment nearest to p within radius, and its point nearest to p.
-  std::optional<std::pair<std::uint32_t, Vec3>> nearest_groove(const Vec3& p, double radius) const {
-    if (grooves_.empty() || !(radius > 0.0)) return std::nullopt;
-    std::optional<std::pair<std::uint32_t, Vec3>> best;
-    double best2 = radius * radius;
-    auto consider = [&](std::uint32_t k) {
-      const Vec3 q = nearest_on_segment(p, grooves_[k][0], grooves_[k][1]);
-      const double d2 = squared_distance(p, q);
-      if (d2 < best2 || (d2 == best2 && best && k < best->first)) {
-        best2 = d2;
-        best = std::pair{k, q};
-      }
-    };
-    const std::array<long, 3> lo = groove_cell({p.x - radius, p.y - radius, p.z - radius});
-    const std::array<long, 3> hi = groove_cell({p.x + radius, p.y + radius, p.z + radius});
-    const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
-                         static_cast<double>(hi[2] - lo[2] + 1);
-    if (cells > static_cast<double>(grooves_.size())) {
-      for (std::uint32_t k = 0; k < grooves_.size(); ++k) consider(k);
-      return best;
-    }
-    for (long x = lo[0]; x <= hi[0]; ++x)
-      for (long y = lo[1]; y <= hi[1]; ++y)
-        for (long z = lo[2]; z <= hi[2]; ++z) {
-          const auto it = groove_grid_.find(key({x, y, z}));
-          if (it == groove_grid_.end()) continue;
-          for (std::uint32_t k : it->second) consider(k);
-        }
-    return best;
-  }
-
   // Crossing segments of two sheets whose outward normals are more than 90 degrees apart,
   // on the solid's boundary: there the air between them is a wedge narrower than 90 degrees.
   void find_grooves() {
@@ -381,28 +322,10 @@ class SolidOracle final : public SolidSurfaceOracle {
       const Vec3 out = na + nb;
       const double len = norm(out);
       if (len > 1e-6 && winding(mid + (10.0 * probe_ / len) * out) != 0) continue;
-      grooves_.push_back({s.a, s.b});
-      const Vec3 diff = na - nb;
-      groove_mirror_normal_.push_back(diff / norm(diff));
-      groove_wedge_deg_.push_back(180.0 - std::atan2(norm(cross(na, nb)), dot(na, nb)) * kDegreesPerRadian);
+      grooves_.add(s.a, s.b, na, nb);
     }
-    groove_cell_size_ = kClassificationSpacing * diagonal_ * 4.0;
-    for (std::uint32_t k = 0; k < grooves_.size(); ++k) {
-      const Vec3& a = grooves_[k][0];
-      const Vec3& b = grooves_[k][1];
-      const std::array<long, 3> lo = groove_cell({std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)});
-      const std::array<long, 3> hi = groove_cell({std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)});
-      for (long x = lo[0]; x <= hi[0]; ++x)
-        for (long y = lo[1]; y <= hi[1]; ++y)
-          for (long z = lo[2]; z <= hi[2]; ++z) groove_grid_[key({x, y, z})].push_back(k);
-    }
+    grooves_.build(box_.min, kClassificationSpacing * diagonal_);
     info_.groove_segments = grooves_.size();
-  }
-
-  std::array<long, 3> groove_cell(const Vec3& p) const {
-    return {static_cast<long>(std::floor((p.x - box_.min.x) / groove_cell_size_)),
-            static_cast<long>(std::floor((p.y - box_.min.y) / groove_cell_size_)),
-            static_cast<long>(std::floor((p.z - box_.min.z) / groove_cell_size_))};
   }
 
   std::array<long, 3> cell_index(const Vec3& p) const {
@@ -460,11 +383,7 @@ class SolidOracle final : public SolidSurfaceOracle {
   SolidInputInfo info_;
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
-  std::vector<std::array<Vec3, 2>> grooves_;
-  std::vector<Vec3> groove_mirror_normal_;
-  std::vector<double> groove_wedge_deg_;  // unit normal of each groove's bisector plane
-  double groove_cell_size_ = 1.0;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> groove_grid_;
+  mesh_queries::CreaseIndex grooves_;
 };
 
 }  // namespace

@@ -62,7 +62,8 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
 // self-intersection-free shared mesh, at 1% of the diagonal; the smaller ones also at 0.5%.
 // Not here: femur, whose coarse triangulation folds at acute angles (57 edges below 80°,
 // 218 above 280°) and whose air gaps are 1e-4 of the diagonal: at 1% and 0.5% the manifold
-// repair stops at size/1024 there (see SharpBlade below). Cheese (blades at 20–40°) runs at
+// repair stops at size/1024 at a few corners where two sharp creases meet (mirrors across
+// blades, see SharpBlade below, do not reach there). Cheese (blades at 20–40°) runs at
 // 2% and 1%.
 INSTANTIATE_TEST_SUITE_P(
     SharedMeshes, MeshReal,
@@ -77,33 +78,51 @@ INSTANTIATE_TEST_SUITE_P(
                     RealCase{"hand.off", 0.005}, RealCase{"knot1.off", 0.005}),
     case_name);
 
-// A prism whose cross-section has a 30° corner: a blade. There a sample off the blade
-// is nearer to part of the other face than any sample of that face, at every scale, so no
-// finite unweighted sample makes the restricted facets manifold by local repairs alone.
-// The run must stop by itself (not at the vertex budget), and say what happened.
-TEST(SharpBlade, StopsInBoundedTimeAndSaysSo) {
-  const double a = 30.0 * M_PI / 180.0;
-  TriangleMesh wedge;
-  wedge.vertices = {{0, 0, 0}, {1, 0, 0}, {std::cos(a), std::sin(a), 0},
-                    {0, 0, 1}, {1, 0, 1}, {std::cos(a), std::sin(a), 1}};
-  wedge.triangles = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
-                     {1, 2, 5}, {1, 5, 4}, {2, 0, 3}, {2, 3, 5}};
+// Blades narrower than the mirror gate (40 degrees): without mirrors a sample off the blade
+// is nearer to part of the other face than any sample of that face, at every scale, and
+// the manifold repairs are abandoned at size/1024; with each insertion near the blade
+// mirrored across its bisector plane the sample stays symmetric there and the run converges
+// to a certified mesh.
+class SharpBlade : public testing::TestWithParam<double> {};
+
+TEST_P(SharpBlade, MirroredSamplesMakeItCertified) {
+  const TriangleMesh wedge = test::blade_prism(GetParam());
   const auto oracle = make_embree_oracle(wedge);
+  const auto reference = make_aabb_oracle(wedge);
   Criteria c;
   c.facet_size = 0.02 * oracle->bounding_box().diagonal();
   const Result r = mesh_surface(*oracle, c);
-  ASSERT_TRUE(r.status == Status::Converged || r.status == Status::NotManifold)
-      << to_string(r.status) << ": " << r.reason;
-  // Whatever the topology, the size and angle criteria hold on what is returned.
-  EXPECT_GE(r.quality.min_angle_deg, 30.0 - 1e-9);
-  EXPECT_LE(r.quality.max_ball_radius, c.facet_size);
-  if (r.status == Status::NotManifold) {
-    EXPECT_GT(r.stats.manifold_repairs_abandoned, 0u);
-    EXPECT_NE(r.reason.find("sharp"), std::string::npos) << r.reason;
-    EXPECT_FALSE(r.quality.closed && r.quality.manifold);
-  } else {
+  ASSERT_EQ(r.status, Status::Converged) << r.reason;
+  EXPECT_GT(r.stats.by_mirror, 0u);
+  EXPECT_EQ(r.stats.manifold_repairs_abandoned, 0u);
+  test::expect_certified("blade of " + std::to_string(GetParam()) + " degrees", r.mesh,
+                         *reference, {.size = c.facet_size, .genera = {0}});
+}
+
+INSTANTIATE_TEST_SUITE_P(Wedges, SharpBlade, testing::Values(20.0, 30.0, 40.0));
+
+// A 10-degree blade: the mirrors and the angle repairs at its tip feed each other down to
+// the vertex budget (here 8000, where the default allows 22k). The run must stop by itself
+// (at the budget or with the manifold repairs abandoned) and say why; the size criterion
+// holds on what is returned.
+TEST(SharpBladeTooNarrow, StopsInBoundedTimeAndSaysSo) {
+  const TriangleMesh wedge = test::blade_prism(10.0);
+  const auto oracle = make_embree_oracle(wedge);
+  Criteria c;
+  c.facet_size = 0.02 * oracle->bounding_box().diagonal();
+  Options options;
+  options.max_vertices = 8000;
+  const Result r = mesh_surface(*oracle, c, options);
+  if (r.status == Status::Converged) {
     EXPECT_TRUE(r.quality.closed && r.quality.manifold && r.quality.oriented);
+    EXPECT_GE(r.quality.min_angle_deg, 30.0 - 1e-9);
+  } else {
+    ASSERT_TRUE(r.status == Status::VertexLimitReached || r.status == Status::NotManifold)
+        << to_string(r.status) << ": " << r.reason;
+    EXPECT_FALSE(r.reason.empty());
+    EXPECT_FALSE(r.quality.closed && r.quality.manifold && r.quality.min_angle_deg >= 30.0);
   }
+  EXPECT_LE(r.quality.max_ball_radius, c.facet_size);
 }
 
 TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {

@@ -100,6 +100,16 @@ TriangleMesh icosphere(int levels, Vec3 centre, Vec3 axes) {
   return m;
 }
 
+TriangleMesh blade_prism(double deg) {
+  const double a = deg * std::numbers::pi / 180.0;
+  TriangleMesh wedge;
+  wedge.vertices = {{0, 0, 0}, {1, 0, 0}, {std::cos(a), std::sin(a), 0},
+                    {0, 0, 1}, {1, 0, 1}, {std::cos(a), std::sin(a), 1}};
+  wedge.triangles = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
+                     {1, 2, 5}, {1, 5, 4}, {2, 0, 3}, {2, 3, 5}};
+  return wedge;
+}
+
 TriangleMesh flipped(TriangleMesh mesh) {
   for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
   return mesh;

@@ -34,6 +34,10 @@ TriangleMesh icosphere(int levels, Vec3 centre = {}, Vec3 axes = {1, 1, 1});
 /// The mesh with every triangle reversed (normals inward).
 TriangleMesh flipped(TriangleMesh mesh);
 
+/// A prism of height 1 whose cross-section is the triangle (0,0), (1,0), (cos a, sin a) with
+/// a = `deg` degrees: a blade along the z axis, outward oriented.
+TriangleMesh blade_prism(double deg);
+
 /// Both meshes in one (b's indices shifted).
 TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b);
 

@@ -885,5 +885,30 @@ TEST(MeshOracleTest, ThreadSafeQueries) {
   }
 }
 
+// Both mesh oracles mirror a point near a blade narrower than 40 degrees across the blade's
+// bisector plane onto the other face, only within reach of the crease, and never across a
+// wider blade.
+TEST(MeshOracleTest, MirrorsAcrossNarrowBladesOnly) {
+  const double a = 30.0 * std::numbers::pi / 180.0;
+  const TriangleMesh narrow = test::blade_prism(30.0);
+  const TriangleMesh wide = test::blade_prism(60.0);
+  const Vec3 p{0.05, 0.0, 0.5};  // on the face y = 0, 0.05 from the crease (the z axis)
+  const Vec3 expected{0.05 * std::cos(a), 0.05 * std::sin(a), 0.5};
+  const std::unique_ptr<SurfaceOracle> oracles[] = {make_embree_oracle(narrow),
+                                                    make_aabb_oracle(narrow)};
+  for (const auto& oracle : oracles) {
+    // Reach: 2 scale / sin(30°) = 4 scale.
+    const auto m = oracle->mirror_across_sharp_crease(p, 0.02);
+    ASSERT_TRUE(m) << oracle->description();
+    EXPECT_LT(distance(*m, expected), 1e-12) << oracle->description();
+    EXPECT_FALSE(oracle->mirror_across_sharp_crease(p, 0.01)) << "beyond its reach";
+    EXPECT_FALSE(oracle->mirror_across_sharp_crease({0.5, 0.0, 0.5}, 0.02)) << "far away";
+    ASSERT_TRUE(oracle->nearest_sharp_crease_point(p, 0.1));
+    EXPECT_LT(distance(*oracle->nearest_sharp_crease_point(p, 0.1), Vec3{0, 0, 0.5}), 1e-15);
+  }
+  EXPECT_FALSE(make_embree_oracle(wide)->mirror_across_sharp_crease(p, 0.02));
+  EXPECT_FALSE(make_aabb_oracle(wide)->mirror_across_sharp_crease(p, 0.02));
+}
+
 }  // namespace
 }  // namespace rdmesh
