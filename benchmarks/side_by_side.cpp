@@ -27,7 +27,7 @@
 //    it (or counted as not Delaunay), its dual met with the AABB oracle (or counted as
 //    unrestricted), radius as above.
 //  - Hausdorff: two-sided, certify.h hausdorff_distance between the output and the input
-//    (Embree oracles), sampled at spacing ε/6 (--hausdorff-spacing); in % of the diagonal.
+//    (Embree oracles), an upper bound within ε/6 (--hausdorff-spacing); in % of the diagonal.
 //  - closed / manifold: analyze_topology of the output.
 //  - floor (rdmesh 1-thread runs): a bulk spatially sorted CGAL Delaunay_triangulation_3
 //    build (range insert) of rdmesh's output vertices, plus as many Embree all_hits
@@ -611,7 +611,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-large", no_large, "skip the large (subdivided) input");
   app.add_flag("--no-compare", no_compare, "skip the side-by-side runs (with --scale: only the series)");
   app.add_flag("--no-hausdorff", no_hausdorff, "skip the Hausdorff measurements");
-  app.add_option("--hausdorff-spacing", settings.hausdorff_spacing, "sampling spacing, × ε");
+  app.add_option("--hausdorff-spacing", settings.hausdorff_spacing,
+                 "tolerance of the Hausdorff upper bound, × ε");
   app.add_option("--only", only, "inputs to run (names without .off)");
   app.add_option("--skip", skip, "inputs not to run");
   app.add_option("--sizes", sizes, "ε as fractions of the diagonal");

@@ -4,11 +4,14 @@
 #include "rdmesh/certify.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <queue>
 
 namespace rdmesh {
 namespace {
@@ -68,35 +71,192 @@ double max_vertex_distance(const TriangleMesh& mesh, const SurfaceOracle& surfac
   return max_distance_to(mesh.vertices, surface, threads);
 }
 
-std::vector<Vec3> sample_mesh(const TriangleMesh& mesh, double spacing) {
-  std::vector<Vec3> samples(mesh.vertices.begin(), mesh.vertices.end());
-  for (const auto& t : mesh.triangles) {
-    const Vec3& a = mesh.vertices[t[0]];
-    const Vec3& b = mesh.vertices[t[1]];
-    const Vec3& c = mesh.vertices[t[2]];
-    const double longest =
-        std::sqrt(std::max({squared_distance(a, b), squared_distance(b, c), squared_distance(c, a)}));
-    // With n subdivisions the grid's cells are copies of the triangle scaled by 1/n: every
-    // point is within longest/n of a grid point.
-    const int n = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
-    for (int i = 0; i <= n; ++i) {
-      for (int j = 0; j <= n - i; ++j) {
-        const int k = n - i - j;
-        if ((i == n) || (j == n) || (k == n)) continue;  // the corners are vertices already
-        samples.push_back((static_cast<double>(i) * a + static_cast<double>(j) * b +
-                           static_cast<double>(k) * c) /
-                          static_cast<double>(n));
+namespace {
+
+// A triangle of the branch and bound: its corners (indices into the evaluated points) and
+// the bound on the distance over it.
+struct BoundedTriangle {
+  std::array<std::uint32_t, 3> corner;
+  double upper;
+  std::uint64_t order;  // creation order: breaks ties, so the run is deterministic
+  bool operator<(const BoundedTriangle& o) const {
+    return upper != o.upper ? upper < o.upper : order > o.order;
+  }
+};
+
+// How far a point of triangle (a, b, c) can be from its nearest corner: the circumradius
+// when the triangle is acute or right (the circumcentre is the farthest point), otherwise
+// the longest edge / sqrt(2) (the triangle lies in the ball on its longest edge, where
+// |pa|² + |pb|² <= |ab|²).
+double farthest_from_corners(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, bc = c - b;
+  const double lab = squared_norm(ab), lac = squared_norm(ac), lbc = squared_norm(bc);
+  const bool acute = dot(ab, ac) >= 0.0 && dot(bc, a - b) >= 0.0 && dot(a - c, b - c) >= 0.0;
+  const double longest = std::max({lab, lac, lbc});
+  if (acute) {
+    const double twice_area = norm(cross(ab, ac));
+    if (twice_area > 0.0) {
+      const double r = std::sqrt(lab * lac * lbc) / (2.0 * twice_area);
+      if (std::isfinite(r)) return std::min(r, std::sqrt(0.5 * longest));
+    }
+  }
+  return std::sqrt(0.5 * longest);
+}
+
+}  // namespace
+
+DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOracle& surface,
+                                     double tolerance, int threads) {
+  DistanceBound result;
+  if (mesh.triangles.empty()) return result;
+  // Distance to the surface and nearest surface triangle of each point of `at`, in parallel.
+  auto measure = [&](const std::vector<Vec3>& at, std::vector<double>& d,
+                     std::vector<std::int64_t>& nearest_triangle) {
+    d.assign(at.size(), 0.0);
+    nearest_triangle.assign(at.size(), -1);
+    in_arena(threads, [&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, at.size(), 16),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                            const ClosestPoint c = surface.closest_point(at[i]);
+                            d[i] = c.distance;
+                            nearest_triangle[i] = c.primitive;
+                          }
+                        });
+      return 0;
+    });
+    result.queries += at.size();
+  };
+  std::vector<Vec3> points(mesh.vertices.begin(), mesh.vertices.end());
+  std::vector<double> dist;
+  std::vector<std::int64_t> nearest;  // the surface triangle nearest to each point
+  measure(points, dist, nearest);
+  const TriangleMesh* triangles = surface.triangle_mesh();
+  double lower = 0.0;
+  for (const auto& t : mesh.triangles)
+    for (std::uint32_t v : t) lower = std::max(lower, dist[v]);
+  std::uint64_t order = 0;
+  // Two bounds, the smaller kept: the Lipschitz one, and, when the surface is made of
+  // triangles, the distance to the surface triangle nearest to one of the corners, which is
+  // convex, so at most its largest value at the corners (tight where the triangle lies
+  // over one surface triangle).
+  auto bound = [&](const std::array<std::uint32_t, 3>& k) {
+    const double reach = farthest_from_corners(points[k[0]], points[k[1]], points[k[2]]);
+    double upper = std::max({dist[k[0]], dist[k[1]], dist[k[2]]}) + reach;
+    if (triangles) {
+      for (int j = 0; j < 3; ++j) {
+        const std::int64_t t = nearest[k[j]];
+        if (t < 0 || static_cast<std::size_t>(t) >= triangles->triangles.size()) continue;
+        if ((j > 0 && t == nearest[k[0]]) || (j > 1 && t == nearest[k[1]])) continue;
+        const auto& tri = triangles->triangles[static_cast<std::size_t>(t)];
+        const Vec3& a = triangles->vertices[tri[0]];
+        const Vec3& b = triangles->vertices[tri[1]];
+        const Vec3& c = triangles->vertices[tri[2]];
+        double far = 0.0;
+        for (std::uint32_t v : k)
+          far = std::max(far, distance(points[v], closest_point_on_triangle(points[v], a, b, c)));
+        upper = std::min(upper, far);
+      }
+    }
+    return BoundedTriangle{k, upper, order++};
+  };
+  // Triangles that may still hold a larger distance than found, and the largest bound of
+  // those set aside (their bound was within tolerance of the largest distance found then).
+  std::priority_queue<BoundedTriangle> queue;
+  double set_aside = 0.0;
+  auto keep = [&](const BoundedTriangle& b) {
+    if (b.upper > lower + tolerance)
+      queue.push(b);
+    else
+      set_aside = std::max(set_aside, b.upper);
+  };
+  for (const auto& t : mesh.triangles) keep(bound(t));
+  // Rounds: up to kBatch triangles whose bound is the highest are split together, the new
+  // corners measured in parallel, then the largest distance and the queue are updated in
+  // order (so the result does not depend on the thread count). A triangle whose shortest
+  // edge is at least half its longest is split in four at its edges' midpoints (its
+  // children's bound shrinks by half); a thinner one in two at its longest edge's midpoint
+  // (so that slivers become fat instead of staying slivers).
+  constexpr std::size_t kBatch = 2048;
+  struct Split {
+    BoundedTriangle triangle;
+    int edge;       // the longest edge: corners edge, edge + 1; edge + 2 opposite
+    bool in_four;   // else in two at the longest edge
+    std::size_t first;  // index of its first new corner in `fresh`
+  };
+  std::vector<Split> batch;
+  std::vector<Vec3> fresh;
+  std::vector<double> fresh_distance;
+  std::vector<std::int64_t> fresh_nearest;
+  while (!queue.empty() && queue.top().upper > lower + tolerance) {
+    batch.clear();
+    fresh.clear();
+    while (!queue.empty() && queue.top().upper > lower + tolerance && batch.size() < kBatch) {
+      const BoundedTriangle t = queue.top();
+      queue.pop();
+      std::array<double, 3> l{};
+      for (int e = 0; e < 3; ++e)
+        l[e] = squared_distance(points[t.corner[e]], points[t.corner[(e + 1) % 3]]);
+      const int edge = static_cast<int>(std::max_element(l.begin(), l.end()) - l.begin());
+      const bool in_four = 4.0 * *std::min_element(l.begin(), l.end()) >= l[edge];
+      batch.push_back({t, edge, in_four, fresh.size()});
+      for (int e = 0; e < (in_four ? 3 : 1); ++e) {
+        const int k = (edge + e) % 3;
+        fresh.push_back(0.5 * (points[t.corner[k]] + points[t.corner[(k + 1) % 3]]));
+      }
+    }
+    measure(fresh, fresh_distance, fresh_nearest);
+    for (const Split& s : batch) {
+      std::array<std::uint32_t, 3> k{};  // corners from the longest edge on
+      for (int e = 0; e < 3; ++e) k[e] = s.triangle.corner[(s.edge + e) % 3];
+      std::array<std::uint32_t, 3> mid{};  // midpoints of edges k0k1, k1k2, k2k0
+      bool degenerate = false;
+      for (int e = 0; e < (s.in_four ? 3 : 1); ++e) {
+        const Vec3& m = fresh[s.first + e];
+        degenerate |= m == points[k[e]] || m == points[k[(e + 1) % 3]];
+        mid[e] = static_cast<std::uint32_t>(points.size());
+        points.push_back(m);
+        dist.push_back(fresh_distance[s.first + e]);
+        nearest.push_back(fresh_nearest[s.first + e]);
+        lower = std::max(lower, fresh_distance[s.first + e]);
+      }
+      if (degenerate) {  // nothing left to split (rounding)
+        set_aside = std::max(set_aside, s.triangle.upper);
+        continue;
+      }
+      if (s.in_four) {
+        keep(bound({k[0], mid[0], mid[2]}));
+        keep(bound({mid[0], k[1], mid[1]}));
+        keep(bound({mid[2], mid[1], k[2]}));
+        keep(bound({mid[0], mid[1], mid[2]}));
+      } else {
+        keep(bound({k[0], mid[0], k[2]}));
+        keep(bound({mid[0], k[1], k[2]}));
       }
     }
   }
-  return samples;
+  result.lower = lower;
+  result.upper = std::max({lower, set_aside, queue.empty() ? 0.0 : queue.top().upper});
+  return result;
 }
 
 HausdorffDistance hausdorff_distance(const TriangleMesh& mesh, const SurfaceOracle& mesh_oracle,
-                                     const SurfaceOracle& surface, double spacing, int threads) {
+                                     const SurfaceOracle& surface, double tolerance, int threads,
+                                     double sample_spacing) {
   HausdorffDistance h;
-  h.forward = max_distance_to(sample_mesh(mesh, spacing), surface, threads);
-  h.backward = max_distance_to(surface.surface_samples(spacing), mesh_oracle, threads);
+  const DistanceBound forward = max_distance_from_mesh(mesh, surface, tolerance, threads);
+  h.forward = forward.upper;
+  h.lower = forward.lower;
+  if (const TriangleMesh* triangles = surface.triangle_mesh()) {
+    const DistanceBound backward =
+        max_distance_from_mesh(*triangles, mesh_oracle, tolerance, threads);
+    h.backward = backward.upper;
+    h.lower = std::max(h.lower, backward.lower);
+  } else {
+    const double spacing = sample_spacing > 0.0 ? sample_spacing : tolerance;
+    h.backward = max_distance_to(surface.surface_samples(spacing), mesh_oracle, threads);
+    h.lower = std::max(h.lower, h.backward);
+  }
   return h;
 }
 

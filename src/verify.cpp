@@ -623,15 +623,24 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
   } else {
     CheckVerdict v = make("hausdorff");
     const double spacing =
-        options.hausdorff_spacing > 0 ? options.hausdorff_spacing : options.size / 10;
+        options.hausdorff_spacing > 0 ? options.hausdorff_spacing : options.size / 20;
     const std::unique_ptr<SurfaceOracle> mesh_oracle = make_aabb_oracle(mesh);
-    const HausdorffDistance h = hausdorff_distance(mesh, *mesh_oracle, reference, spacing);
+    const double sample_spacing = options.hausdorff_sample_spacing > 0
+                                      ? options.hausdorff_sample_spacing
+                                      : options.size / 10;
+    const HausdorffDistance h =
+        hausdorff_distance(mesh, *mesh_oracle, reference, spacing, 0, sample_spacing);
     report.hausdorff_forward = h.forward;
     report.hausdorff_backward = h.backward;
     std::ostringstream s;
     s << std::setprecision(6) << "two-sided " << h.value() << " = " << h.value() / options.size
       << " x size = " << h.value() / report.diagonal << " x diagonal (mesh to surface "
-      << h.forward << ", surface to mesh " << h.backward << "; sampled every " << spacing << ")";
+      << h.forward << ", surface to mesh " << h.backward;
+    if (reference.triangle_mesh())
+      s << "; upper bounds, each within " << spacing << " of the true distance)";
+    else
+      s << "; mesh to surface an upper bound within " << spacing
+        << ", surface to mesh sampled every " << sample_spacing << ")";
     if (options.max_hausdorff && h.value() > *options.max_hausdorff) {
       v.passed = false;
       v.failures = 1;

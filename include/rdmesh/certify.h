@@ -26,26 +26,44 @@ std::array<double, 3> triangle_angles_deg(const Vec3& a, const Vec3& b, const Ve
 double max_vertex_distance(const TriangleMesh& mesh, const SurfaceOracle& surface,
                            int threads = 0);
 
-/// Points on every triangle of `mesh` (vertices, and a barycentric grid fine enough that
-/// every point of the mesh is within `spacing` of a sample). Deterministic.
-/// \pre spacing > 0.
-std::vector<Vec3> sample_mesh(const TriangleMesh& mesh, double spacing);
+/// Bounds on the largest distance from a point of `mesh`'s triangles to `surface`:
+/// `lower` is a distance measured at a point of the mesh, `upper` ≥ every distance, and
+/// upper − lower ≤ `tolerance`. Branch and bound: the distance is 1-Lipschitz, so on a
+/// triangle it is at most the largest distance at its corners plus the farthest any of its
+/// points is from its nearest corner; triangles whose bound could exceed the largest distance
+/// found by more than `tolerance` are split at the middle of their longest edge (one query
+/// per split), the highest bound first. `threads`: 0 = all (the corners' distances are
+/// measured in parallel; the result does not depend on it). Deterministic.
+/// \pre tolerance > 0.
+struct DistanceBound {
+  double lower = 0.0;
+  double upper = 0.0;
+  std::size_t queries = 0;  ///< closest-point queries made
+};
+DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOracle& surface,
+                                     double tolerance, int threads = 0);
 
 /// max over `points` of the distance to `surface`. `threads`: 0 = all.
 double max_distance_to(const std::vector<Vec3>& points, const SurfaceOracle& surface,
                        int threads = 0);
 
-/// Two-sided Hausdorff distance between a mesh and a surface, by dense sampling of both:
-/// `forward` = max over samples of the mesh of the distance to the surface; `backward` =
-/// max over samples of the surface of the distance to the mesh (through an oracle built on
-/// the mesh). Each side is exact up to `spacing`.
+/// Two-sided Hausdorff distance between a mesh and a surface: `forward` = the largest
+/// distance from a point of the mesh to the surface, `backward` = the largest distance from
+/// a point of the surface to the mesh (through an oracle built on the mesh). Each is an upper
+/// bound within `tolerance` of the true value (max_distance_from_mesh over the mesh, and over
+/// the surface's triangles when the surface oracle offers them), except the backward side
+/// of a surface without triangles (analytic): the largest distance over its samples every
+/// `sample_spacing` (0: `tolerance`), within sample_spacing below the true value.
 struct HausdorffDistance {
   double forward = 0.0;
   double backward = 0.0;
+  /// The largest distance measured at a point (of either side): the true Hausdorff distance
+  /// is at least this.
+  double lower = 0.0;
   double value() const { return forward > backward ? forward : backward; }
 };
 HausdorffDistance hausdorff_distance(const TriangleMesh& mesh, const SurfaceOracle& mesh_oracle,
-                                     const SurfaceOracle& surface, double spacing,
-                                     int threads = 0);
+                                     const SurfaceOracle& surface, double tolerance,
+                                     int threads = 0, double sample_spacing = 0.0);
 
 }  // namespace rdmesh

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rdmesh/geometry.h"
+#include "rdmesh/mesh.h"
 
 namespace rdmesh {
 
@@ -95,6 +96,11 @@ class SurfaceOracle {
     (void)scale;
     return std::nullopt;
   }
+
+  /// The triangles S is made of, when S is a triangle mesh the oracle answers for exactly
+  /// (so that measurements can bound distances over them instead of sampling S). Default:
+  /// none (analytic surfaces, or a surface derived from the triangles).
+  virtual const TriangleMesh* triangle_mesh() const { return nullptr; }
 
   /// Area of S (exact for meshes and spheres, within 1% otherwise).
   virtual double area() const = 0;

@@ -30,10 +30,13 @@ struct VerifyOptions {
   bool topology = true;
   /// The exact self-intersection test (O(n log n), the slowest check after Hausdorff).
   bool self_intersection = true;
-  /// Two-sided Hausdorff distance, sampled every `hausdorff_spacing` (0: size / 10). It is
-  /// measured and reported; it fails only above `max_hausdorff` when one is given.
+  /// Two-sided Hausdorff distance, an upper bound within `hausdorff_spacing` of the true
+  /// distance (0: size / 20), from samples every `hausdorff_sample_spacing` (0: size / 10) on
+  /// the side of an analytic surface (see hausdorff_distance in certify.h). It is measured
+  /// and reported; it fails only above `max_hausdorff` when one is given.
   bool hausdorff = true;
   double hausdorff_spacing = 0.0;
+  double hausdorff_sample_spacing = 0.0;
   std::optional<double> max_hausdorff;
 };
 

@@ -147,6 +147,7 @@ class MeshOracleBase : public SurfaceOracle {
   std::size_t sharp_crease_edges() const { return creases_.size(); }
 
   const TriangleMesh& mesh() const { return mesh_; }
+  const TriangleMesh* triangle_mesh() const override { return &mesh_; }
 
  protected:
   /// Hits closer than this are one physical crossing: 1e-10 × the bounding box diagonal,

@@ -128,11 +128,15 @@ TEST(MeshImplicit, HausdorffShrinksWithSize) {
   // On a smooth surface the Hausdorff distance is O(ε²): halving ε divides it by ~4.
   const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
   double previous = 0.0;
-  for (double eps : {0.2, 0.1, 0.05}) {
+  for (double eps : {0.4, 0.2, 0.1}) {
     const Result r = mesh(*oracle, eps);
     ASSERT_EQ(r.status, Status::Converged);
     const auto mo = make_aabb_oracle(r.mesh);
-    const double h = hausdorff_distance(r.mesh, *mo, *oracle, 0.05 * eps).value();
+    // Mesh to sphere: an upper bound within ε² / 4; sphere to mesh: samples every ε / 20.
+    const HausdorffDistance d = hausdorff_distance(r.mesh, *mo, *oracle, 0.25 * eps * eps, 0,
+                                                   0.05 * eps);
+    const double h = d.value();
+    EXPECT_LE(d.forward - d.lower, 0.25 * eps * eps) << "at eps " << eps;
     EXPECT_LE(h, eps * eps) << "at eps " << eps;  // sphere of radius 1: h ≈ ε²/2 at most
     if (previous > 0.0) EXPECT_LT(h, 0.6 * previous) << "at eps " << eps;
     previous = h;

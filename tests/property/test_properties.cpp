@@ -38,6 +38,14 @@ Result mesh(const SurfaceOracle& oracle, double size, int threads = 0) {
   return mesh_surface(oracle, c, o);
 }
 
+// The largest distance measured by hausdorff_distance between the mesh and an analytic
+// surface (samples every `spacing` on the surface, branch and bound to within `spacing` on
+// the mesh): within `spacing` below the true distance, as a dense sampling would be.
+double measured_hausdorff(const TriangleMesh& mesh, const SurfaceOracle& surface, double spacing) {
+  const auto mesh_oracle = make_aabb_oracle(mesh);
+  return hausdorff_distance(mesh, *mesh_oracle, surface, spacing, 0, spacing).lower;
+}
+
 // verify_mesh against `reference` with ε = size, Hausdorff skipped; the verdicts are logged.
 void assert_passes_verify(const TriangleMesh& mesh, const SurfaceOracle& reference, double size) {
   VerifyOptions o;
@@ -66,13 +74,13 @@ RC_GTEST_PROP(RandomSurfaces, MeshesPassVerifyWithTheKnownTopology, ()) {
   const auto reference = make_implicit_oracle(s.shapes);
   VerifyOptions o;
   o.size = s.size;
-  o.hausdorff_spacing = s.size / 4;
+  o.hausdorff = false;  // measured below
   const VerifyReport v = verify_mesh(r.mesh, *reference, o);
   RC_LOG() << format_verdicts(v);
   RC_ASSERT(v.passed());
   RC_ASSERT(v.mesh_genera == s.genera);
-  // On smooth surfaces the error is quadratic in ε.
-  const double h = std::max(v.hausdorff_forward, v.hausdorff_backward);
+  // On smooth surfaces the error is quadratic in ε (the largest distance measured).
+  const double h = measured_hausdorff(r.mesh, *reference, s.size / 4);
   const double constant = h / (s.size * s.size / s.local_feature_size);
   RC_LOG() << "Hausdorff " << constant << " x size^2/lfs\n";
   RC_ASSERT(constant <= kHausdorffConstant);
@@ -97,12 +105,12 @@ TEST(RandomSurfaces, HausdorffIsQuadraticInSize) {
       ASSERT_EQ(r.status, Status::Converged) << r.reason;
       VerifyOptions o;
       o.size = f * s.size;
-      o.hausdorff_spacing = f * s.size / 8;
+      const double eps = f * s.size;
+      o.hausdorff = false;
       o.self_intersection = false;
       const VerifyReport v = verify_mesh(r.mesh, *oracle, o);
       EXPECT_TRUE(v.passed()) << format_verdicts(v);
-      h.push_back(std::max(v.hausdorff_forward, v.hausdorff_backward));
-      const double eps = f * s.size;
+      h.push_back(measured_hausdorff(r.mesh, *oracle, eps / 8));
       EXPECT_LE(h.back(), kHausdorffConstant * eps * eps / s.local_feature_size);
       ::testing::Test::RecordProperty("hausdorff_constant_seed" + std::to_string(seed) + "_" +
                                         std::to_string(f),

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/mesh.h"
@@ -908,6 +909,60 @@ TEST(MeshOracleTest, MirrorsAcrossNarrowBladesOnly) {
   }
   EXPECT_FALSE(make_embree_oracle(wide)->mirror_across_sharp_crease(p, 0.02));
   EXPECT_FALSE(make_aabb_oracle(wide)->mirror_across_sharp_crease(p, 0.02));
+}
+
+// The largest distance from an icosahedron's points to its circumscribed unit sphere is at
+// the face centres: 1 - inradius = 1 - 0.7946544722917661. The bound brackets it within the
+// tolerance (the sphere has no triangles: the Lipschitz bound alone).
+TEST(DistanceBoundTest, IcosahedronToItsSphereIsBracketedAtTheFaceCentres) {
+  const TriangleMesh ico = test::icosphere(0);
+  const auto sphere = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  const double exact = 1.0 - 0.7946544722917661;
+  for (const double tolerance : {1e-2, 1e-3}) {
+    const DistanceBound b = max_distance_from_mesh(ico, *sphere, tolerance);
+    EXPECT_LE(b.lower, exact + 1e-12) << tolerance;
+    EXPECT_GE(b.upper, exact - 1e-12) << tolerance;
+    EXPECT_LE(b.upper - b.lower, tolerance) << tolerance;
+    EXPECT_GT(b.queries, ico.vertices.size()) << tolerance;
+  }
+}
+
+// Against a triangle surface (where the convexity bound applies too): every sampled
+// distance is at most the upper bound, the lower bound is within the tolerance of the
+// sampled maximum, far fewer queries than the samples, and the same answer on 1 and 2
+// threads.
+TEST(DistanceBoundTest, CoarseSphereToFineSphereAgreesWithDenseSampling) {
+  const TriangleMesh coarse = test::icosphere(1, {0.1, 0, 0}, {1.0, 0.9, 0.8});
+  const TriangleMesh fine = test::icosphere(3, {}, {1.0, 0.9, 0.8});
+  const auto fine_oracle = make_aabb_oracle(fine);
+  const auto coarse_oracle = make_aabb_oracle(coarse);
+  const double tolerance = 2e-2;
+  for (const auto& [from, to] : {std::pair{&coarse, fine_oracle.get()},
+                                 std::pair{&fine, coarse_oracle.get()}}) {
+    const DistanceBound b = max_distance_from_mesh(*from, *to, tolerance, 1);
+    const DistanceBound b2 = max_distance_from_mesh(*from, *to, tolerance, 2);
+    EXPECT_EQ(b.lower, b2.lower);
+    EXPECT_EQ(b.upper, b2.upper);
+    double sampled = 0.0;
+    std::size_t samples = 0;
+    const double spacing = tolerance / 2;
+    for (const auto& t : from->triangles) {
+      const Vec3& a = from->vertices[t[0]];
+      const Vec3& p = from->vertices[t[1]];
+      const Vec3& q = from->vertices[t[2]];
+      const int n = static_cast<int>(std::ceil(std::max(distance(a, p), distance(a, q)) / spacing));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          const Vec3 x = a + (static_cast<double>(i) / n) * (p - a) + (static_cast<double>(j) / n) * (q - a);
+          sampled = std::max(sampled, to->closest_point(x).distance);
+          ++samples;
+        }
+    }
+    EXPECT_LE(sampled, b.upper + 1e-12);
+    EXPECT_GE(b.lower, sampled - tolerance);
+    EXPECT_LE(b.upper - b.lower, tolerance);
+    EXPECT_LT(b.queries * 10, samples);
+  }
 }
 
 }  // namespace
