@@ -106,7 +106,7 @@ double farthest_from_corners(const Vec3& a, const Vec3& b, const Vec3& c) {
 }  // namespace
 
 DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOracle& surface,
-                                     double tolerance, int threads) {
+                                     double tolerance, int threads, std::size_t max_queries) {
   DistanceBound result;
   if (mesh.triangles.empty()) return result;
   // Distance to the surface and nearest surface triangle of each point of `at`, in parallel.
@@ -178,6 +178,7 @@ DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOrac
   // children's bound shrinks by half); a thinner one in two at its longest edge's midpoint
   // (so that slivers become fat instead of staying slivers).
   constexpr std::size_t kBatch = 2048;
+  constexpr std::size_t kQueryBudget = 20'000'000;
   struct Split {
     BoundedTriangle triangle;
     int edge;       // the longest edge: corners edge, edge + 1; edge + 2 opposite
@@ -188,7 +189,12 @@ DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOrac
   std::vector<Vec3> fresh;
   std::vector<double> fresh_distance;
   std::vector<std::int64_t> fresh_nearest;
-  while (!queue.empty() && queue.top().upper > lower + tolerance) {
+  // A tolerance far below the triangles' size (or a tiny one from a user) could split for
+  // ever: past this many queries the bracket is returned as it stands (still an upper
+  // bound, only wider than asked).
+  const std::size_t budget =
+      max_queries > 0 ? max_queries : kQueryBudget + 64 * mesh.triangles.size();
+  while (!queue.empty() && queue.top().upper > lower + tolerance && result.queries < budget) {
     batch.clear();
     fresh.clear();
     while (!queue.empty() && queue.top().upper > lower + tolerance && batch.size() < kBatch) {
@@ -237,6 +243,7 @@ DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOrac
   }
   result.lower = lower;
   result.upper = std::max({lower, set_aside, queue.empty() ? 0.0 : queue.top().upper});
+  result.within_tolerance = !(result.upper > lower + tolerance);
   return result;
 }
 
@@ -247,11 +254,13 @@ HausdorffDistance hausdorff_distance(const TriangleMesh& mesh, const SurfaceOrac
   const DistanceBound forward = max_distance_from_mesh(mesh, surface, tolerance, threads);
   h.forward = forward.upper;
   h.lower = forward.lower;
+  h.within_tolerance = forward.within_tolerance;
   if (const TriangleMesh* triangles = surface.triangle_mesh()) {
     const DistanceBound backward =
         max_distance_from_mesh(*triangles, mesh_oracle, tolerance, threads);
     h.backward = backward.upper;
     h.lower = std::max(h.lower, backward.lower);
+    h.within_tolerance = h.within_tolerance && backward.within_tolerance;
   } else {
     const double spacing = sample_spacing > 0.0 ? sample_spacing : tolerance;
     h.backward = max_distance_to(surface.surface_samples(spacing), mesh_oracle, threads);

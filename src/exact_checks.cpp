@@ -136,13 +136,12 @@ void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& point
       [&](const Box* x, const Box* y) { pair(x->info(), y->info()); });
 }
 
-// The smallest intersecting pair among the pairs `counts` accepts. A degenerate triangle t
-// counts as (t, t), as in CGAL, when `degenerate_counts`.
-// `meet` decides a candidate pair (default: any contact other than shared corners and edges).
-template <class Counts>
-std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool degenerate_counts,
-                                               Counts counts,
-                                               decltype(&triangles_intersect) meet = &triangles_intersect) {
+// The smallest pair that `meet` accepts (meet(pair, points): do these two triangles meet in
+// the caller's sense). A degenerate triangle t counts as (t, t), as in CGAL, when
+// `degenerate_counts`.
+template <class Meet>
+std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degenerate_counts,
+                                          Meet meet) {
   const std::vector<Point> points = cgal_points(mesh);
   // The answer is the smallest pair, so that it does not depend on the order in which the box
   // intersection reports candidates.
@@ -155,8 +154,7 @@ std::optional<Pair> smallest_intersecting_pair(const TriangleMesh& mesh, bool de
       [&](std::uint32_t i, std::uint32_t j) {
         const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
         if (best && !(pair < *best)) return;  // cannot improve the answer: skip the exact test
-        if (!counts(pair)) return;
-        if (meet(mesh.triangles[pair.first], mesh.triangles[pair.second], points)) offer(pair);
+        if (meet(pair, points)) offer(pair);
       },
       [&](std::uint32_t t) {
         if (degenerate_counts) offer({t, t});
@@ -184,13 +182,16 @@ void check_indices_and_coordinates(const TriangleMesh& mesh, const std::string& 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_self_intersection(
     const TriangleMesh& mesh) {
   check_indices_and_coordinates(mesh, "find_self_intersection");
-  return smallest_intersecting_pair(mesh, true, [](const Pair&) { return true; });
+  return smallest_meeting_pair(mesh, true, [&](const Pair& p, const std::vector<Point>& points) {
+    return triangles_intersect(mesh.triangles[p.first], mesh.triangles[p.second], points);
+  });
 }
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const TriangleMesh& mesh) {
   check_indices_and_coordinates(mesh, "find_crossing");
-  return smallest_intersecting_pair(
-      mesh, false, [](const Pair&) { return true; }, &triangles_cross);
+  return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
+    return triangles_cross(mesh.triangles[p.first], mesh.triangles[p.second], points);
+  });
 }
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
@@ -200,8 +201,25 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between
     throw InvalidInputError("find_intersection_between_groups: " + std::to_string(group.size()) +
                             " group labels for " + std::to_string(mesh.triangles.size()) +
                             " triangles");
-  return smallest_intersecting_pair(
-      mesh, false, [&](const Pair& p) { return group[p.first] != group[p.second]; });
+  return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
+    return group[p.first] != group[p.second] &&
+           triangles_intersect(mesh.triangles[p.first], mesh.triangles[p.second], points);
+  });
+}
+
+std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
+  check_indices_and_coordinates(mesh, "find_crossing_or_contact_between_groups");
+  if (group.size() != mesh.triangles.size())
+    throw InvalidInputError("find_crossing_or_contact_between_groups: " +
+                            std::to_string(group.size()) + " group labels for " +
+                            std::to_string(mesh.triangles.size()) + " triangles");
+  return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
+    const auto& a = mesh.triangles[p.first];
+    const auto& b = mesh.triangles[p.second];
+    return group[p.first] != group[p.second] ? triangles_intersect(a, b, points)
+                                             : triangles_cross(a, b, points);
+  });
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_group_pairs(

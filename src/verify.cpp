@@ -636,7 +636,10 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
     s << std::setprecision(6) << "two-sided " << h.value() << " = " << h.value() / options.size
       << " x size = " << h.value() / report.diagonal << " x diagonal (mesh to surface "
       << h.forward << ", surface to mesh " << h.backward;
-    if (reference.triangle_mesh())
+    if (!h.within_tolerance)
+      s << "; upper bounds, wider than " << spacing
+        << ": the query budget ran out before that tolerance)";
+    else if (reference.triangle_mesh())
       s << "; upper bounds, each within " << spacing << " of the true distance)";
     else
       s << "; mesh to surface an upper bound within " << spacing

@@ -28,20 +28,28 @@ double max_vertex_distance(const TriangleMesh& mesh, const SurfaceOracle& surfac
 
 /// Bounds on the largest distance from a point of `mesh`'s triangles to `surface`:
 /// `lower` is a distance measured at a point of the mesh, `upper` ≥ every distance, and
-/// upper − lower ≤ `tolerance`. Branch and bound: the distance is 1-Lipschitz, so on a
-/// triangle it is at most the largest distance at its corners plus the farthest any of its
-/// points is from its nearest corner; triangles whose bound could exceed the largest distance
-/// found by more than `tolerance` are split at the middle of their longest edge (one query
-/// per split), the highest bound first. `threads`: 0 = all (the corners' distances are
-/// measured in parallel; the result does not depend on it). Deterministic.
+/// upper − lower ≤ `tolerance` (unless the query budget ran out).
+///
+/// Branch and bound. On a triangle the distance is at most the smaller of two bounds: the
+/// largest distance at its corners plus the farthest any of its points is from its nearest
+/// corner (the distance is 1-Lipschitz), and, when the surface offers its triangles, the
+/// largest distance from a corner to the surface triangle nearest to one of the corners (the
+/// distance to one triangle is convex). Triangles whose bound could exceed the largest
+/// distance found by more than `tolerance` are split, the highest bound first: in four at
+/// their edges' midpoints, slivers in two at their longest edge's. After `max_queries`
+/// (0: 2e7 + 64 per triangle; one batch of up to 6144 more may finish) the bracket is
+/// returned as it stands (`upper` still bounds, wider than asked). `threads`: 0 = all (the new corners' distances are measured in parallel; the
+/// result does not depend on it). Deterministic.
 /// \pre tolerance > 0.
 struct DistanceBound {
   double lower = 0.0;
   double upper = 0.0;
   std::size_t queries = 0;  ///< closest-point queries made
+  bool within_tolerance = true;  ///< false when the query budget ran out first
 };
 DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOracle& surface,
-                                     double tolerance, int threads = 0);
+                                     double tolerance, int threads = 0,
+                                     std::size_t max_queries = 0);
 
 /// max over `points` of the distance to `surface`. `threads`: 0 = all.
 double max_distance_to(const std::vector<Vec3>& points, const SurfaceOracle& surface,
@@ -60,6 +68,8 @@ struct HausdorffDistance {
   /// The largest distance measured at a point (of either side): the true Hausdorff distance
   /// is at least this.
   double lower = 0.0;
+  /// false when a side's query budget ran out before its tolerance was reached.
+  bool within_tolerance = true;
   double value() const { return forward > backward ? forward : backward; }
 };
 HausdorffDistance hausdorff_distance(const TriangleMesh& mesh, const SurfaceOracle& mesh_oracle,

@@ -42,6 +42,13 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const Trian
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
 
+/// The smallest pair of triangles that cross (as `find_crossing`) within a group, or meet
+/// at all (as `find_intersection_between_groups`) across two groups: one pass for both.
+/// \pre `group.size() == mesh.triangles.size()`.
+/// \throws InvalidInputError as find_intersection_between_groups.
+std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
+
 /// Every pair of groups (g, h), g < h, that have triangles meeting each other (the contacts
 /// `find_intersection_between_groups` counts), sorted. Degenerate triangles are ignored.
 /// \pre `group.size() == mesh.triangles.size()`.

@@ -278,6 +278,29 @@ int check_criteria_only(const MeshArgs& args) {
   return kExitOk;
 }
 
+// A surface that crosses itself has no manifold to recover where its sheets cross; nor do
+// two components that meet (even only along shared edges or faces, as copies shifted along
+// an axis do, where no edge passes through another triangle's interior). Touching contacts
+// within one component, as zero-area seam triangles leave, are tolerated.
+void refuse_self_intersection(const rdmesh::TriangleMesh& mesh) {
+  const std::vector<std::uint32_t> component = rdmesh::component_ids(mesh);
+  const auto pair = rdmesh::find_crossing_or_contact_between_groups(mesh, component);
+  if (!pair) return;
+  const char* how = component[pair->first] == component[pair->second]
+                        ? "cross"
+                        : "of two different components meet";
+  const auto& tri = mesh.triangles[pair->first];
+  const rdmesh::Vec3 at =
+      (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+  std::ostringstream msg;
+  msg << "the input surface intersects itself: triangles " << pair->first << " and "
+      << pair->second << " (after merging duplicate points) " << how << " near (" << at.x
+      << ", " << at.y << ", " << at.z
+      << "); to mesh the boundary of the solid it encloses (the union of the overlapping "
+         "parts), run again with --solid";
+  throw rdmesh::InvalidInputError(msg.str());
+}
+
 // Loads the input (a file or an analytic surface), sets the criteria and meshes it.
 SurfaceRun mesh_input(const MeshArgs& args) {
   SurfaceRun run;
@@ -289,22 +312,7 @@ SurfaceRun mesh_input(const MeshArgs& args) {
   auto t = Clock::now();
   if (!args.input.empty()) {
     rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input));
-    // A surface that crosses itself has no manifold to recover where its sheets cross.
-    // (Touching contacts, as zero-area seam triangles leave, are tolerated.)
-    if (!args.solid) {
-      if (const auto pair = rdmesh::find_crossing(prepared.mesh)) {
-        const auto& tri = prepared.mesh.triangles[pair->first];
-        const rdmesh::Vec3 at = (prepared.mesh.vertices[tri[0]] + prepared.mesh.vertices[tri[1]] +
-                                 prepared.mesh.vertices[tri[2]]) / 3.0;
-        std::ostringstream msg;
-        msg << "the input surface intersects itself: triangles " << pair->first << " and "
-            << pair->second << " (after merging duplicate points) cross near (" << at.x << ", "
-            << at.y << ", " << at.z
-            << "); to mesh the boundary of the solid it encloses (the union of the "
-               "overlapping parts), run again with --solid";
-        throw rdmesh::InvalidInputError(msg.str());
-      }
-    }
+    if (!args.solid) refuse_self_intersection(prepared.mesh);
     stage.load_s = seconds_since(t);
     info.source = args.input;
     info.mesh_topology = rdmesh::analyze_topology(prepared.mesh);

@@ -220,6 +220,23 @@ TEST(SolidCli, PlainModeRefusesACrossingInputAndPointsToSolid) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/two.mesh"));
 }
 
+// Copies shifted along an axis meet only along edges and faces they share (no edge passes
+// through another triangle's interior): the plain mode still refuses them, as components
+// that meet, and the solid mode meshes their union.
+TEST(SolidCli, PlainModeRefusesComponentsThatMeetWithoutCrossing) {
+  const std::string dir = test::temp_dir();
+  const std::string in = dir + "/shifted.off";
+  write_mesh(in, test::concatenate(test::icosphere(2), test::icosphere(2, {0.5, 0, 0})));
+  const auto plain = test::run_cli("mesh " + quote(in) + " -o " + quote(dir + "/plain.off"));
+  EXPECT_EQ(plain.exit_code, 3) << plain.output;
+  EXPECT_NE(plain.output.find("different components meet"), std::string::npos) << plain.output;
+  EXPECT_NE(plain.output.find("--solid"), std::string::npos) << plain.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/plain.off"));
+  const auto solid = test::run_cli("mesh " + quote(in) + " --solid --relative --size 0.05 -o " +
+                                   quote(dir + "/solid.off") + " -q");
+  EXPECT_EQ(solid.exit_code, 0) << solid.output;
+}
+
 TEST(SolidCli, SolidNeedsAFile) {
   const auto r = test::run_cli("mesh --implicit sphere --solid");
   EXPECT_EQ(r.exit_code, 1) << r.output;

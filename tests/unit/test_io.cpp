@@ -998,6 +998,25 @@ TEST(ExactCrossing, SheetsThroughEachOtherCrossTouchingDoesNot) {
   EXPECT_TRUE(find_crossing(t).has_value());
 }
 
+// An icosphere and its copy shifted along x meet without any edge piercing a triangle's
+// interior: no crossing, but a contact between the two components, which the combined
+// query reports; within one component the T-junction touch above is still not reported.
+TEST(ExactCrossing, ShiftedCopiesMeetBetweenComponentsWithoutCrossing) {
+  const TriangleMesh two = test::concatenate(test::icosphere(2), test::icosphere(2, {0.5, 0, 0}));
+  const std::vector<std::uint32_t> component = component_ids(two);
+  EXPECT_FALSE(find_crossing(two).has_value());
+  const auto pair = find_crossing_or_contact_between_groups(two, component);
+  ASSERT_TRUE(pair);
+  EXPECT_NE(component[pair->first], component[pair->second]);
+  EXPECT_EQ(pair, find_intersection_between_groups(two, component));
+  TriangleMesh t;
+  t.vertices = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {1, 0, 0}, {1, -1, 1}, {1, -1, -1}};
+  t.triangles = {{0, 1, 2}, {3, 4, 5}};
+  EXPECT_FALSE(find_crossing_or_contact_between_groups(t, {0, 0}).has_value());
+  EXPECT_TRUE(find_crossing_or_contact_between_groups(t, {0, 1}).has_value());
+  EXPECT_THROW(find_crossing_or_contact_between_groups(t, {0}), InvalidInputError);
+}
+
 TEST(ExactSelfIntersection, OverlappingTetrahedraCross) {
   const TriangleMesh m = concatenate(tetrahedron(), tetrahedron({0.25, 0.25, 0.25}));
   const auto pair = find_self_intersection(m);

@@ -925,6 +925,13 @@ TEST(DistanceBoundTest, IcosahedronToItsSphereIsBracketedAtTheFaceCentres) {
     EXPECT_LE(b.upper - b.lower, tolerance) << tolerance;
     EXPECT_GT(b.queries, ico.vertices.size()) << tolerance;
   }
+  // A tolerance it cannot reach: it stops at the query budget, still bounding from above.
+  const DistanceBound capped = max_distance_from_mesh(ico, *sphere, 1e-300, 0, 5000);
+  EXPECT_LE(capped.queries, 5000u + 3 * 2048u);
+  EXPECT_GE(capped.upper, exact - 1e-12);
+  EXPECT_LE(capped.lower, exact + 1e-12);
+  EXPECT_FALSE(capped.within_tolerance);
+  EXPECT_TRUE(max_distance_from_mesh(ico, *sphere, 1e-2).within_tolerance);
 }
 
 // Against a triangle surface (where the convexity bound applies too): every sampled
