@@ -192,8 +192,10 @@ DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOrac
   // A tolerance far below the triangles' size (or a tiny one from a user) could split for
   // ever: past this many queries the bracket is returned as it stands (still an upper
   // bound, only wider than asked).
-  const std::size_t budget =
-      max_queries > 0 ? max_queries : kQueryBudget + 64 * mesh.triangles.size();
+  // (Also below 2^31 points, which are indexed by 32 bits.)
+  const std::size_t budget = std::min<std::size_t>(
+      max_queries > 0 ? max_queries : kQueryBudget + 64 * mesh.triangles.size(),
+      (std::size_t{1} << 31) - points.size());
   while (!queue.empty() && queue.top().upper > lower + tolerance && result.queries < budget) {
     batch.clear();
     fresh.clear();
