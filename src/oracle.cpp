@@ -2,6 +2,13 @@
 
 namespace rdmesh {
 
+std::optional<SurfaceHit> SurfaceOracle::first_hit(const Segment3& segment) const {
+  std::vector<SurfaceHit> hits;
+  all_hits(segment, hits);
+  if (hits.empty()) return std::nullopt;
+  return hits.front();
+}
+
 std::optional<SurfaceHit> SurfaceOracle::first_hit(const Ray3& ray) const {
   // Any point of S lies in the bounding box, so the ray matters only up to the far side of
   // the box; a margin of 1% of the diagonal keeps hits on the box faces inside the clip.

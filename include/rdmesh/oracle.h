@@ -49,7 +49,8 @@ class SurfaceOracle {
   virtual Box3 bounding_box() const = 0;
 
   /// The first point (smallest t ∈ [0,1]) where the segment meets S, if any.
-  virtual std::optional<SurfaceHit> first_hit(const Segment3& segment) const = 0;
+  /// Default: the first of `all_hits` (oracles with a faster first-hit query override it).
+  virtual std::optional<SurfaceHit> first_hit(const Segment3& segment) const;
 
   /// The first point (smallest t ≥ 0) where the ray meets S, if any.
   /// Default: the ray clipped to an inflated bounding box, as a segment; t is rescaled to

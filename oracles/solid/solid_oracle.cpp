@@ -92,13 +92,6 @@ class SolidOracle final : public SolidSurfaceOracle {
 
   Box3 bounding_box() const override { return box_; }
 
-  std::optional<SurfaceHit> first_hit(const Segment3& segment) const override {
-    std::vector<SurfaceHit> hits;
-    all_hits(segment, hits);
-    if (hits.empty()) return std::nullopt;
-    return hits.front();
-  }
-
   void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
     base_->all_hits(segment, hits);
     if (hits.empty()) return;
