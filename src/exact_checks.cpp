@@ -179,6 +179,19 @@ void check_indices_and_coordinates(const TriangleMesh& mesh, const std::string& 
                                 static_cast<std::int64_t>(t), v);
 }
 
+namespace {
+
+// check_indices_and_coordinates, and one group label per triangle.
+void check_groups(const TriangleMesh& mesh, const std::vector<std::uint32_t>& group,
+                  const std::string& who) {
+  check_indices_and_coordinates(mesh, who);
+  if (group.size() != mesh.triangles.size())
+    throw InvalidInputError(who + ": " + std::to_string(group.size()) + " group labels for " +
+                            std::to_string(mesh.triangles.size()) + " triangles");
+}
+
+}  // namespace
+
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_self_intersection(
     const TriangleMesh& mesh) {
   check_indices_and_coordinates(mesh, "find_self_intersection");
@@ -196,11 +209,7 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const Trian
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
-  check_indices_and_coordinates(mesh, "find_intersection_between_groups");
-  if (group.size() != mesh.triangles.size())
-    throw InvalidInputError("find_intersection_between_groups: " + std::to_string(group.size()) +
-                            " group labels for " + std::to_string(mesh.triangles.size()) +
-                            " triangles");
+  check_groups(mesh, group, "find_intersection_between_groups");
   return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
     return group[p.first] != group[p.second] &&
            triangles_intersect(mesh.triangles[p.first], mesh.triangles[p.second], points);
@@ -209,11 +218,7 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
-  check_indices_and_coordinates(mesh, "find_crossing_or_contact_between_groups");
-  if (group.size() != mesh.triangles.size())
-    throw InvalidInputError("find_crossing_or_contact_between_groups: " +
-                            std::to_string(group.size()) + " group labels for " +
-                            std::to_string(mesh.triangles.size()) + " triangles");
+  check_groups(mesh, group, "find_crossing_or_contact_between_groups");
   return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
     const auto& a = mesh.triangles[p.first];
     const auto& b = mesh.triangles[p.second];
@@ -224,11 +229,7 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_group_pairs(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
-  check_indices_and_coordinates(mesh, "intersecting_group_pairs");
-  if (group.size() != mesh.triangles.size())
-    throw InvalidInputError("intersecting_group_pairs: " + std::to_string(group.size()) +
-                            " group labels for " + std::to_string(mesh.triangles.size()) +
-                            " triangles");
+  check_groups(mesh, group, "intersecting_group_pairs");
   const std::vector<Point> points = cgal_points(mesh);
   std::vector<Pair> found;  // kept sorted: a pair already known skips the exact test
   for_each_box_pair(

@@ -6,7 +6,6 @@
 #include "rdmesh/geometry.h"
 
 namespace rdmesh {
-namespace {
 
 Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 ab = b - a;
@@ -15,6 +14,8 @@ Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const double t = std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
   return a + t * ab;
 }
+
+namespace {
 
 Vec3 nearest_of_edges(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 candidates[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),

@@ -38,8 +38,9 @@ double max_vertex_distance(const TriangleMesh& mesh, const SurfaceOracle& surfac
 /// distance found by more than `tolerance` are split, the highest bound first: in four at
 /// their edges' midpoints, slivers in two at their longest edge's. After `max_queries`
 /// (0: 2e7 + 64 per triangle; one batch of up to 6144 more may finish) the bracket is
-/// returned as it stands (`upper` still bounds, wider than asked). `threads`: 0 = all (the new corners' distances are measured in parallel; the
-/// result does not depend on it). Deterministic.
+/// returned as it stands (`upper` still bounds, wider than asked). `threads`: 0 = all
+/// (the new corners' distances are measured in parallel; the result does not depend on
+/// it). Deterministic.
 /// \pre tolerance > 0.
 struct DistanceBound {
   double lower = 0.0;

@@ -95,6 +95,9 @@ struct Ray3 {
   Vec3 point(double t) const { return source + t * direction; }
 };
 
+/// The point of the closed segment [a, b] nearest to `p` (a when the segment is a point).
+Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b);
+
 /// The point of the closed triangle (a, b, c) nearest to `p` (Ericson, Real-Time Collision
 /// Detection §5.1.5, by Voronoi regions), in double. Degenerate triangles fall back to the
 /// nearest of their three edges.

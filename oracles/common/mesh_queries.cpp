@@ -325,11 +325,7 @@ std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double r
   std::optional<Nearest> best;
   double best2 = radius * radius;
   auto consider = [&](std::uint32_t k) {
-    const Vec3& a = segments_[k][0];
-    const Vec3 ab = segments_[k][1] - a;
-    const double len2 = squared_norm(ab);
-    const double t = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-    const Vec3 q = a + t * ab;
+    const Vec3 q = closest_point_on_segment(p, segments_[k][0], segments_[k][1]);
     const double d2 = squared_distance(p, q);
     if (d2 < best2 || (d2 == best2 && (!best || k < best->crease))) {
       best2 = d2;
