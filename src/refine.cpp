@@ -1031,12 +1031,14 @@ class Refiner {
   std::vector<LinkEdge> link_;
   std::vector<std::size_t> link_fan_;  // fan (component of the link) of each entry of link_
   std::size_t fans_ = 0;
-  // Manifold repairs refine balls down to ε/1024, enough for thin gaps and short blades; a
-  // violation that persists below is abandoned, and the result says so. At a long blade the
-  // repair refines the whole crease towards the floor (about 1024 × crease length / ε
-  // points), so repairs below ε/64 ("deep") are limited to half the estimated vertex count
-  // (at least 1000); beyond, deep violations are abandoned too.
-  static constexpr double kManifoldFloor = 1.0 / 1024.0;
+  // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little
+  // depth, but a spike or a corner where sharp creases meet can need balls of ε/1000 and
+  // less before the link of the vertex there is one disc (femur at 1%: down to about
+  // ε/3e5 at a four-faced spike whose creases are 63-72 degrees). A violation that persists
+  // below the floor is abandoned, and the result says so. At a long blade the repair refines
+  // the whole crease towards the floor, so repairs below ε/64 ("deep") are limited to half
+  // the estimated vertex count (at least 1000); beyond, deep violations are abandoned too.
+  static constexpr double kManifoldFloor = 1.0 / 1048576.0;
   static constexpr double kDeepRepair = 1.0 / 64.0;
   std::size_t deep_repairs_ = 0;
   std::size_t deep_repair_allowance_ = 0;
@@ -1225,7 +1227,7 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
     result.status = Status::NotManifold;
     std::ostringstream msg;
     msg << "size and angle criteria hold, but " << result.stats.manifold_repairs_abandoned
-        << " manifold repairs were abandoned (their balls below size/1024, or below size/64 once the allowance for such small repairs was spent) (sharp creases, where faces "
+        << " manifold repairs were abandoned (their balls below size/2^20, or below size/64 once the allowance for such small repairs was spent) (sharp creases, where faces "
            "meet at less than 90 degrees, make them repeat at every scale): the output has "
         << topo.border_edges << " border and " << topo.non_manifold_edges
         << " non-manifold edges, " << topo.non_manifold_vertices

@@ -41,10 +41,14 @@ using Tds = CGAL::Triangulation_data_structure_3<Vb>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Point = K::Point_3;
 
-// Relative tolerance of the empty-ball test: a vertex inside the ball by less than this
-// fraction of r² is taken to lie on its sphere (the coordinates are rounded; the mesher
-// decided on exact predicates).
+// Tolerances of the empty-ball test: a vertex inside the ball by less than this fraction of
+// r², or by less than kCoordinateUlps units in the last place of the largest coordinate, is
+// taken to lie on its sphere (the coordinates and the ball centre are rounded; the mesher
+// decided on exact predicates). The second matters for the smallest balls only: at a spike
+// the manifold repair can leave balls of 1e-7 of the diagonal, where one rounding of a
+// coordinate is already 1e-9 of r.
 constexpr double kBallTolerance = 1e-9;
+constexpr double kCoordinateUlps = 64.0;
 
 std::string point_text(const Vec3& p) {
   std::ostringstream s;
@@ -273,6 +277,9 @@ class BallChecker {
       : m_(m), surface_(surface) {
     const Box3 box = surface.bounding_box();
     clip_ = box.inflated(0.01 * box.diagonal());
+    const double magnitude = std::max({std::abs(clip_.min.x), std::abs(clip_.min.y), std::abs(clip_.min.z),
+                                       std::abs(clip_.max.x), std::abs(clip_.max.y), std::abs(clip_.max.z)});
+    slack_ = kCoordinateUlps * std::numeric_limits<double>::epsilon() * magnitude;
     std::vector<std::pair<Point, std::uint32_t>> points;
     points.reserve(m.vertices.size());
     for (std::uint32_t i = 0; i < m.vertices.size(); ++i)
@@ -306,7 +313,8 @@ class BallChecker {
       const auto v = dt_.nearest_vertex(q, hint_);
       hint_ = v->cell();
       const Vec3 w{v->point().x(), v->point().y(), v->point().z()};
-      if (squared_distance(w, p) >= r2 * (1 - kBallTolerance)) return std::sqrt(r2);
+      const double r = std::sqrt(r2);
+      if (squared_distance(w, p) >= r2 * (1 - kBallTolerance) - 2 * r * slack_) return r;
     }
     return std::nullopt;
   }
@@ -367,6 +375,7 @@ class BallChecker {
   const TriangleMesh& m_;
   const SurfaceOracle& surface_;
   Box3 clip_;
+  double slack_ = 0.0;  // absolute tolerance of the empty-ball test (kCoordinateUlps)
   Delaunay dt_;
   Delaunay::Cell_handle hint_;
   std::vector<SurfaceHit> hits_;

@@ -39,7 +39,7 @@ enum class Status {
   VertexLimitReached,  ///< stopped at `Options::max_vertices`; the mesh is returned as is
   Cancelled,           ///< `Options::cancel` returned true
   /// Every size, angle and distance criterion holds, but manifold repairs were abandoned
-  /// (their balls fell below size/1024, or below size/64 after half the estimated vertex
+  /// (their balls fell below size/2^20, or below size/64 after half the estimated vertex
   /// count of such repairs, typically at a sharp blade where the violation repeats at
   /// every scale) and the output is not a closed manifold there.
   NotManifold,

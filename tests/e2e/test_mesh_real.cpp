@@ -60,11 +60,11 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
 
 // The list (sphere966, elephant, knot1, hand, cheese) and every other closed,
 // self-intersection-free shared mesh, at 1% of the diagonal; the smaller ones also at 0.5%.
-// Not here: femur, whose coarse triangulation folds at acute angles (57 edges below 80°,
-// 218 above 280°) and whose air gaps are 1e-4 of the diagonal: at 1% and 0.5% the manifold
-// repair stops at size/1024 at a few corners where two sharp creases meet (mirrors across
-// blades, see SharpBlade below, do not reach there). Cheese (blades at 20–40°) runs at
-// 2% and 1%.
+// Cheese (blades at 20–40°) runs at 2% and 1%. femur's coarse triangulation folds at acute
+// angles (57 edges below 80°, 218 above 280°), its air gaps are 1e-4 of the diagonal, and at
+// a four-faced spike (creases of 63–72°) the manifold repair only settles with balls near
+// 1e-7 of the diagonal: the case for the repair floor of size/2^20 and for verify's
+// absolute tolerance of the empty-ball test.
 INSTANTIATE_TEST_SUITE_P(
     SharedMeshes, MeshReal,
     testing::Values(RealCase{"sphere966.off", 0.01}, RealCase{"elephant.off", 0.01},
@@ -73,14 +73,14 @@ INSTANTIATE_TEST_SUITE_P(
                     RealCase{"anchor.off", 0.01},
                     RealCase{"pinion.off", 0.01}, RealCase{"cube-meshed.off", 0.01},
                     RealCase{"handle.off", 0.01}, RealCase{"blobby.off", 0.01},
-                    RealCase{"fandisk.off", 0.01},
+                    RealCase{"fandisk.off", 0.01}, RealCase{"femur.off", 0.01},
                     RealCase{"elephant.off", 0.005}, RealCase{"sphere966.off", 0.005},
                     RealCase{"hand.off", 0.005}, RealCase{"knot1.off", 0.005}),
     case_name);
 
 // Blades narrower than the mirror gate (40 degrees): without mirrors a sample off the blade
 // is nearer to part of the other face than any sample of that face, at every scale, and
-// the manifold repairs are abandoned at size/1024; with each insertion near the blade
+// the manifold repairs are abandoned; with each insertion near the blade
 // mirrored across its bisector plane the sample stays symmetric there and the run converges
 // to a certified mesh.
 class SharpBlade : public testing::TestWithParam<double> {};

@@ -171,11 +171,10 @@ TEST_P(TetgenShared, TetgenExecutableAcceptsPolyAndSmeshAndAgreesInProcess) {
   RecordProperty("tetrahedra", std::to_string(tets.tetrahedra.size()));
 }
 
-// All closed shared meshes but bones (self-intersecting), femur (rdmesh does not converge on
-// it yet) and mesh_with_border (open).
+// All closed shared meshes but bones (self-intersecting) and mesh_with_border (open).
 INSTANTIATE_TEST_SUITE_P(Closed, TetgenShared,
                          testing::Values("anchor", "blobby", "cheese", "cube-meshed", "elephant",
-                                         "fandisk", "hand", "handle", "knot1", "pinion",
+                                         "fandisk", "femur", "hand", "handle", "knot1", "pinion",
                                          "sphere966"),
                          [](const testing::TestParamInfo<const char*>& info) {
                            std::string n = info.param;
