@@ -41,6 +41,11 @@ namespace {
 // float error of the Embree scene (≈ 1e-7 × diagonal), far below any feature size that
 // matters; a point nearer than this to another sheet may be misclassified.
 constexpr double kProbeHalfLength = 1e-5;
+// A hit within this distance (× diagonal) of an edge of its triangle may merge crossings of
+// several triangles; the winding number after it is counted again, in a gap at least
+// kRecountGap × diagonal long (shorter gaps are too near the sheets for the rays).
+constexpr double kEdgeTolerance = 1e-9;
+constexpr double kRecountGap = 1e-7;
 // Spacing of the classification samples on each triangle, × box diagonal; at least 2×2
 // sub-triangles per triangle.
 constexpr double kClassificationSpacing = 1.0 / 250.0;
@@ -109,16 +114,33 @@ class SolidOracle final : public SolidSurfaceOracle {
         gap = k;
       }
     }
-    const double lo = gap == 0 ? 0.0 : hits[gap - 1].t;
-    const double hi = gap == hits.size() ? 1.0 : hits[gap].t;
-    int w = winding(segment.point(0.5 * (lo + hi)));
-    for (std::size_t k = 0; k < gap; ++k) w -= step(hits[k]);  // back to the source
+    // w in every gap, from the widest one outwards: across a crossing w steps by ±1, but
+    // at a hit on an edge or a vertex of its triangle the merged hit may stand for sheets of
+    // opposite orientation (a fold's edge that the segment only touches, w the same on both
+    // sides): there w is counted again in the next gap.
+    auto gap_middle = [&](std::size_t g) {
+      const double lo = g == 0 ? 0.0 : hits[g - 1].t;
+      const double hi = g == hits.size() ? 1.0 : hits[g].t;
+      return segment.point(0.5 * (lo + hi));
+    };
+    auto gap_width = [&](std::size_t g) {
+      return (g == hits.size() ? 1.0 : hits[g].t) - (g == 0 ? 0.0 : hits[g - 1].t);
+    };
+    const double length = std::sqrt(squared_distance(segment.source, segment.target));
+    auto recount = [&](std::size_t h, std::size_t g) {
+      return on_triangle_edge(hits[h]) && gap_width(g) * length > kRecountGap * diagonal_;
+    };
+    gap_winding_.assign(hits.size() + 1, 0);
+    gap_winding_[gap] = winding(gap_middle(gap));
+    for (std::size_t g = gap; g > 0; --g)  // gap g-1 lies before hit g-1
+      gap_winding_[g - 1] = recount(g - 1, g - 1) ? winding(gap_middle(g - 1))
+                                                 : gap_winding_[g] - step(hits[g - 1]);
+    for (std::size_t g = gap; g < hits.size(); ++g)  // gap g+1 lies after hit g
+      gap_winding_[g + 1] = recount(g, g + 1) ? winding(gap_middle(g + 1))
+                                             : gap_winding_[g] + step(hits[g]);
     std::size_t kept = 0;
-    for (std::size_t k = 0; k < hits.size(); ++k) {
-      const int after = w + step(hits[k]);
-      if ((w >= 1) != (after >= 1)) hits[kept++] = hits[k];
-      w = after;
-    }
+    for (std::size_t k = 0; k < hits.size(); ++k)
+      if ((gap_winding_[k] >= 1) != (gap_winding_[k + 1] >= 1)) hits[kept++] = hits[k];
     hits.resize(kept);
   }
 
@@ -213,6 +235,20 @@ class SolidOracle final : public SolidSurfaceOracle {
                          mesh_.vertices[tri[2]] - mesh_.vertices[tri[0]]);
     const double len = norm(n);
     return len > 0.0 ? n / len : n;
+  }
+
+  // Whether a hit lies on an edge (or at a vertex) of its input triangle, within
+  // kEdgeTolerance × diagonal.
+  bool on_triangle_edge(const SurfaceHit& h) const {
+    if (h.primitive < 0) return false;
+    const auto& tri = mesh_.triangles[static_cast<std::size_t>(h.primitive)];
+    const double tol2 = (kEdgeTolerance * diagonal_) * (kEdgeTolerance * diagonal_);
+    for (int e = 0; e < 3; ++e) {
+      const Vec3& a = mesh_.vertices[tri[e]];
+      const Vec3& b = mesh_.vertices[tri[(e + 1) % 3]];
+      if (squared_distance(h.point, closest_point_on_segment(h.point, a, b)) <= tol2) return true;
+    }
+    return false;
   }
 
   // Signed crossings of the ray from p along d (leaving through a front: +1).
@@ -376,7 +412,10 @@ class SolidOracle final : public SolidSurfaceOracle {
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
   mesh_queries::CreaseIndex grooves_;
+  static thread_local std::vector<int> gap_winding_;  // scratch of all_hits
 };
+
+thread_local std::vector<int> SolidOracle::gap_winding_;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -97,6 +98,29 @@ TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
   const SolidRun run = mesh_solid(input, 0.04);
   EXPECT_GT(run.info.buried_triangles, 0u);
   expect_verified("torus through sphere", run, 0.04, {1});
+}
+
+// A vertex pushed too far: sphere966's vertex 100 moved 2.5 times the way to its
+// lowest-numbered neighbour, so its fan folds over its neighbours into thin fins, outside on
+// both sides (winding number 0 all around their edges). A probe through a point on such an
+// edge touches two triangles of opposite orientation; the merged hit once counted as a
+// crossing, the point was taken for boundary and a coverage insertion put a vertex a quarter
+// of ε off the solid's boundary. The solid oracle now counts w again after a hit on an edge.
+TEST(SolidMode, FinOfAPushedVertexIsNotBoundary) {
+  TriangleMesh input = test::load_shared_mesh("sphere966.off");
+  const std::uint32_t pushed = 100;
+  std::uint32_t neighbour = UINT32_MAX;
+  for (const auto& t : input.triangles)
+    if (std::find(t.begin(), t.end(), pushed) != t.end())
+      for (std::uint32_t v : t)
+        if (v != pushed) neighbour = std::min(neighbour, v);
+  ASSERT_NE(neighbour, UINT32_MAX);
+  input.vertices[pushed] =
+      input.vertices[pushed] + 2.5 * (input.vertices[neighbour] - input.vertices[pushed]);
+  ASSERT_TRUE(find_self_intersection(input)) << "the fold must cross the surface";
+  const double size = 0.01 * bounding_box(input).diagonal();
+  const SolidRun run = mesh_solid(input, size);
+  expect_verified("sphere with a pushed vertex", run, size, {0});
 }
 
 TEST(SolidMode, InsideOutComponentIsTurnedAndMeshedOutward) {
