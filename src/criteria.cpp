@@ -62,7 +62,7 @@ std::size_t estimate_vertex_count(double area, double facet_size) {
 }
 
 std::size_t default_vertex_budget(std::size_t estimate) {
-  const std::size_t budget = std::max<std::size_t>(10'000, estimate > kMaxDefaultVertices / 20
+  const std::size_t budget = std::max<std::size_t>(50'000, estimate > kMaxDefaultVertices / 20
                                                                ? kMaxDefaultVertices
                                                                : 20 * estimate);
   return std::min(budget, kMaxDefaultVertices);

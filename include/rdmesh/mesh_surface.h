@@ -151,7 +151,9 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
 std::size_t estimate_vertex_count(double area, double facet_size);
 
 /// The budget used when `Options::max_vertices` is unset: 20 × the estimate, at least
-/// 10,000, at most `kMaxDefaultVertices`.
+/// 50,000 (a coarse size on an input whose small features must be resolved for its
+/// topology, femur at 2% of the diagonal: 15k vertices for an estimate of 473), at most
+/// `kMaxDefaultVertices`.
 std::size_t default_vertex_budget(std::size_t estimate);
 
 /// Ceiling of the default budget: about 20 GB of triangulation at ~1.3 kB per vertex.

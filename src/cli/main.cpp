@@ -798,7 +798,7 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                 "Allow an angle above 30 degrees, and an output path equal to the input.");
   cmd->add_option("--max-vertices", args.max_vertices,
                   "Vertex budget: stop there and write the mesh so far (exit 5). Default: 20 "
-                  "times the estimate area / (2.6 size^2), at least 10000, at most 15 million. "
+                  "times the estimate area / (2.6 size^2), at least 50000, at most 15 million. "
                   "A size whose estimate exceeds the budget is refused before starting.");
   cmd->add_option("--max-memory", args.max_memory_mib,
                   "Memory budget, MiB of resident memory: above it the run stops, writes "

@@ -64,7 +64,8 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
 // angles (57 edges below 80°, 218 above 280°), its air gaps are 1e-4 of the diagonal, and at
 // a four-faced spike (creases of 63–72°) the manifold repair only settles with balls near
 // 1e-7 of the diagonal: the case for the repair floor of size/2^20 and for verify's
-// absolute tolerance of the empty-ball test.
+// absolute tolerance of the empty-ball test. At 2% its small features need 32 times the
+// estimated vertex count (15k): the case for the default budget's floor of 50k.
 INSTANTIATE_TEST_SUITE_P(
     SharedMeshes, MeshReal,
     testing::Values(RealCase{"sphere966.off", 0.01}, RealCase{"elephant.off", 0.01},
@@ -74,6 +75,7 @@ INSTANTIATE_TEST_SUITE_P(
                     RealCase{"pinion.off", 0.01}, RealCase{"cube-meshed.off", 0.01},
                     RealCase{"handle.off", 0.01}, RealCase{"blobby.off", 0.01},
                     RealCase{"fandisk.off", 0.01}, RealCase{"femur.off", 0.01},
+                    RealCase{"femur.off", 0.02},
                     RealCase{"elephant.off", 0.005}, RealCase{"sphere966.off", 0.005},
                     RealCase{"hand.off", 0.005}, RealCase{"knot1.off", 0.005}),
     case_name);

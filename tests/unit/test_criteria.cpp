@@ -65,7 +65,8 @@ TEST(Criteria, EstimateFollowsAreaOverSizeSquared) {
   EXPECT_NEAR(static_cast<double>(estimate_vertex_count(per_vertex * 1000.0, 1.0)), 1000.0, 1.0);
   EXPECT_NEAR(static_cast<double>(estimate_vertex_count(per_vertex * 1000.0, 0.5)), 4000.0, 1.0);
   EXPECT_GE(estimate_vertex_count(1.0, 1e-12), std::size_t{1} << 40);
-  EXPECT_EQ(default_vertex_budget(10), 10'000u);
+  EXPECT_EQ(default_vertex_budget(10), 50'000u);
+  EXPECT_EQ(default_vertex_budget(2'000), 50'000u);
   EXPECT_EQ(default_vertex_budget(100'000), 2'000'000u);
   EXPECT_EQ(default_vertex_budget(std::size_t{1} << 40), kMaxDefaultVertices);
 }
