@@ -277,7 +277,7 @@ std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
 
 std::optional<Vec3> MeshOracleBase::mirror_across_sharp_crease(const Vec3& p,
                                                                double scale) const {
-  return creases_.mirror(*this, p, scale);
+  return creases_.mirror(*this, p, scale, CreaseIndex::kMirrorMinInputWedgeDeg);
 }
 
 void CreaseIndex::add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb) {
@@ -352,11 +352,11 @@ std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double r
 }
 
 std::optional<Vec3> CreaseIndex::mirror(const SurfaceOracle& closest, const Vec3& p,
-                                        double scale) const {
+                                        double scale, double min_wedge_deg) const {
   const auto g = nearest(p, 8.0 * scale);
   if (!g) return std::nullopt;
   const double wedge = wedge_deg_[g->crease];
-  if (wedge > kMirrorMaxWedgeDeg) return std::nullopt;
+  if (wedge > kMirrorMaxWedgeDeg || wedge < min_wedge_deg) return std::nullopt;
   constexpr double kRadiansPerDegree = 0.017453292519943295;
   const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
   const double from_crease = std::sqrt(squared_distance(p, g->point));

@@ -109,9 +109,16 @@ class CreaseIndex {
   /// within kMirrorReach × scale / sin(wedge) of it (where the other sheet is nearer than a
   /// ball radius); none when the surface point is more than kMirrorOffSurface × p's
   /// distance to the crease from the reflection (the sheets curve away there).
-  std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale) const;
+  /// Creases narrower than `min_wedge_deg` are left alone.
+  std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale,
+                             double min_wedge_deg = 0.0) const;
 
   static constexpr double kMirrorMaxWedgeDeg = 40.0;
+  /// Input creases narrower than this are not mirrored across (MeshOracleBase): in a
+  /// triangle mesh they are folds of a few slivers rather than blades (hand: two edges of
+  /// 2.1°), and mirroring there fed the angle repairs without end (hand at 1% with a facet
+  /// distance of 0.1%: 79k vertices at the budget, 11k vertices converged without).
+  static constexpr double kMirrorMinInputWedgeDeg = 15.0;
   static constexpr double kMirrorReach = 2.0;
   static constexpr double kMirrorOffSurface = 0.25;
 
@@ -141,7 +148,7 @@ class MeshOracleBase : public SurfaceOracle {
   std::optional<SurfaceTopology> topology() const override { return topology_; }
   std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override;
   /// Mirrors across the input's blades and grooves narrower than
-  /// CreaseIndex::kMirrorMaxWedgeDeg (CreaseIndex::mirror).
+  /// CreaseIndex::kMirrorMaxWedgeDeg and at least kMirrorMinInputWedgeDeg (CreaseIndex::mirror).
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override;
   /// Number of sharp crease edges found in the input.
   std::size_t sharp_crease_edges() const { return creases_.size(); }

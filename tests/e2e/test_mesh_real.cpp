@@ -16,6 +16,7 @@ namespace {
 struct RealCase {
   const char* file;
   double relative_size;  // fraction of the bounding-box diagonal
+  double relative_distance = 0.0;  // facet distance criterion, same unit; 0: off
 };
 
 std::string case_name(const testing::TestParamInfo<RealCase>& info) {
@@ -23,8 +24,12 @@ std::string case_name(const testing::TestParamInfo<RealCase>& info) {
   name = name.substr(0, name.find('.'));
   for (char& ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return name + "_" + std::to_string(static_cast<int>(info.param.relative_size * 1000 + 0.5)) +
-         "permille";
+  name += "_" + std::to_string(static_cast<int>(info.param.relative_size * 1000 + 0.5)) +
+          "permille";
+  if (info.param.relative_distance > 0.0)
+    name += "_distance" +
+            std::to_string(static_cast<int>(info.param.relative_distance * 10000 + 0.5)) + "bp";
+  return name;
 }
 
 class MeshReal : public testing::TestWithParam<RealCase> {};
@@ -37,6 +42,8 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
   const auto reference = make_aabb_oracle(input);
   Criteria c;
   c.facet_size = rc.relative_size * embree->bounding_box().diagonal();
+  if (rc.relative_distance > 0.0)
+    c.facet_distance = rc.relative_distance * embree->bounding_box().diagonal();
   const auto t0 = std::chrono::steady_clock::now();
   const Result result = mesh_surface(*embree, c);
   const double seconds =
@@ -77,7 +84,10 @@ INSTANTIATE_TEST_SUITE_P(
                     RealCase{"fandisk.off", 0.01}, RealCase{"femur.off", 0.01},
                     RealCase{"femur.off", 0.02},
                     RealCase{"elephant.off", 0.005}, RealCase{"sphere966.off", 0.005},
-                    RealCase{"hand.off", 0.005}, RealCase{"knot1.off", 0.005}),
+                    RealCase{"hand.off", 0.005}, RealCase{"knot1.off", 0.005},
+                    // The side-by-side benchmark's criteria (facet distance 0.1% of the
+                    // diagonal): hand's two 2.1° folds once drew mirrors without end there.
+                    RealCase{"hand.off", 0.01, 0.001}, RealCase{"hand.off", 0.005, 0.001}),
     case_name);
 
 // Blades narrower than the mirror gate (40 degrees): without mirrors a sample off the blade
