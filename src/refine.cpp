@@ -632,16 +632,28 @@ class Refiner {
       if (!queue_.empty()) {
         const QueueEntry e = queue_.top();
         queue_.pop();
-        if (!dt_.tds().cells().is_used(e.cell) || e.cell->generation != e.generation)
-          continue;  // the cell died
-        if (e.cell->ball_sq_radius[e.index] != e.sq_radius) continue;  // re-examined since
-        const FacetFrame f = frame(e.cell, e.index);
-        const DualResult d = examine(e.cell, e.index, f);
+        // The facet, by its vertices: through the remembered cell while that cell lives,
+        // else looked up. Whether an entry is current then depends on the triangulation
+        // alone, never on which cells CGAL happened to rebuild (with cospherical points, as
+        // on a sphere, that depends on its randomized point location, and an entry's cell
+        // could die in one run and live in another with the same triangulation).
+        Cell_handle cell = e.cell;
+        int index = e.index;
+        if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) {
+          int i0, i1, i2;
+          if (!dt_.is_facet(by_id_[e.ids[0]], by_id_[e.ids[1]], by_id_[e.ids[2]], cell, i0, i1,
+                            i2))
+            continue;  // the facet is gone
+          index = 6 - i0 - i1 - i2;
+        }
+        if (cell->ball_sq_radius[index] != e.sq_radius) continue;  // re-examined since
+        const FacetFrame f = frame(cell, index);
+        const DualResult d = examine(cell, index, f);
         const Badness b = e.topology ? Badness{d.restricted, e.priority, Reason::Topology}
                                      : badness(d, f);
         if (!b.bad) continue;
         if (!budget_left()) return;
-        if (insert(d.center, e.cell, b.reason)) insert_mirror(d.center, d.sq_radius);
+        if (insert(d.center, cell, b.reason)) insert_mirror(d.center, d.sq_radius);
         continue;
       }
       if (criteria_.manifold && fix_one_manifold_violation()) {

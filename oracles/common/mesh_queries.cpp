@@ -50,6 +50,8 @@ std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, 
      The point is built from the end nearer the plane, so its error is relative to the
      short part of the segment. */
   Crossing crossing;
+  crossing.on_boundary = e0 == CGAL::COPLANAR || e1 == CGAL::COPLANAR || e2 == CGAL::COPLANAR ||
+                         side_a == CGAL::COPLANAR || side_b == CGAL::COPLANAR;
   if (side_a == CGAL::COPLANAR) {
     crossing.t = 0.0;
     crossing.point = a;

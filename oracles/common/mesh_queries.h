@@ -22,6 +22,9 @@ namespace rdmesh::mesh_queries {
 struct Crossing {
   double t = 0.0;  ///< a + t (b − a), t ∈ [0, 1]
   Vec3 point;
+  /// The crossing is on an edge or a vertex of the triangle (or an end of the segment is on
+  /// its plane): the triangles around it cross there too.
+  bool on_boundary = false;
 };
 
 /// The crossing of segment [a, b] with triangle (p, q, r), if any.

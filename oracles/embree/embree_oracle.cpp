@@ -327,6 +327,13 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
         q.source, q.target, m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]]);
     q.examined->push_back({t, crossing.has_value()});
     if (!crossing) return false;
+    // Through an edge or a vertex: every triangle around crosses at the same point (to
+    // rounding), and which of them Embree proposes depends on the BVH (built in parallel).
+    // Examining them all makes the hit kept (lowest t, then lowest id) independent of it.
+    if (crossing->on_boundary)
+      for (std::uint32_t v : tri)
+        for (std::uint32_t i = adjacency_.offsets[v]; i < adjacency_.offsets[v + 1]; ++i)
+          examine(q, adjacency_.triangles[i]);
     SurfaceHit hit;
     hit.point = crossing->point;
     hit.t = crossing->t;

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
@@ -153,6 +154,37 @@ TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {
   const Result r2 = mesh_surface(*o2, c, b);
   EXPECT_EQ(r1.mesh.vertices, r2.mesh.vertices);
   EXPECT_EQ(r1.mesh.triangles, r2.mesh.triangles);
+}
+
+// sphere966's vertices are cospherical and centrally symmetric: facets come in antipodal
+// pairs with priorities a rounding apart, and CGAL's randomized point location (whose state
+// runs on from one triangulation to the next in a process) rebuilt different cells for the
+// same triangulation, so a queue entry's cell lived in one run and died in another and the
+// pair was refined in either order (2 runs in 3 differed from the first, found by the
+// side-by-side benchmark). Five runs in one process, on 1 and 2 threads, with the
+// benchmark's criteria: byte-identical output.
+TEST(MeshRealDeterminism, SameOutputForRepeatedRunsOnACosphericalInput) {
+  const TriangleMesh input = test::load_shared_mesh("sphere966.off");
+  const double diag = bounding_box(input).diagonal();
+  Criteria c;
+  c.facet_size = 0.01 * diag;
+  c.facet_distance = 0.001 * diag;
+  std::optional<Result> first;
+  for (int run = 0; run < 5; ++run) {
+    EmbreeOracleOptions oracle_options;
+    oracle_options.threads = 1 + run % 2;
+    Options options;
+    options.threads = 1 + run % 2;
+    const auto oracle = make_embree_oracle(input, oracle_options);
+    Result r = mesh_surface(*oracle, c, options);
+    ASSERT_EQ(r.status, Status::Converged) << r.reason;
+    if (!first) {
+      first = std::move(r);
+      continue;
+    }
+    EXPECT_EQ(r.mesh.vertices, first->mesh.vertices) << "run " << run;
+    EXPECT_EQ(r.mesh.triangles, first->mesh.triangles) << "run " << run;
+  }
 }
 
 }  // namespace
