@@ -634,9 +634,12 @@ class Refiner {
         queue_.pop();
         // The facet, by its vertices: through the remembered cell while that cell lives,
         // else looked up. Whether an entry is current then depends on the triangulation
-        // alone, never on which cells CGAL happened to rebuild (with cospherical points, as
-        // on a sphere, that depends on its randomized point location, and an entry's cell
-        // could die in one run and live in another with the same triangulation).
+        // alone, never on which cells CGAL rebuilt: on sphere966 (cospherical, centrally
+        // symmetric) an entry's remembered cell was rebuilt in some runs of one process and
+        // kept in others, with the same queue history, and antipodal facets were refined in
+        // either order. Why CGAL's insertion rebuilt it is not pinned down (its small-hole
+        // insertion glues the new cells through a hash of vertex addresses; its point
+        // location's random walk is seeded the same on every call).
         Cell_handle cell = e.cell;
         int index = e.index;
         if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) {

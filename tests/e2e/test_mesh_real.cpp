@@ -157,11 +157,10 @@ TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {
 }
 
 // sphere966's vertices are cospherical and centrally symmetric: facets come in antipodal
-// pairs with priorities a rounding apart, and CGAL's randomized point location (whose state
-// runs on from one triangulation to the next in a process) rebuilt different cells for the
-// same triangulation, so a queue entry's cell lived in one run and died in another and the
-// pair was refined in either order (2 runs in 3 differed from the first, found by the
-// side-by-side benchmark). Five runs in one process, on 1 and 2 threads, with the
+// pairs with priorities a rounding apart; a queue entry's remembered cell was rebuilt by
+// CGAL in some runs of one process and kept in others, and the pair was refined in either
+// order (2 runs in 3 differed from the first; found by the side-by-side benchmark, whose
+// runs are forked from one process). Five runs in one process, on 1 and 2 threads, with the
 // benchmark's criteria: byte-identical output.
 TEST(MeshRealDeterminism, SameOutputForRepeatedRunsOnACosphericalInput) {
   const TriangleMesh input = test::load_shared_mesh("sphere966.off");
