@@ -277,8 +277,9 @@ class BallChecker {
       : m_(m), surface_(surface) {
     const Box3 box = surface.bounding_box();
     clip_ = box.inflated(0.01 * box.diagonal());
-    const double magnitude = std::max({std::abs(clip_.min.x), std::abs(clip_.min.y), std::abs(clip_.min.z),
-                                       std::abs(clip_.max.x), std::abs(clip_.max.y), std::abs(clip_.max.z)});
+    const double magnitude =
+        std::max({std::abs(clip_.min.x), std::abs(clip_.min.y), std::abs(clip_.min.z),
+                  std::abs(clip_.max.x), std::abs(clip_.max.y), std::abs(clip_.max.z)});
     slack_ = kCoordinateUlps * std::numeric_limits<double>::epsilon() * magnitude;
     std::vector<std::pair<Point, std::uint32_t>> points;
     points.reserve(m.vertices.size());
