@@ -104,8 +104,8 @@ TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
 // lowest-numbered neighbour, so its fan folds over its neighbours into thin fins, outside on
 // both sides (winding number 0 all around their edges). A probe through a point on such an
 // edge touches two triangles of opposite orientation; the merged hit once counted as a
-// crossing, the point was taken for boundary and a coverage insertion put a vertex a quarter
-// of ε off the solid's boundary. The solid oracle now counts w again after a hit on an edge.
+// crossing, the point was taken for boundary and a coverage insertion put a vertex 0.27
+// (0.8 ε) off the solid's boundary. The solid oracle now counts w again after a hit on an edge.
 TEST(SolidMode, FinOfAPushedVertexIsNotBoundary) {
   TriangleMesh input = test::load_shared_mesh("sphere966.off");
   const std::uint32_t pushed = 100;
