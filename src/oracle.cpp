@@ -9,6 +9,12 @@ std::optional<SurfaceHit> SurfaceOracle::first_hit(const Segment3& segment) cons
   return hits.front();
 }
 
+void SurfaceOracle::all_crossings(const Segment3& segment, std::vector<SurfaceHit>& hits,
+                                  std::vector<char>& on_edge) const {
+  all_hits(segment, hits);
+  on_edge.assign(hits.size(), 0);
+}
+
 std::optional<SurfaceHit> SurfaceOracle::first_hit(const Ray3& ray) const {
   // Any point of S lies in the bounding box, so the ray matters only up to the far side of
   // the box; a margin of 1% of the diagonal keeps hits on the box faces inside the clip.

@@ -17,8 +17,11 @@
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -120,6 +123,7 @@ TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
     out.vertices.push_back({p.x(), p.y(), p.z()});
     return index[key] = static_cast<std::uint32_t>(out.vertices.size() - 1);
   };
+  std::set<std::array<std::uint32_t, 3>> seen;  // kept triangles, smallest vertex first
   for (Mesh::Face_index f : m.faces()) {
     std::array<Point, 3> p;
     int k = 0;
@@ -136,12 +140,30 @@ TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
     const double perimeter = norm(b - a) + norm(c - b) + norm(a - c);
     const double inradius = area2 / perimeter;
     const Vec3 centre = (a + b + c) / 3.0;
-    const Vec3 offset = (1e-3 * inradius / area2) * n;
-    const Vec3 front = centre + offset, back = centre - offset;
-    const int w_front = winding_number(tree, reach, Point(front.x, front.y, front.z));
-    const int w_back = winding_number(tree, reach, Point(back.x, back.y, back.z));
+    // The offset grows until both probes are strictly off the triangle's plane (a tiny
+    // refined triangle's offset can round away). A sliver that rounding made flat (two
+    // vertices a few ulps apart) has no side to probe: it is left out.
+    Point front, back;
+    bool probed = false;
+    for (double scale = 1e-3; scale <= 0.25 && !probed; scale *= 2.0) {
+      const Vec3 offset = (scale * inradius / area2) * n;
+      const Vec3 f = centre + offset, k = centre - offset;
+      front = Point(f.x, f.y, f.z);
+      back = Point(k.x, k.y, k.z);
+      probed = CGAL::orientation(p[0], p[1], p[2], front) == CGAL::POSITIVE &&
+               CGAL::orientation(p[0], p[1], p[2], back) == CGAL::NEGATIVE;
+    }
+    if (!probed) continue;
+    const int w_front = winding_number(tree, reach, front);
+    const int w_back = winding_number(tree, reach, back);
     if (!(w_front <= 0 && w_back >= 1)) continue;  // buried (or facing into the solid)
-    out.triangles.push_back({vertex(p[0]), vertex(p[1]), vertex(p[2])});
+    std::array<std::uint32_t, 3> tri{vertex(p[0]), vertex(p[1]), vertex(p[2])};
+    // Coplanar sheets that overlap facing the same way are refined into the same triangles
+    // twice: the boundary keeps one copy.
+    std::array<std::uint32_t, 3> key = tri;
+    std::rotate(key.begin(), std::min_element(key.begin(), key.end()), key.end());
+    if (!seen.insert(key).second) continue;
+    out.triangles.push_back(tri);
   }
   if (out.triangles.empty())
     throw InvalidInputError("solid reference: no part of the input is on the solid's boundary");

@@ -62,6 +62,17 @@ class SurfaceOracle {
   /// \param hits cleared, then filled.
   virtual void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const = 0;
 
+  /// Every crossing of the segment with a primitive of S, one per primitive, sorted by t
+  /// then primitive id, not merged: where several sheets cross the segment at one point
+  /// (coplanar overlapping triangles, two faces in contact) each gives its own hit, which
+  /// is what a winding number over a dirty input has to count.
+  /// \param on_edge cleared, then filled in step with `hits`: 1 where the hit lies on an
+  ///        edge or a vertex of its primitive, so that the primitives around it report the
+  ///        same crossing.
+  /// Default: `all_hits`, none marked (an oracle whose crossings are never shared).
+  virtual void all_crossings(const Segment3& segment, std::vector<SurfaceHit>& hits,
+                             std::vector<char>& on_edge) const;
+
   /// The point of S nearest to `p`.
   virtual ClosestPoint closest_point(const Vec3& p) const = 0;
 

@@ -128,6 +128,7 @@ struct SegmentQuery {
   // Where crossings go: every one into `hits` (all_hits), or only the first into `best`
   // (first_hit: smallest t, then smallest triangle id, whatever the order of discovery).
   std::vector<SurfaceHit>* hits;
+  std::vector<char>* on_edge;  // with `hits`, when the caller asked (all_crossings)
   std::optional<SurfaceHit>* best;
   // Triangles already examined in double, with the outcome: each is examined once per
   // query, whether proposed by Embree or tried as the neighbour of a candidate.
@@ -223,6 +224,28 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     mesh_queries::sort_and_merge_hits(hits, merge_distance());
   }
 
+  void all_crossings(const Segment3& segment, std::vector<SurfaceHit>& hits,
+                     std::vector<char>& on_edge) const override {
+    thread_local std::vector<SurfaceHit> found;
+    thread_local std::vector<char> found_on_edge;
+    thread_local std::vector<std::uint32_t> order;
+    found.clear();
+    found_on_edge.clear();
+    collect(segment, &found, nullptr, &found_on_edge);
+    order.resize(found.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+      if (found[x].t != found[y].t) return found[x].t < found[y].t;
+      return found[x].primitive < found[y].primitive;
+    });
+    hits.clear();
+    on_edge.clear();
+    for (std::uint32_t k : order) {
+      hits.push_back(found[k]);
+      on_edge.push_back(found_on_edge[k]);
+    }
+  }
+
   ClosestPoint closest_point(const Vec3& p) const override {
     PointQuery data;
     data.oracle = this;
@@ -276,7 +299,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
   // Crossings of the segment, one per triangle, unsorted, into `hits`; or the first one
   // into `best`.
   void collect(const Segment3& segment, std::vector<SurfaceHit>* hits,
-               std::optional<SurfaceHit>* best) const {
+               std::optional<SurfaceHit>* best, std::vector<char>* on_edge = nullptr) const {
     const Vec3 d = segment.target - segment.source;
     const double length = norm(d);
     if (!(length > 0.0)) return;  // a point: "meets" only tangentially, grazing
@@ -290,6 +313,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     query.source = segment.source;
     query.target = segment.target;
     query.hits = hits;
+    query.on_edge = on_edge;
     query.best = best;
     query.examined = &examined;
     query.expanded = &expanded;
@@ -341,6 +365,7 @@ class EmbreeOracle final : public mesh_queries::MeshOracleBase {
     hit.primitive = t;
     if (q.hits) {
       q.hits->push_back(hit);
+      if (q.on_edge) q.on_edge->push_back(crossing->on_boundary ? 1 : 0);
     } else if (!*q.best || hit.t < (*q.best)->t ||
                (hit.t == (*q.best)->t && hit.primitive < (*q.best)->primitive)) {
       *q.best = hit;

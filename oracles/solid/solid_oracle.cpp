@@ -41,10 +41,12 @@ namespace {
 // float error of the Embree scene (≈ 1e-7 × diagonal), far below any feature size that
 // matters; a point nearer than this to another sheet may be misclassified.
 constexpr double kProbeHalfLength = 1e-5;
-// A hit within this distance (× diagonal) of an edge of its triangle may merge crossings of
-// several triangles; the winding number after it is counted again, in a gap at least
+// Input crossings closer than this (× diagonal) are at one point of the segment: as the
+// mesh oracles' merge distance, far above the rounding of one crossing recomputed on two
+// triangles, far below any feature.
+constexpr double kMergeDistance = 1e-10;
+// After an ambiguous crossing the winding number is counted again, in a gap at least
 // kRecountGap × diagonal long (shorter gaps are too near the sheets for the rays).
-constexpr double kEdgeTolerance = 1e-9;
 constexpr double kRecountGap = 1e-7;
 // Spacing of the classification samples on each triangle, × box diagonal; at least 2×2
 // sub-triangles per triangle.
@@ -97,51 +99,53 @@ class SolidOracle final : public SolidSurfaceOracle {
   Box3 bounding_box() const override { return box_; }
 
   void all_hits(const Segment3& segment, std::vector<SurfaceHit>& hits) const override {
-    base_->all_hits(segment, hits);
-    if (hits.empty()) return;
+    hits.clear();
     const Vec3 direction = segment.target - segment.source;
-    // Leaving through the front of a triangle (its normal along the segment) lowers w.
-    auto step = [&](const SurfaceHit& h) { return dot(h.normal, direction) > 0.0 ? -1 : 1; };
+    thread_local std::vector<Crossing> crossings;
+    crossings_along(segment, crossings);
+    if (crossings.empty()) return;
     // w is counted at the middle of the widest gap between crossings (or the segment's
     // ends), as far from every sheet on the segment as it gets: at a point nearly on a sheet
     // the rays could count that sheet or not, and the whole segment would be misread.
-    std::size_t gap = 0;  // the gap before hits[gap] (hits.size(): after the last)
-    double widest = hits.front().t;
-    for (std::size_t k = 1; k <= hits.size(); ++k) {
-      const double width = (k < hits.size() ? hits[k].t : 1.0) - hits[k - 1].t;
-      if (width > widest) {
-        widest = width;
-        gap = k;
+    const std::size_t n = crossings.size();
+    auto lo_of = [&](std::size_t g) { return g == 0 ? 0.0 : crossings[g - 1].t; };
+    auto hi_of = [&](std::size_t g) { return g == n ? 1.0 : crossings[g].t; };
+    std::size_t gap = 0;  // the gap before crossings[gap] (n: after the last)
+    for (std::size_t g = 1; g <= n; ++g)
+      if (hi_of(g) - lo_of(g) > hi_of(gap) - lo_of(gap)) gap = g;
+    // w in every gap, from the widest one outwards: across a crossing w steps by its net
+    // step, except after an ambiguous one (a fold's edge the segment only touches, or a
+    // vertex where the sheet turns), where w is counted again in the next gap when that gap
+    // is wide enough for the rays.
+    const double length = norm(direction);
+    auto middle = [&](std::size_t g) { return segment.point(0.5 * (lo_of(g) + hi_of(g))); };
+    auto recount = [&](const Crossing& c, std::size_t g) {
+      return c.ambiguous && (hi_of(g) - lo_of(g)) * length > kRecountGap * diagonal_;
+    };
+    gap_winding_.assign(n + 1, 0);
+    gap_winding_[gap] = winding(middle(gap));
+    for (std::size_t g = gap; g > 0; --g)  // gap g-1 lies before crossing g-1
+      gap_winding_[g - 1] = recount(crossings[g - 1], g - 1) ? winding(middle(g - 1))
+                                                           : gap_winding_[g] - crossings[g - 1].step;
+    for (std::size_t g = gap; g < n; ++g)  // gap g+1 lies after crossing g
+      gap_winding_[g + 1] = recount(crossings[g], g + 1) ? winding(middle(g + 1))
+                                                       : gap_winding_[g] + crossings[g].step;
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool before = gap_winding_[k] >= 1, after = gap_winding_[k + 1] >= 1;
+      if (before == after) continue;
+      // The boundary's normal points out of the solid (along the segment when leaving it):
+      // a triangle crossed that way, or else (a step against the majority of the group's
+      // ambiguous crossings) the first one turned round.
+      const Crossing& c = crossings[k];
+      if (before && c.has_leaving) {
+        hits.push_back(c.leaving);
+      } else if (!before && c.has_entering) {
+        hits.push_back(c.entering);
+      } else {
+        hits.push_back(c.hit);
+        hits.back().normal = -1.0 * c.hit.normal;
       }
     }
-    // w in every gap, from the widest one outwards: across a crossing w steps by ±1, but
-    // at a hit on an edge or a vertex of its triangle the merged hit may stand for sheets of
-    // opposite orientation (a fold's edge that the segment only touches, w the same on both
-    // sides): there w is counted again in the next gap.
-    auto gap_middle = [&](std::size_t g) {
-      const double lo = g == 0 ? 0.0 : hits[g - 1].t;
-      const double hi = g == hits.size() ? 1.0 : hits[g].t;
-      return segment.point(0.5 * (lo + hi));
-    };
-    auto gap_width = [&](std::size_t g) {
-      return (g == hits.size() ? 1.0 : hits[g].t) - (g == 0 ? 0.0 : hits[g - 1].t);
-    };
-    const double length = std::sqrt(squared_distance(segment.source, segment.target));
-    auto recount = [&](std::size_t h, std::size_t g) {
-      return on_triangle_edge(hits[h]) && gap_width(g) * length > kRecountGap * diagonal_;
-    };
-    gap_winding_.assign(hits.size() + 1, 0);
-    gap_winding_[gap] = winding(gap_middle(gap));
-    for (std::size_t g = gap; g > 0; --g)  // gap g-1 lies before hit g-1
-      gap_winding_[g - 1] = recount(g - 1, g - 1) ? winding(gap_middle(g - 1))
-                                                 : gap_winding_[g] - step(hits[g - 1]);
-    for (std::size_t g = gap; g < hits.size(); ++g)  // gap g+1 lies after hit g
-      gap_winding_[g + 1] = recount(g, g + 1) ? winding(gap_middle(g + 1))
-                                             : gap_winding_[g] + step(hits[g]);
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < hits.size(); ++k)
-      if ((gap_winding_[k] >= 1) != (gap_winding_[k + 1] >= 1)) hits[kept++] = hits[k];
-    hits.resize(kept);
   }
 
   ClosestPoint closest_point(const Vec3& p) const override {
@@ -237,36 +241,123 @@ class SolidOracle final : public SolidSurfaceOracle {
     return len > 0.0 ? n / len : n;
   }
 
-  // Whether a hit lies on an edge (or at a vertex) of its input triangle, within
-  // kEdgeTolerance × diagonal.
-  bool on_triangle_edge(const SurfaceHit& h) const {
-    if (h.primitive < 0) return false;
-    const auto& tri = mesh_.triangles[static_cast<std::size_t>(h.primitive)];
-    const double tol2 = (kEdgeTolerance * diagonal_) * (kEdgeTolerance * diagonal_);
-    for (int e = 0; e < 3; ++e) {
-      const Vec3& a = mesh_.vertices[tri[e]];
-      const Vec3& b = mesh_.vertices[tri[(e + 1) % 3]];
-      if (squared_distance(h.point, closest_point_on_segment(h.point, a, b)) <= tol2) return true;
+  // One crossing of a segment with the input, as the winding number sees it: the input
+  // crossings at one point (within kMergeDistance) taken together. Each crossing of a
+  // triangle's interior steps w by ±1 (+1 entering through its back), so coplanar sheets
+  // that overlap step by 2 and two faces in contact by 0. Crossings through an edge or a
+  // vertex are reported by every triangle around it: those of triangles joined by a shared
+  // vertex count once when they agree, and make the step ambiguous when they do not.
+  struct Crossing {
+    SurfaceHit hit;  // the first input crossing of the group
+    SurfaceHit leaving;  // the first one leaving through its triangle's front, if any
+    bool has_leaving = false;
+    SurfaceHit entering;  // the first one entering through its triangle's back, if any
+    bool has_entering = false;
+    double t = 0.0;
+    int step = 0;    // w after − w before
+    bool ambiguous = false;
+    bool on_edge = false;  // some input crossing of the group is on an edge or a vertex
+  };
+
+  // The crossings of `segment` (sorted by t), grouped as above.
+  void crossings_along(const Segment3& segment, std::vector<Crossing>& out) const {
+    thread_local std::vector<SurfaceHit> raw;
+    thread_local std::vector<char> raw_on_edge;
+    thread_local std::vector<std::uint32_t> cluster;
+    out.clear();
+    base_->all_crossings(segment, raw, raw_on_edge);
+    const Vec3 d = segment.target - segment.source;
+    const double merge2 = (kMergeDistance * diagonal_) * (kMergeDistance * diagonal_);
+    auto sign = [&](const SurfaceHit& h) { return dot(h.normal, d) > 0.0 ? -1 : 1; };
+    for (std::size_t i = 0; i < raw.size();) {
+      std::size_t j = i + 1;
+      while (j < raw.size() && squared_distance(raw[j].point, raw[i].point) <= merge2) ++j;
+      Crossing c;
+      c.hit = raw[i];
+      c.t = raw[i].t;
+      // Edge crossings: clusters of triangles sharing a vertex (one sheet around the point).
+      cluster.assign(j - i, 0);
+      for (std::size_t a = i; a < j; ++a) {
+        if (sign(raw[a]) < 0 && !c.has_leaving) {
+          c.leaving = raw[a];
+          c.has_leaving = true;
+        } else if (sign(raw[a]) > 0 && !c.has_entering) {
+          c.entering = raw[a];
+          c.has_entering = true;
+        }
+        if (!raw_on_edge[a]) {
+          c.step += sign(raw[a]);
+          continue;
+        }
+        c.on_edge = true;
+        if (cluster[a - i] != 0) continue;  // already in a cluster
+        const std::uint32_t id = static_cast<std::uint32_t>(a - i) + 1;
+        cluster[a - i] = id;
+        bool grew = true;
+        while (grew) {
+          grew = false;
+          for (std::size_t b = i; b < j; ++b) {
+            if (!raw_on_edge[b] || cluster[b - i] != 0) continue;
+            for (std::size_t m = i; m < j && cluster[b - i] == 0; ++m)
+              if (cluster[m - i] == id && share_vertex(raw[m].primitive, raw[b].primitive)) {
+                cluster[b - i] = id;
+                grew = true;
+              }
+          }
+        }
+        int up = 0, down = 0;
+        for (std::size_t b = i; b < j; ++b)
+          if (cluster[b - i] == id) (sign(raw[b]) > 0 ? up : down)++;
+        if (up > 0 && down > 0) c.ambiguous = true;
+        else c.step += up > 0 ? 1 : -1;
+      }
+      out.push_back(c);
+      i = j;
     }
+  }
+
+  bool share_vertex(std::int64_t s, std::int64_t t) const {
+    if (s < 0 || t < 0) return false;
+    const auto& a = mesh_.triangles[static_cast<std::size_t>(s)];
+    const auto& b = mesh_.triangles[static_cast<std::size_t>(t)];
+    for (std::uint32_t u : a)
+      for (std::uint32_t v : b)
+        if (u == v) return true;
     return false;
   }
 
-  // Signed crossings of the ray from p along d (leaving through a front: +1).
-  int ray_winding(const Vec3& p, const Vec3& d, std::vector<SurfaceHit>& hits) const {
+  // The winding number of p counted along the ray from p in direction d: minus the sum of
+  // the steps of its crossings (w is 0 beyond the box). `clean` when no crossing was on an
+  // edge or a vertex of its triangle (otherwise the count may be off by one).
+  int ray_winding(const Vec3& p, const Vec3& d, bool& clean) const {
+    thread_local std::vector<Crossing> crossings;
     const double reach = std::sqrt(squared_distance(p, box_.center())) + diagonal_;
-    base_->all_hits(Segment3{p, p + reach * d}, hits);
+    crossings_along(Segment3{p, p + reach * d}, crossings);
     int w = 0;
-    for (const SurfaceHit& h : hits) w += dot(h.normal, d) > 0.0 ? 1 : -1;
+    clean = true;
+    for (const Crossing& c : crossings) {
+      w -= c.step;
+      clean = clean && !c.on_edge;
+    }
     return w;
   }
 
+  // The majority of up to three rays in fixed directions, clean rays first: a ray through
+  // an edge or a vertex of the input can miscount.
   int winding(const Vec3& p) const {
-    thread_local std::vector<SurfaceHit> hits;
-    const int w0 = ray_winding(p, kRayDirections[0], hits);
-    const int w1 = ray_winding(p, kRayDirections[1], hits);
-    if (w0 == w1) return w0;
-    const int w2 = ray_winding(p, kRayDirections[2], hits);
-    return w2 == w1 ? w1 : w0;
+    std::array<int, 3> w{};
+    std::array<bool, 3> clean{};
+    for (std::size_t k = 0; k < kRayDirections.size(); ++k) {
+      w[k] = ray_winding(p, kRayDirections[k], clean[k]);
+      for (std::size_t j = 0; j < k; ++j)
+        if (w[j] == w[k] && clean[j] && clean[k]) return w[k];
+    }
+    for (std::size_t j = 0; j < 3; ++j)  // no two clean rays agree: two that agree at all
+      for (std::size_t k = j + 1; k < 3; ++k)
+        if (w[j] == w[k]) return w[k];
+    for (std::size_t k = 0; k < 3; ++k)
+      if (clean[k]) return w[k];
+    return w[0];
   }
 
   // The points of `points` (on the input) that are on the solid's boundary, in order.
