@@ -378,14 +378,18 @@ class SolidOracle final : public SolidSurfaceOracle {
   }
 
   // Whether the point p of an input triangle with unit normal n is on the solid's boundary.
-  bool on_boundary(const Vec3& p, const Vec3& n) const {
+  // With `owner` (the triangle p is inside of), the boundary crossing must also be that
+  // triangle's: where coplanar sheets overlap facing the same way, the crossing is the
+  // first triangle's (by t, then id), so their shared part is counted once.
+  bool on_boundary(const Vec3& p, const Vec3& n, std::int64_t owner = -1) const {
     thread_local std::vector<SurfaceHit> hits;
     all_hits(Segment3{p - probe_ * n, p + probe_ * n}, hits);
     // The boundary crossing must be p's own: another sheet within the probe's reach (near a
     // crossing curve) may be the boundary while p is buried.
     const double tolerance = 1e-3 * probe_;
     for (const SurfaceHit& h : hits)
-      if (squared_distance(h.point, p) <= tolerance * tolerance) return true;
+      if (squared_distance(h.point, p) <= tolerance * tolerance)
+        return owner < 0 || h.primitive == owner;
     return false;
   }
 
@@ -403,7 +407,8 @@ class SolidOracle final : public SolidSurfaceOracle {
       subtriangle_centroids(a, b, c, subdivisions(a, b, c, spacing, kMinSubdivisions),
                             [&](const Vec3& p) {
                               ++total;
-                              if (on_boundary(p, n)) kept[t].push_back({p, static_cast<std::uint32_t>(t)});
+                              if (on_boundary(p, n, static_cast<std::int64_t>(t)))
+                                kept[t].push_back({p, static_cast<std::uint32_t>(t)});
                             });
       state_[t] = kept[t].size() == total ? State::kVisible
                   : kept[t].empty()       ? State::kBuried

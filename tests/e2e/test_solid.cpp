@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,11 +34,17 @@ struct SolidRun {
   Result result;
 };
 
-SolidRun mesh_solid(const TriangleMesh& input, double size) {
-  SolidRun run;
+// The input as `rdmesh mesh --solid` sees it: prepared (copies of a point merged), then
+// oriented by nesting depth.
+SolidOrientation prepared_for_solid(const TriangleMesh& input) {
   PolygonSoup soup{input.vertices, {}};
   for (const auto& t : input.triangles) soup.faces.push_back({t[0], t[1], t[2]});
-  run.oriented = orient_for_solid(prepare_input(soup).mesh);
+  return orient_for_solid(prepare_input(soup).mesh);
+}
+
+SolidRun mesh_solid(const TriangleMesh& input, double size) {
+  SolidRun run;
+  run.oriented = prepared_for_solid(input);
   const TriangleMesh reference = solid_boundary_reference(run.oriented.mesh);
   SolidOracleOptions options;
   SurfaceTopology topo;
@@ -105,7 +112,8 @@ TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
 // both sides (winding number 0 all around their edges). A probe through a point on such an
 // edge touches two triangles of opposite orientation; the merged hit once counted as a
 // crossing, the point was taken for boundary and a coverage insertion put a vertex 0.27
-// (0.8 ε) off the solid's boundary. The solid oracle now counts w again after a hit on an edge.
+// (0.8 ε) off the solid's boundary. The solid oracle now sees both triangles' crossings: on
+// the edge they disagree, the crossing is ambiguous and w is counted again after it.
 TEST(SolidMode, FinOfAPushedVertexIsNotBoundary) {
   TriangleMesh input = test::load_shared_mesh("sphere966.off");
   const std::uint32_t pushed = 100;
@@ -121,6 +129,90 @@ TEST(SolidMode, FinOfAPushedVertexIsNotBoundary) {
   const double size = 0.01 * bounding_box(input).diagonal();
   const SolidRun run = mesh_solid(input, size);
   expect_verified("sphere with a pushed vertex", run, size, {0});
+}
+
+// The box [lo, hi] with each face cut into n × n squares of two triangles, normals out.
+TriangleMesh grid_box(const Vec3& lo, const Vec3& hi, int n) {
+  TriangleMesh box;
+  const std::array<double, 3> l{lo.x, lo.y, lo.z}, h{hi.x, hi.y, hi.z};
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const auto first = static_cast<std::uint32_t>(box.vertices.size());
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          std::array<double, 3> p{};
+          p[axis] = side ? h[axis] : l[axis];
+          // The far end exactly (l + (h − l) can round away from h).
+          p[u] = i == n ? h[u] : l[u] + (h[u] - l[u]) * i / n;
+          p[v] = j == n ? h[v] : l[v] + (h[v] - l[v]) * j / n;
+          box.vertices.push_back({p[0], p[1], p[2]});
+        }
+      auto at = [&](int i, int j) { return first + static_cast<std::uint32_t>(i * (n + 1) + j); };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const std::uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+          if (side) {
+            box.triangles.push_back({a, b, c});
+            box.triangles.push_back({a, c, d});
+          } else {
+            box.triangles.push_back({a, c, b});
+            box.triangles.push_back({a, d, c});
+          }
+        }
+    }
+  return box;  // prepare_input merges the copies of the edge vertices
+}
+
+double enclosed_volume(const TriangleMesh& mesh) {
+  double v = 0.0;
+  for (const auto& t : mesh.triangles)
+    v += dot(mesh.vertices[t[0]], cross(mesh.vertices[t[1]], mesh.vertices[t[2]])) / 6.0;
+  return v;
+}
+
+// Dirty CAD exports often hold parts whose faces share a plane. Two boxes overlap with
+// their top faces in the plane z = 1, facing the same way: across the shared part of that
+// plane w steps by 2, which the merged hits of the plain oracle counted as 1 (the output
+// had genus 390 and vertices a tenth of the diagonal inside the solid).
+TEST(SolidMode, CoplanarOverlappingFacesAreOneSheet) {
+  const TriangleMesh input = test::concatenate(grid_box({0, 0, 0}, {1, 1, 1}, 4),
+                                               grid_box({0.5, 0.3, 0.2}, {1.5, 0.8, 1}, 4));
+  const auto solid = make_solid_oracle(prepared_for_solid(input).mesh);
+  std::vector<SurfaceHit> hits;
+  solid->all_hits(Segment3{{0.71, 0.53, 0.5}, {0.73, 0.57, 1.5}}, hits);  // through both tops
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_NEAR(hits[0].point.z, 1.0, 1e-12);
+  EXPECT_GT(hits[0].normal.z, 0.99) << "out of the solid";
+  // Union of the two: 6 + 3.4 − 2.1 (the overlap box's faces) + 0.25 (the shared top).
+  EXPECT_NEAR(solid->area(), 7.3, 0.01) << "the shared top counted once";
+  const double size = 0.03 * std::sqrt(1.5 * 1.5 + 2.0);
+  const SolidRun run = mesh_solid(input, size);
+  expect_verified("boxes with coplanar tops", run, size, {0});
+  // The union's volume is 1 + 0.4 − 0.2; the mesh's vertices are on the boundary, so its
+  // volume is a little less (chords cut the edges), never more.
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 1.2 + 1e-9);
+  EXPECT_GT(volume, 1.2 * 0.97);
+}
+
+// Two boxes in face-to-face contact: the patch where the top of one lies on the bottom of
+// the other is inside the solid on both sides (w steps by 0 there) and is not surface.
+TEST(SolidMode, FacesInContactAreBuried) {
+  const TriangleMesh input = test::concatenate(grid_box({0, 0, 0}, {1, 1, 1}, 4),
+                                               grid_box({0.3, 0.2, 1}, {1.4, 0.9, 1.6}, 4));
+  const double size = 0.03 * std::sqrt(1.4 * 1.4 + 1.0 + 1.6 * 1.6);
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_NEAR(run.info.boundary_area, 6.0 + 3.7 - 2 * 0.49, 0.01) << "the contact patch twice";
+  expect_verified("boxes in contact", run, size, {0});
+  for (const Vec3& v : run.result.mesh.vertices) {
+    const bool in_patch = std::abs(v.z - 1.0) < 1e-9 && v.x > 0.3 + 1e-6 && v.x < 1.0 - 1e-6 &&
+                          v.y > 0.2 + 1e-6 && v.y < 0.9 - 1e-6;
+    EXPECT_FALSE(in_patch) << "vertex on the contact patch at (" << v.x << ", " << v.y << ")";
+  }
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 1.0 + 1.1 * 0.7 * 0.6 + 1e-9);
+  EXPECT_GT(volume, (1.0 + 1.1 * 0.7 * 0.6) * 0.97);
 }
 
 TEST(SolidMode, InsideOutComponentIsTurnedAndMeshedOutward) {
