@@ -385,7 +385,7 @@ std::string plural(std::size_t n, const char* singular, const char* plural_form)
 
 }  // namespace
 
-PreparedInput prepare_input(PolygonSoup soup) {
+PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
   validate(soup);
   PreparedInput result;
   InputRepairs& repairs = result.repairs;
@@ -462,16 +462,43 @@ PreparedInput prepare_input(PolygonSoup soup) {
     return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
   });
   std::vector<char> keep(merged.size(), 1);
-  for (std::size_t k = 1; k < by_vertex_set.size(); ++k)
-    if (keys[by_vertex_set[k]] == keys[by_vertex_set[k - 1]]) {
-      keep[by_vertex_set[k]] = 0;
-      ++repairs.duplicate_triangles_removed;
+  // Whether a triangle's corners are an even permutation of its sorted key.
+  auto even = [&](std::uint32_t t) {
+    const auto& tri = merged[t];
+    const int first = static_cast<int>(std::min_element(tri.begin(), tri.end()) - tri.begin());
+    return tri[(first + 1) % 3] < tri[(first + 2) % 3];
+  };
+  for (std::size_t k = 0; k < by_vertex_set.size();) {
+    std::size_t end = k + 1;
+    while (end < by_vertex_set.size() && keys[by_vertex_set[end]] == keys[by_vertex_set[k]]) ++end;
+    if (!options.solid) {
+      for (std::size_t i = k + 1; i < end; ++i) {
+        keep[by_vertex_set[i]] = 0;
+        ++repairs.duplicate_triangles_removed;
+      }
+    } else if (end - k > 1) {
+      // Opposite copies cancel in pairs; one of the rest (the first in input order) stays.
+      std::vector<std::uint32_t> up, down;
+      for (std::size_t i = k; i < end; ++i)
+        (even(by_vertex_set[i]) ? up : down).push_back(by_vertex_set[i]);
+      const std::size_t pairs = std::min(up.size(), down.size());
+      repairs.opposite_triangle_pairs_removed += pairs;
+      const std::vector<std::uint32_t>& rest = up.size() > down.size() ? up : down;
+      for (std::uint32_t t : up) keep[t] = 0;
+      for (std::uint32_t t : down) keep[t] = 0;
+      if (up.size() != down.size()) keep[rest.front()] = 1;
+      repairs.duplicate_triangles_removed += end - k - 2 * pairs - (up.size() != down.size() ? 1 : 0);
     }
+    k = end;
+  }
 
   if (std::count(keep.begin(), keep.end(), 1) == 0)
     throw InvalidInputError("the mesh is empty: all its " + std::to_string(soup.faces.size()) +
                             " faces collapse to a point or a segment once coincident vertices "
-                            "are merged");
+                            "are merged" +
+                            std::string(repairs.opposite_triangle_pairs_removed > 0
+                                            ? ", or cancel with a copy facing the other way"
+                                            : ""));
   if (merged.size() > std::numeric_limits<std::uint32_t>::max())
     throw InvalidInputError("the mesh has " + std::to_string(merged.size()) +
                             " triangles, more than the 4294967295 rdmesh supports");

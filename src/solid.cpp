@@ -2,15 +2,97 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
+#include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/solid.h"
 
 namespace rdmesh {
 
+namespace {
+
+// Turns triangles so that every edge of exactly two triangles is traversed once each way,
+// keeping in each patch (triangles joined by such edges) the orientation most of its
+// triangles had. Returns the number of triangles turned.
+// \throws InvalidInputError when a patch cannot be oriented (a Moebius-like band).
+std::size_t orient_consistently(TriangleMesh& mesh) {
+  struct Half {
+    std::uint32_t lo, hi, triangle;
+    bool forward;  // the triangle runs lo -> hi
+    bool operator<(const Half& o) const {
+      return std::tie(lo, hi, triangle) < std::tie(o.lo, o.hi, o.triangle);
+    }
+  };
+  const std::size_t nt = mesh.triangles.size();
+  std::vector<Half> halves;
+  halves.reserve(3 * nt);
+  for (std::uint32_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      halves.push_back({std::min(a, b), std::max(a, b), t, a < b});
+    }
+  std::sort(halves.begin(), halves.end());
+  // Neighbours across edges of exactly two triangles, with whether they agree.
+  struct Link {
+    std::uint32_t other;
+    bool agree;  // the two traverse the edge in opposite directions
+  };
+  std::vector<std::vector<Link>> links(nt);
+  for (std::size_t i = 0; i < halves.size();) {
+    std::size_t j = i + 1;
+    while (j < halves.size() && halves[j].lo == halves[i].lo && halves[j].hi == halves[i].hi) ++j;
+    if (j - i == 2 && halves[i].triangle != halves[i + 1].triangle) {
+      const bool agree = halves[i].forward != halves[i + 1].forward;
+      links[halves[i].triangle].push_back({halves[i + 1].triangle, agree});
+      links[halves[i + 1].triangle].push_back({halves[i].triangle, agree});
+    }
+    i = j;
+  }
+  std::vector<signed char> turn(nt, -1);  // -1 unvisited, 0 keep, 1 turn
+  std::size_t turned = 0;
+  std::vector<std::uint32_t> patch;
+  for (std::uint32_t seed = 0; seed < nt; ++seed) {
+    if (turn[seed] != -1) continue;
+    patch.assign(1, seed);
+    turn[seed] = 0;
+    for (std::size_t k = 0; k < patch.size(); ++k) {
+      const std::uint32_t t = patch[k];
+      for (const Link& l : links[t]) {
+        const signed char want = static_cast<signed char>(l.agree ? turn[t] : 1 - turn[t]);
+        if (turn[l.other] == -1) {
+          turn[l.other] = want;
+          patch.push_back(l.other);
+        } else if (turn[l.other] != want) {
+          throw InvalidInputError("the triangles around triangle " + std::to_string(t) +
+                                      " cannot be oriented consistently (a one-sided band): "
+                                      "they enclose no solid",
+                                  static_cast<std::int64_t>(t));
+        }
+      }
+    }
+    std::size_t ones = 0;
+    for (std::uint32_t t : patch) ones += turn[t] == 1;
+    const bool invert = 2 * ones > patch.size();  // most triangles keep their orientation
+    for (std::uint32_t t : patch) {
+      if (invert) turn[t] = static_cast<signed char>(1 - turn[t]);
+      if (turn[t] == 1) {
+        std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
+        ++turned;
+      }
+    }
+  }
+  return turned;
+}
+
+}  // namespace
+
 SolidOrientation orient_for_solid(TriangleMesh mesh) {
   SolidOrientation out;
+  out.reoriented_triangles = orient_consistently(mesh);
   const std::vector<std::uint32_t> component = component_ids(mesh);
   const MeshTopology topo = analyze_topology(mesh);
   const std::size_t n = topo.components.size();

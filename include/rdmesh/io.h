@@ -36,6 +36,9 @@ struct InputRepairs {
   std::size_t duplicate_points_merged = 0;    ///< points equal to an earlier point
   std::size_t collapsed_triangles_removed = 0;  ///< two corners the same after merging
   std::size_t duplicate_triangles_removed = 0;  ///< same three vertices as an earlier one
+  /// With PrepareOptions::solid: pairs of triangles on the same three vertices facing
+  /// opposite ways, removed both (a wall between two parts, inside the solid on both sides).
+  std::size_t opposite_triangle_pairs_removed = 0;
   std::size_t zero_area_triangles = 0;        ///< kept (they carry connectivity), counted
   std::size_t unused_points_removed = 0;
 };
@@ -54,7 +57,13 @@ struct PreparedInput {
 ///         a face with fewer than 3 corners or an index out of range; a NaN or infinite
 ///         coordinate; a polygon that cannot be triangulated; border edges (open surface,
 ///         with their count); edges shared by three or more triangles (non-manifold).
-PreparedInput prepare_input(PolygonSoup soup);
+/// With `solid` (for `mesh --solid`): triangles on the same three vertices are taken as
+/// oriented copies whose winding numbers add up: copies facing opposite ways cancel in pairs
+/// and are removed, and one copy is kept of those left over (all facing one way).
+struct PrepareOptions {
+  bool solid = false;
+};
+PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options = {});
 
 /// Writes `mesh` in the format given by the extension (17 significant digits in text
 /// formats, double-precision properties in binary PLY, ASCII STL) to a temporary file next to

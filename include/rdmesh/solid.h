@@ -31,11 +31,16 @@ struct SolidOrientation {
   std::vector<int> nesting_depth;     ///< per component (component_ids order)
   std::vector<bool> flipped;          ///< per component: its triangles were reversed
   std::size_t flipped_components = 0;
+  /// Triangles turned to agree with their neighbours before the components were oriented
+  /// (in each patch joined by two-triangle edges, the orientation most of them had wins).
+  std::size_t reoriented_triangles = 0;
   /// Pairs of components whose triangles meet (they overlap or touch), sorted.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_components;
 };
 
-/// Orients every edge-connected component of `mesh` by its nesting depth: the number of
+/// First makes the orientation consistent across every edge of exactly two triangles
+/// (turning the fewer triangles of each patch). Then orients every edge-connected
+/// component of `mesh` by its nesting depth: the number of
 /// other components that enclose it entirely (every one of its vertices inside, exact
 /// parity test, and no contact between the two). A component at even depth is made to
 /// enclose a positive volume (normals out), one at odd depth a negative one (a cavity).
@@ -43,7 +48,9 @@ struct SolidOrientation {
 /// shell bounds the material between them whichever way the input oriented it, and
 /// overlapping components (depth 0, touching) all point outward and their union is the
 /// solid.
-/// \pre every component is closed and consistently oriented (as `prepare_input` leaves it).
+/// \pre every component is closed (as `prepare_input` leaves it).
+/// \throws InvalidInputError when triangles joined by two-triangle edges cannot be oriented
+///         consistently (a one-sided band).
 SolidOrientation orient_for_solid(TriangleMesh mesh);
 
 /// What the solid oracle found out about its input at construction.

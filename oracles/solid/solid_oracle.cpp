@@ -48,6 +48,9 @@ constexpr double kMergeDistance = 1e-10;
 // After an ambiguous crossing the winding number is counted again, in a gap at least
 // kRecountGap × diagonal long (shorter gaps are too near the sheets for the rays).
 constexpr double kRecountGap = 1e-7;
+// A point of an input triangle is classified this fraction of the way towards the
+// triangle's centroid (on_boundary_in): off its edges, within 1e-6 of the triangle's size.
+constexpr double kNudge = 1e-6;
 // Spacing of the classification samples on each triangle, × box diagonal; at least 2×2
 // sub-triangles per triangle.
 constexpr double kClassificationSpacing = 1.0 / 250.0;
@@ -150,7 +153,7 @@ class SolidOracle final : public SolidSurfaceOracle {
 
   ClosestPoint closest_point(const Vec3& p) const override {
     const ClosestPoint near = base_->closest_point(p);
-    if (on_boundary(near.point, near.normal)) return near;
+    if (near.primitive >= 0 && on_boundary_in(near.point, near.primitive)) return near;
     // The input point nearest to p is buried: the nearest boundary sample, then the point
     // of its triangle nearest to p when that one is on the boundary.
     const Sample* best = nearest_boundary_sample(p);
@@ -160,7 +163,7 @@ class SolidOracle final : public SolidSurfaceOracle {
     const Vec3 q = closest_point_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]],
                                              mesh_.vertices[tri[2]]);
     ClosestPoint out;
-    out.point = on_boundary(q, n) ? q : best->point;
+    out.point = on_boundary_in(q, best->triangle) ? q : best->point;
     out.distance = std::sqrt(squared_distance(p, out.point));
     out.normal = n;
     out.primitive = best->triangle;
@@ -368,13 +371,24 @@ class SolidOracle final : public SolidSurfaceOracle {
       const ClosestPoint c = base_->closest_point(points[k]);
       keep[k] = c.primitive >= 0 &&
                 state_[static_cast<std::size_t>(c.primitive)] != State::kBuried &&
-                on_boundary(c.point, c.normal);
+                on_boundary_in(c.point, c.primitive);
     });
     std::size_t kept = 0;
     for (std::size_t k = 0; k < points.size(); ++k)
       if (keep[k]) points[kept++] = points[k];
     points.resize(kept);
     return points;
+  }
+
+  // Whether the point p of input triangle t is on the solid's boundary, judged a little
+  // inside t (kNudge of the way to its centroid): at an edge or a corner of the input
+  // the probe along t's normal would run along the neighbouring faces (at a box's corner,
+  // along its edge) and start on the surface.
+  bool on_boundary_in(const Vec3& p, std::int64_t t) const {
+    const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
+    const Vec3 centroid =
+        (mesh_.vertices[tri[0]] + mesh_.vertices[tri[1]] + mesh_.vertices[tri[2]]) / 3.0;
+    return on_boundary(p + kNudge * (centroid - p), normal_of(static_cast<std::uint32_t>(t)));
   }
 
   // Whether the point p of an input triangle with unit normal n is on the solid's boundary.

@@ -234,7 +234,9 @@ rdmesh::TriangleMesh solid_reference_of(const rdmesh::TriangleMesh& prepared) {
 std::unique_ptr<rdmesh::SurfaceOracle> make_reference(const std::string& input,
                                                       const std::string& implicit, bool solid) {
   if (!input.empty()) {
-    rdmesh::TriangleMesh prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(input)).mesh;
+    rdmesh::PrepareOptions po;
+    po.solid = solid;
+    rdmesh::TriangleMesh prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(input), po).mesh;
     return rdmesh::make_aabb_oracle(solid ? solid_reference_of(prepared) : std::move(prepared));
   }
   return make_named_implicit(implicit.empty() ? "torus" : implicit);
@@ -311,7 +313,9 @@ SurfaceRun mesh_input(const MeshArgs& args) {
   // --- load -----------------------------------------------------------------------------
   auto t = Clock::now();
   if (!args.input.empty()) {
-    rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input));
+    rdmesh::PrepareOptions po;
+    po.solid = args.solid;
+    rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input), po);
     if (!args.solid) refuse_self_intersection(prepared.mesh);
     stage.load_s = seconds_since(t);
     info.source = args.input;
@@ -324,6 +328,13 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     eo.threads = args.threads;
     if (args.solid) {
       rdmesh::SolidOrientation oriented = rdmesh::orient_for_solid(std::move(prepared.mesh));
+      if (oriented.reoriented_triangles > 0)
+        run.warnings.push_back(std::to_string(oriented.reoriented_triangles) +
+                               " input triangles faced against their neighbours and were turned");
+      if (prepared.repairs.opposite_triangle_pairs_removed > 0)
+        run.warnings.push_back(std::to_string(prepared.repairs.opposite_triangle_pairs_removed) +
+                               " pairs of input triangles on the same corners faced opposite "
+                               "ways (a wall inside the solid) and were removed");
       for (std::size_t c = 0; c < oriented.flipped.size(); ++c)
         if (oriented.flipped[c])
           run.warnings.push_back(
@@ -361,6 +372,7 @@ SurfaceRun mesh_input(const MeshArgs& args) {
                    {"buried_triangles", si.buried_triangles},
                    {"partly_buried_triangles", si.partly_buried_triangles},
                    {"flipped_components", oriented.flipped_components},
+                   {"reoriented_triangles", oriented.reoriented_triangles},
                    {"nesting_depth", oriented.nesting_depth},
                    {"intersecting_component_pairs", pairs},
                    {"boundary_area", si.boundary_area},

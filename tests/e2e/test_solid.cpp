@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh_oracles.h"
@@ -29,6 +30,7 @@ using test::quote;
 const Vec3 kSlant = Vec3{0.8, 0.36, 0.48};
 
 struct SolidRun {
+  InputRepairs repairs;
   SolidOrientation oriented;
   SolidInputInfo info;
   Result result;
@@ -36,15 +38,19 @@ struct SolidRun {
 
 // The input as `rdmesh mesh --solid` sees it: prepared (copies of a point merged), then
 // oriented by nesting depth.
-SolidOrientation prepared_for_solid(const TriangleMesh& input) {
+SolidOrientation prepared_for_solid(const TriangleMesh& input, InputRepairs* repairs = nullptr) {
   PolygonSoup soup{input.vertices, {}};
   for (const auto& t : input.triangles) soup.faces.push_back({t[0], t[1], t[2]});
-  return orient_for_solid(prepare_input(soup).mesh);
+  PrepareOptions options;
+  options.solid = true;
+  PreparedInput prepared = prepare_input(soup, options);
+  if (repairs) *repairs = prepared.repairs;
+  return orient_for_solid(std::move(prepared.mesh));
 }
 
 SolidRun mesh_solid(const TriangleMesh& input, double size) {
   SolidRun run;
-  run.oriented = prepared_for_solid(input);
+  run.oriented = prepared_for_solid(input, &run.repairs);
   const TriangleMesh reference = solid_boundary_reference(run.oriented.mesh);
   SolidOracleOptions options;
   SurfaceTopology topo;
@@ -70,6 +76,8 @@ void expect_verified(const std::string& what, const SolidRun& run, double size,
   e.genera = genera;
   test::expect_certified(what, run.result.mesh, *reference, e);
   for (const auto& c : topo.components) EXPECT_GT(c.signed_volume, 0.0) << what << ": normals out";
+  // The mesher's own measurement (through the solid oracle's closest point) agrees.
+  EXPECT_LE(run.result.quality.max_vertex_distance, 1e-9 * size) << what;
 }
 
 TEST(SolidMode, TwoOverlappingSpheresAreOneGenusZeroComponent) {
@@ -213,6 +221,70 @@ TEST(SolidMode, FacesInContactAreBuried) {
   const double volume = enclosed_volume(run.result.mesh);
   EXPECT_LT(volume, 1.0 + 1.1 * 0.7 * 0.6 + 1e-9);
   EXPECT_GT(volume, (1.0 + 1.1 * 0.7 * 0.6) * 0.97);
+}
+
+// Two boxes exported as one mesh that share a face: the face's triangles come twice, facing
+// opposite ways (a wall inside the solid). In solid mode the copies cancel and the solid is
+// the 2 × 1 × 1 box; the plain mode still refuses the non-manifold input.
+TEST(SolidMode, GluedBoxesLoseTheirSharedWall) {
+  const TriangleMesh input = test::concatenate(grid_box({0, 0, 0}, {1, 1, 1}, 4),
+                                               grid_box({1, 0, 0}, {2, 1, 1}, 4));
+  PolygonSoup soup{input.vertices, {}};
+  for (const auto& t : input.triangles) soup.faces.push_back({t[0], t[1], t[2]});
+  EXPECT_THROW(prepare_input(soup), InvalidInputError) << "non-manifold without --solid";
+  const double size = 0.03 * std::sqrt(6.0);
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_EQ(run.repairs.opposite_triangle_pairs_removed, 32u) << "4 x 4 squares of 2 triangles";
+  expect_verified("glued boxes", run, size, {0});
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 2.0 + 1e-9);
+  EXPECT_GT(volume, 2.0 * 0.97);
+}
+
+// Triangles that face against their neighbours (a careless export) are turned to agree
+// before the solid is taken: otherwise the winding number is 0 on both sides of them, the
+// box has holes where they are, and the run does not give a closed manifold.
+TEST(SolidMode, TrianglesFacingAgainstTheirNeighboursAreTurned) {
+  TriangleMesh input = grid_box({0, 0, 0}, {1, 1, 1}, 4);
+  for (std::size_t t : {3u, 10u, 11u, 40u}) std::swap(input.triangles[t][1], input.triangles[t][2]);
+  const double size = 0.03 * std::sqrt(3.0);
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_EQ(run.oriented.reoriented_triangles, 4u);
+  EXPECT_EQ(run.oriented.flipped_components, 0u) << "most triangles faced out";
+  expect_verified("box with turned triangles", run, size, {0});
+  // All turned inside out but those four: the four are turned, then the whole box.
+  TriangleMesh inverted = test::flipped(input);
+  const SolidRun run2 = mesh_solid(inverted, size);
+  EXPECT_EQ(run2.oriented.reoriented_triangles, 4u);
+  EXPECT_EQ(run2.oriented.flipped_components, 1u);
+  EXPECT_EQ(run2.result.mesh.vertices, run.result.mesh.vertices) << "the same solid";
+}
+
+// A band with one half twist has no consistent orientation: it encloses no solid.
+TEST(SolidMode, OneSidedBandIsRefusedByName) {
+  TriangleMesh band;
+  const int n = 24;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    for (int side : {-1, 1}) {
+      const double r = 1.0 + 0.2 * side * std::cos(a / 2.0);
+      band.vertices.push_back({r * std::cos(a), r * std::sin(a), 0.2 * side * std::sin(a / 2.0)});
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t a = 2 * i, b = 2 * i + 1;
+    // After a full turn the two edges of the band have swapped.
+    const std::uint32_t c = i + 1 < n ? 2 * (i + 1) : 1, d = i + 1 < n ? 2 * (i + 1) + 1 : 0;
+    band.triangles.push_back({a, c, b});
+    band.triangles.push_back({b, c, d});
+  }
+  try {
+    orient_for_solid(band);
+    FAIL() << "a one-sided band was oriented";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be oriented consistently"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(SolidMode, InsideOutComponentIsTurnedAndMeshedOutward) {
