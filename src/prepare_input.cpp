@@ -534,7 +534,7 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
 
   // 6. The mesher needs a closed manifold surface.
   const MeshTopology topology = analyze_topology(mesh);
-  if (topology.border_edges > 0) {
+  if (topology.border_edges > 0 && !options.solid) {  // solid mode closes holes itself
     const EdgeExample e = *first_edge(mesh, true);
     throw InvalidInputError(
         "the surface is open: " + plural(topology.border_edges, "border edge", "border edges") +

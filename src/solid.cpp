@@ -1,7 +1,11 @@
 // Orientation of the input's components for solid mode (see solid.h).
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -14,6 +18,10 @@
 namespace rdmesh {
 
 namespace {
+
+// Holes whose cones add more than this to the surface's area are not small gaps: the input
+// is an open surface, and it bounds no solid.
+constexpr double kMaxHoleAreaFraction = 0.05;
 
 // Turns triangles so that every edge of exactly two triangles is traversed once each way,
 // keeping in each patch (triangles joined by such edges) the orientation most of its
@@ -88,11 +96,68 @@ std::size_t orient_consistently(TriangleMesh& mesh) {
   return turned;
 }
 
+// Closes every hole by a cone: the edges where the triangles do not cancel (traversed
+// more often one way than the other) form closed loops; each connected loop gets the
+// triangles from its edges to the centroid of its vertices, facing so that every edge is
+// then traversed as often each way. The winding number of the result is an integer
+// everywhere, and the cone of a hole whose border is flat is the flat patch it bounds.
+void close_holes(TriangleMesh& mesh, SolidOrientation& out) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> net;  // (lo, hi) -> lo->hi minus hi->lo
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+      net[{std::min(a, b), std::max(a, b)}] += a < b ? 1 : -1;
+    }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> border;  // a -> b as the triangles run
+  for (const auto& [edge, m] : net)
+    for (int k = 0; k < std::abs(m); ++k)
+      border.push_back(m > 0 ? edge : std::make_pair(edge.second, edge.first));
+  if (border.empty()) return;
+  // Loops: connected components of the border edges (union-find over their vertices).
+  std::map<std::uint32_t, std::uint32_t> parent;
+  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t v) {
+    auto it = parent.find(v);
+    if (it == parent.end()) return parent[v] = v;
+    return it->second == v ? v : it->second = find(it->second);
+  };
+  for (const auto& [a, b] : border) {
+    const std::uint32_t ra = find(a), rb = find(b);
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  std::map<std::uint32_t, std::uint32_t> apex;  // loop root -> apex vertex
+  std::map<std::uint32_t, std::vector<std::uint32_t>> members;
+  for (const auto& [v, p] : parent) members[find(v)].push_back(v);
+  for (const auto& [root, vs] : members) {
+    Vec3 c{0, 0, 0};
+    for (std::uint32_t v : vs) c = c + mesh.vertices[v];
+    apex[root] = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.push_back(c / static_cast<double>(vs.size()));
+  }
+  for (const auto& [a, b] : border) {
+    const std::uint32_t o = apex[find(a)];
+    mesh.triangles.push_back({b, a, o});
+    const Vec3 &pa = mesh.vertices[a], &pb = mesh.vertices[b], &po = mesh.vertices[o];
+    out.hole_area += 0.5 * norm(cross(pa - po, pb - po));
+  }
+  out.holes_closed = members.size();
+  out.hole_edges = border.size();
+}
+
 }  // namespace
 
 SolidOrientation orient_for_solid(TriangleMesh mesh) {
   SolidOrientation out;
   out.reoriented_triangles = orient_consistently(mesh);
+  const double area = surface_area(mesh);
+  close_holes(mesh, out);
+  if (out.hole_area > kMaxHoleAreaFraction * area) {
+    std::ostringstream msg;
+    msg << "the surface is open: " << out.hole_edges << " border edges in " << out.holes_closed
+        << (out.holes_closed == 1 ? " loop" : " loops") << ", whose cones would add "
+        << 100.0 * out.hole_area / area << "% to its area; the solid mode closes small holes "
+        << "only (cones up to " << 100.0 * kMaxHoleAreaFraction << "% of the area)";
+    throw InvalidInputError(msg.str());
+  }
   const std::vector<std::uint32_t> component = component_ids(mesh);
   const MeshTopology topo = analyze_topology(mesh);
   const std::size_t n = topo.components.size();

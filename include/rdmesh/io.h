@@ -59,7 +59,8 @@ struct PreparedInput {
 ///         with their count); edges shared by three or more triangles (non-manifold).
 /// With `solid` (for `mesh --solid`): triangles on the same three vertices are taken as
 /// oriented copies whose winding numbers add up: copies facing opposite ways cancel in pairs
-/// and are removed, and one copy is kept of those left over (all facing one way).
+/// and are removed, and one copy is kept of those left over (all facing one way). Border
+/// edges are allowed (`orient_for_solid` closes the holes).
 struct PrepareOptions {
   bool solid = false;
 };

@@ -34,12 +34,22 @@ struct SolidOrientation {
   /// Triangles turned to agree with their neighbours before the components were oriented
   /// (in each patch joined by two-triangle edges, the orientation most of them had wins).
   std::size_t reoriented_triangles = 0;
+  /// Holes closed (loops of border edges, each capped by a cone from its centroid; the cone
+  /// triangles are appended to `mesh`, the apexes to its vertices), their border edges and
+  /// the area of the cones.
+  std::size_t holes_closed = 0;
+  std::size_t hole_edges = 0;
+  double hole_area = 0.0;
   /// Pairs of components whose triangles meet (they overlap or touch), sorted.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_components;
 };
 
 /// First makes the orientation consistent across every edge of exactly two triangles
-/// (turning the fewer triangles of each patch). Then orients every edge-connected
+/// (turning the fewer triangles of each patch), then closes the holes: each loop of edges
+/// where the triangles do not cancel is capped by a cone from its centroid (a flat hole by
+/// its flat patch), so that the winding number is an integer everywhere — the solid of a
+/// surface with small gaps is that of the surface with the gaps closed across. Then orients
+/// every edge-connected
 /// component of `mesh` by its nesting depth: the number of
 /// other components that enclose it entirely (every one of its vertices inside, exact
 /// parity test, and no contact between the two). A component at even depth is made to
@@ -48,9 +58,10 @@ struct SolidOrientation {
 /// shell bounds the material between them whichever way the input oriented it, and
 /// overlapping components (depth 0, touching) all point outward and their union is the
 /// solid.
-/// \pre every component is closed (as `prepare_input` leaves it).
+/// \pre no edge is shared by three or more triangles (as `prepare_input` leaves it).
 /// \throws InvalidInputError when triangles joined by two-triangle edges cannot be oriented
-///         consistently (a one-sided band).
+///         consistently (a one-sided band), or when the holes' cones would add more than 5%
+///         to the surface's area (an open surface, not one with small gaps).
 SolidOrientation orient_for_solid(TriangleMesh mesh);
 
 /// What the solid oracle found out about its input at construction.

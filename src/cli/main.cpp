@@ -327,10 +327,19 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     rdmesh::EmbreeOracleOptions eo;
     eo.threads = args.threads;
     if (args.solid) {
+      const double input_area = rdmesh::surface_area(prepared.mesh);
       rdmesh::SolidOrientation oriented = rdmesh::orient_for_solid(std::move(prepared.mesh));
       if (oriented.reoriented_triangles > 0)
         run.warnings.push_back(std::to_string(oriented.reoriented_triangles) +
                                " input triangles faced against their neighbours and were turned");
+      if (oriented.holes_closed > 0) {
+        std::ostringstream w;
+        w << oriented.holes_closed << (oriented.holes_closed == 1 ? " hole (" : " holes (")
+          << oriented.hole_edges << " border edges) closed by cones from their centroids, area "
+          << oriented.hole_area << " (" << 100.0 * oriented.hole_area / input_area
+          << "% of the input's): the surface meshed there is the cone, not the input";
+        run.warnings.push_back(w.str());
+      }
       if (prepared.repairs.opposite_triangle_pairs_removed > 0)
         run.warnings.push_back(std::to_string(prepared.repairs.opposite_triangle_pairs_removed) +
                                " pairs of input triangles on the same corners faced opposite "
@@ -373,6 +382,9 @@ SurfaceRun mesh_input(const MeshArgs& args) {
                    {"partly_buried_triangles", si.partly_buried_triangles},
                    {"flipped_components", oriented.flipped_components},
                    {"reoriented_triangles", oriented.reoriented_triangles},
+                   {"holes_closed", oriented.holes_closed},
+                   {"hole_border_edges", oriented.hole_edges},
+                   {"hole_cone_area", oriented.hole_area},
                    {"nesting_depth", oriented.nesting_depth},
                    {"intersecting_component_pairs", pairs},
                    {"boundary_area", si.boundary_area},
@@ -834,8 +846,10 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
   cmd->add_flag("--solid", args.solid,
                 "Mesh the boundary of the solid the input encloses (winding number >= 1/2) "
                 "instead of the input surface itself: for inputs whose components overlap "
-                "or whose sheets pass through each other. Each component is first oriented "
-                "by its nesting depth (outward at even depth, inward at odd: a cavity).");
+                "or whose sheets pass through each other. Triangles facing against their "
+                "neighbours are turned, opposite copies of a triangle (an inner wall) removed, "
+                "small holes closed by cones; each component is then oriented by its nesting "
+                "depth (outward at even depth, inward at odd: a cavity).");
 }
 
 }  // namespace

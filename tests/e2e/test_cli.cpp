@@ -232,6 +232,9 @@ TEST(Cli, NaNInATextFileIsAParseError) {
 
 TEST(Cli, RefusesOpenSurfaceWithBorderCount) {
   expect_refused(test::mesh_path("mesh_with_border.off"), "", 3, "80 border edges");
+  // The solid mode closes small holes only: this one's cone would double the area.
+  expect_refused(test::mesh_path("mesh_with_border.off"), "--solid", 3,
+                 "the solid mode closes small holes only");
 }
 
 TEST(Cli, RefusesNonManifoldEdges) {

@@ -260,6 +260,58 @@ TEST(SolidMode, TrianglesFacingAgainstTheirNeighboursAreTurned) {
   EXPECT_EQ(run2.result.mesh.vertices, run.result.mesh.vertices) << "the same solid";
 }
 
+// Small gaps: a box with two triangles missing, and a sphere with a hole of a few
+// triangles. Each hole is closed by the cone from its border's centroid (the box's flat hole
+// by the flat square it bounds), so the solid is the closed box, or the sphere with a cap
+// within the hole's sagitta of the sphere.
+TEST(SolidMode, SmallHolesAreClosedAcross) {
+  TriangleMesh box = grid_box({0, 0, 0}, {1, 1, 1}, 4);
+  box.triangles.erase(box.triangles.begin() + 5, box.triangles.begin() + 7);
+  const double size = 0.03 * std::sqrt(3.0);
+  const SolidRun run = mesh_solid(box, size);
+  EXPECT_EQ(run.oriented.holes_closed, 1u);
+  EXPECT_EQ(run.oriented.hole_edges, 4u);
+  EXPECT_NEAR(run.oriented.hole_area, 1.0 / 16.0, 1e-12) << "a square of the face's grid";
+  expect_verified("box with a hole", run, size, {0});
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 1.0 + 1e-9);
+  EXPECT_GT(volume, 0.97);
+
+  TriangleMesh sphere = test::icosphere(3);
+  // The triangles around vertex 0: a hexagonal or pentagonal hole.
+  std::erase_if(sphere.triangles, [](const auto& t) {
+    return std::find(t.begin(), t.end(), 0u) != t.end();
+  });
+  const SolidRun hole = mesh_solid(sphere, 0.05);
+  EXPECT_EQ(hole.oriented.holes_closed, 1u);
+  expect_verified("sphere with a hole", hole, 0.05, {0});
+  const Vec3 pole = test::icosphere(3).vertices[0];
+  for (const Vec3& v : hole.result.mesh.vertices) {
+    EXPECT_LT(norm(v), 1.0 + 1e-9) << "outside the sphere";
+    EXPECT_GT(norm(v), 0.98) << "inside the sphere beyond the cap's sagitta";
+  }
+  EXPECT_TRUE(std::any_of(hole.result.mesh.vertices.begin(), hole.result.mesh.vertices.end(),
+                          [&](const Vec3& v) { return norm(v - pole) < 0.1; }))
+      << "the hole is meshed across";
+}
+
+// A T-junction (a triangle split at the middle of an edge, its neighbour not): the border
+// edges are collinear, their cone is flat (zero area), and the box is meshed as closed.
+TEST(SolidMode, TJunctionIsClosedWithoutArea) {
+  TriangleMesh box = grid_box({0, 0, 0}, {1, 1, 1}, 2);
+  const auto t = box.triangles[0];
+  const auto m = static_cast<std::uint32_t>(box.vertices.size());
+  box.vertices.push_back(0.5 * (box.vertices[t[0]] + box.vertices[t[1]]));
+  box.triangles[0] = {t[0], m, t[2]};
+  box.triangles.push_back({m, t[1], t[2]});
+  const double size = 0.04 * std::sqrt(3.0);
+  const SolidRun run = mesh_solid(box, size);
+  EXPECT_EQ(run.oriented.holes_closed, 1u);
+  EXPECT_EQ(run.oriented.hole_edges, 3u);
+  EXPECT_NEAR(run.oriented.hole_area, 0.0, 1e-12);
+  expect_verified("box with a T-junction", run, size, {0});
+}
+
 // A band with one half twist has no consistent orientation: it encloses no solid.
 TEST(SolidMode, OneSidedBandIsRefusedByName) {
   TriangleMesh band;
