@@ -8,7 +8,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -383,6 +385,76 @@ std::string plural(std::size_t n, const char* singular, const char* plural_form)
   return std::to_string(n) + " " + (n == 1 ? singular : plural_form);
 }
 
+// Solid mode: points on border edges (edges of one triangle) closer than this (× the
+// diagonal of the points' box) are one point. A crack between two patches whose copies of
+// the shared points differ by rounding would otherwise be two holes, each closed by its own
+// cone, with a sliver of the wrong winding number between the cones.
+constexpr double kWeldTolerance = 1e-6;
+
+// Welds the border points of `triangles` (after `representative`) that lie within
+// kWeldTolerance × diagonal of each other into the smallest of them; returns how many were
+// moved onto another.
+std::size_t weld_border_points(const std::vector<Vec3>& points,
+                               const std::vector<std::array<std::size_t, 3>>& triangles,
+                               std::vector<std::uint32_t>& representative) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(3 * triangles.size());
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = representative[t[k]], b = representative[t[(k + 1) % 3]];
+      if (a != b) edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<std::uint32_t> border;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) {
+      border.push_back(edges[i].first);
+      border.push_back(edges[i].second);
+    }
+    i = j;
+  }
+  std::sort(border.begin(), border.end());
+  border.erase(std::unique(border.begin(), border.end()), border.end());
+  if (border.size() < 2) return 0;
+  Box3 box;
+  for (const Vec3& p : points) box.extend(p);
+  const double tol = kWeldTolerance * box.diagonal();
+  if (!(tol > 0.0)) return 0;
+  auto cell = [&](const Vec3& p) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor((p.x - box.min.x) / tol)),
+                                    static_cast<long long>(std::floor((p.y - box.min.y) / tol)),
+                                    static_cast<long long>(std::floor((p.z - box.min.z) / tol))};
+  };
+  std::map<std::array<long long, 3>, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t v : border) grid[cell(points[v])].push_back(v);
+  std::map<std::uint32_t, std::uint32_t> root;  // border point -> the smallest it is welded to
+  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t v) {
+    const auto it = root.find(v);
+    if (it == root.end() || it->second == v) return v;
+    return it->second = find(it->second);
+  };
+  for (std::uint32_t v : border) {
+    const auto c = cell(points[v]);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (std::uint32_t u : it->second) {
+            if (u <= v || squared_distance(points[u], points[v]) > tol * tol) continue;
+            const std::uint32_t ru = find(u), rv = find(v);
+            if (ru != rv) root[std::max(ru, rv)] = std::min(ru, rv);
+          }
+        }
+  }
+  std::size_t moved = 0;
+  for (std::uint32_t v : border) moved += find(v) != v;
+  for (std::uint32_t& r : representative) r = find(r);
+  return moved;
+}
+
 }  // namespace
 
 PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
@@ -429,6 +501,9 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
     repairs.duplicate_points_merged += end - k - 1;
     k = end;
   }
+
+  if (options.solid)
+    repairs.border_points_welded = weld_border_points(soup.points, triangles, representative);
 
   // 3. Drop triangles that collapse once their corners are merged.
   std::vector<std::array<std::uint32_t, 3>> merged;

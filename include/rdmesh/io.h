@@ -39,6 +39,10 @@ struct InputRepairs {
   /// With PrepareOptions::solid: pairs of triangles on the same three vertices facing
   /// opposite ways, removed both (a wall between two parts, inside the solid on both sides).
   std::size_t opposite_triangle_pairs_removed = 0;
+  /// With PrepareOptions::solid: points on border edges moved onto another border point
+  /// within 1e-6 × the diagonal (a crack between patches whose copies of the shared points
+  /// differ by rounding).
+  std::size_t border_points_welded = 0;
   std::size_t zero_area_triangles = 0;        ///< kept (they carry connectivity), counted
   std::size_t unused_points_removed = 0;
 };
@@ -60,7 +64,8 @@ struct PreparedInput {
 /// With `solid` (for `mesh --solid`): triangles on the same three vertices are taken as
 /// oriented copies whose winding numbers add up: copies facing opposite ways cancel in pairs
 /// and are removed, and one copy is kept of those left over (all facing one way). Border
-/// edges are allowed (`orient_for_solid` closes the holes).
+/// edges are allowed (`orient_for_solid` closes the holes); before that, points on border
+/// edges within 1e-6 × the diagonal of each other are welded into one.
 struct PrepareOptions {
   bool solid = false;
 };

@@ -340,6 +340,10 @@ SurfaceRun mesh_input(const MeshArgs& args) {
           << "% of the input's): the surface meshed there is the cone, not the input";
         run.warnings.push_back(w.str());
       }
+      if (prepared.repairs.border_points_welded > 0)
+        run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
+                               " points on border edges were welded to a border point within "
+                               "1e-6 of the diagonal (a crack closed)");
       if (prepared.repairs.opposite_triangle_pairs_removed > 0)
         run.warnings.push_back(std::to_string(prepared.repairs.opposite_triangle_pairs_removed) +
                                " pairs of input triangles on the same corners faced opposite "

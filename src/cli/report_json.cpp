@@ -47,6 +47,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"collapsed_triangles_removed", r.collapsed_triangles_removed},
                      {"duplicate_triangles_removed", r.duplicate_triangles_removed},
                      {"opposite_triangle_pairs_removed", r.opposite_triangle_pairs_removed},
+                     {"border_points_welded", r.border_points_welded},
                      {"zero_area_triangles", r.zero_area_triangles},
                      {"unused_points_removed", r.unused_points_removed}};
   }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -293,6 +294,29 @@ TEST(SolidMode, SmallHolesAreClosedAcross) {
   EXPECT_TRUE(std::any_of(hole.result.mesh.vertices.begin(), hole.result.mesh.vertices.end(),
                           [&](const Vec3& v) { return norm(v - pole) < 0.1; }))
       << "the hole is meshed across";
+}
+
+// A crack: the fan of one vertex exported as its own patch, with copies of its points that
+// differ from the rest by rounding (1e-8 of the diagonal). The copies are welded and the
+// sphere is closed again; left as two holes, each cone would bound a sliver of the wrong
+// winding number against the other.
+TEST(SolidMode, CrackOfUnweldedCopiesIsWelded) {
+  TriangleMesh sphere = test::icosphere(3);
+  std::map<std::uint32_t, std::uint32_t> copy;
+  for (auto& t : sphere.triangles) {
+    if (std::find(t.begin(), t.end(), 0u) == t.end()) continue;
+    for (std::uint32_t& v : t) {
+      if (!copy.count(v)) {
+        copy[v] = static_cast<std::uint32_t>(sphere.vertices.size());
+        sphere.vertices.push_back(sphere.vertices[v] + 2e-8 * kSlant);
+      }
+      v = copy[v];
+    }
+  }
+  const SolidRun run = mesh_solid(sphere, 0.05);
+  EXPECT_EQ(run.repairs.border_points_welded, copy.size() - 1) << "the rim of the fan";
+  EXPECT_EQ(run.oriented.holes_closed, 0u);
+  expect_verified("sphere with a crack", run, 0.05, {0});
 }
 
 // A T-junction (a triangle split at the middle of an edge, its neighbour not): the border
