@@ -15,6 +15,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -455,6 +456,77 @@ std::size_t weld_border_points(const std::vector<Vec3>& points,
   return moved;
 }
 
+// Vertices whose triangles form more than one fan (joined across shared edges).
+struct PinchedVertex {
+  std::size_t count = 0;     // pinched vertices
+  std::uint32_t example = 0;  // the first of them
+  std::size_t fans = 0;      // its fans
+  std::size_t copies = 0;    // fans after the first, over all pinched vertices
+};
+
+// Finds the pinched vertices of `mesh` (every edge in at most two triangles); with `split`,
+// gives every fan but the first (in triangle order) its own copy of the vertex.
+PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
+  const std::size_t corners = 3 * mesh.triangles.size();
+  std::vector<std::uint32_t> parent(corners);
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t c) {
+    return parent[c] == c ? c : parent[c] = find(parent[c]);
+  };
+  auto unite = [&](std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  struct Half {
+    std::uint32_t lo, hi, corner_lo, corner_hi;  // the triangle's corners at lo and hi
+  };
+  std::vector<Half> halves;
+  halves.reserve(corners);
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      const std::uint32_t ca = 3 * t + k, cb = 3 * t + (k + 1) % 3;
+      halves.push_back(a < b ? Half{a, b, ca, cb} : Half{b, a, cb, ca});
+    }
+  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
+    return std::tie(x.lo, x.hi, x.corner_lo) < std::tie(y.lo, y.hi, y.corner_lo);
+  });
+  for (std::size_t i = 0; i + 1 < halves.size(); ++i)
+    if (halves[i].lo == halves[i + 1].lo && halves[i].hi == halves[i + 1].hi) {
+      unite(halves[i].corner_lo, halves[i + 1].corner_lo);
+      unite(halves[i].corner_hi, halves[i + 1].corner_hi);
+    }
+  PinchedVertex out;
+  // The fan (root corner) that keeps each vertex, and the copies of the others.
+  std::vector<std::uint32_t> keeper(mesh.vertices.size(), UINT32_MAX);
+  std::vector<std::size_t> fans(mesh.vertices.size(), 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> copies;  // (root corner, new vertex)
+  for (std::uint32_t c = 0; c < corners; ++c) {
+    const std::uint32_t v = mesh.triangles[c / 3][c % 3];
+    const std::uint32_t root = find(c);
+    if (keeper[v] == UINT32_MAX) {
+      keeper[v] = root;
+      fans[v] = 1;
+      continue;
+    }
+    if (keeper[v] == root) continue;
+    auto it = std::find_if(copies.begin(), copies.end(),
+                           [&](const auto& p) { return p.first == root; });
+    if (it == copies.end()) {  // a further fan of v
+      if (++fans[v] == 2 && out.count++ == 0) out.example = v;
+      if (out.example == v) out.fans = fans[v];
+      const auto copy = static_cast<std::uint32_t>(mesh.vertices.size() + (split ? 0 : copies.size()));
+      if (split) mesh.vertices.push_back(mesh.vertices[v]);
+      copies.push_back({root, copy});
+      it = copies.end() - 1;
+    }
+    if (split) mesh.triangles[c / 3][c % 3] = it->second;
+  }
+  out.copies = copies.size();
+  return out;
+}
+
 }  // namespace
 
 PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
@@ -629,6 +701,19 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
             " triangles); rdmesh meshes manifold surfaces",
         as_id(mesh_source[e.triangle]), original_of[e.a]);
   }
+
+  // 7. Pinched vertices: the triangles around a vertex must form one fan. Where two parts of
+  // the surface share only a point, the plain mode refuses; the solid mode gives each fan
+  // its own copy of the point (the parts then touch there, as two components).
+  const PinchedVertex pinched = find_pinched_vertices(mesh, options.solid);
+  if (pinched.count > 0 && !options.solid)
+    throw InvalidInputError(
+        "vertex " + std::to_string(original_of[pinched.example]) + " is pinched: the triangles "
+            "around it form " + std::to_string(pinched.fans) + " fans that share only that point"
+            " (" + plural(pinched.count, "pinched vertex", "pinched vertices") +
+            "); rdmesh meshes manifold surfaces",
+        -1, original_of[pinched.example]);
+  repairs.pinched_vertices_split = options.solid ? pinched.copies : 0;
   return result;
 }
 

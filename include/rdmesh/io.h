@@ -43,6 +43,9 @@ struct InputRepairs {
   /// within 1e-6 × the diagonal (a crack between patches whose copies of the shared points
   /// differ by rounding).
   std::size_t border_points_welded = 0;
+  /// With PrepareOptions::solid: copies made of pinched vertices (where fans of triangles
+  /// share only a point, each fan after the first gets its own copy).
+  std::size_t pinched_vertices_split = 0;
   std::size_t zero_area_triangles = 0;        ///< kept (they carry connectivity), counted
   std::size_t unused_points_removed = 0;
 };
@@ -60,7 +63,8 @@ struct PreparedInput {
 /// \throws InvalidInputError naming the problem and the offending face or vertex: no faces;
 ///         a face with fewer than 3 corners or an index out of range; a NaN or infinite
 ///         coordinate; a polygon that cannot be triangulated; border edges (open surface,
-///         with their count); edges shared by three or more triangles (non-manifold).
+///         with their count); edges shared by three or more triangles (non-manifold);
+///         a pinched vertex (its triangles form two or more fans), outside solid mode.
 /// With `solid` (for `mesh --solid`): triangles on the same three vertices are taken as
 /// oriented copies whose winding numbers add up: copies facing opposite ways cancel in pairs
 /// and are removed, and one copy is kept of those left over (all facing one way). Border

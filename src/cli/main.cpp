@@ -344,6 +344,10 @@ SurfaceRun mesh_input(const MeshArgs& args) {
         run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
                                " points on border edges were welded to a border point within "
                                "1e-6 of the diagonal (a crack closed)");
+      if (prepared.repairs.pinched_vertices_split > 0)
+        run.warnings.push_back(std::to_string(prepared.repairs.pinched_vertices_split) +
+                               " copies made of pinched vertices (fans of triangles that share "
+                               "only a point)");
       if (prepared.repairs.opposite_triangle_pairs_removed > 0)
         run.warnings.push_back(std::to_string(prepared.repairs.opposite_triangle_pairs_removed) +
                                " pairs of input triangles on the same corners faced opposite "

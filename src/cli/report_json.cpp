@@ -48,6 +48,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"duplicate_triangles_removed", r.duplicate_triangles_removed},
                      {"opposite_triangle_pairs_removed", r.opposite_triangle_pairs_removed},
                      {"border_points_welded", r.border_points_welded},
+                     {"pinched_vertices_split", r.pinched_vertices_split},
                      {"zero_area_triangles", r.zero_area_triangles},
                      {"unused_points_removed", r.unused_points_removed}};
   }

@@ -242,6 +242,30 @@ TEST(SolidMode, GluedBoxesLoseTheirSharedWall) {
   EXPECT_GT(volume, 2.0 * 0.97);
 }
 
+// Two parts that share only a corner (a pinched vertex): the plain mode refuses it by name;
+// the solid mode gives each fan its own copy of the point. Here the corner is buried in a
+// third box that both parts cross, so the solid's boundary is a manifold.
+TEST(SolidMode, PinchedVertexIsSplitInSolidMode) {
+  const TriangleMesh input = test::concatenate(
+      grid_box({0, 0, 0}, {2, 2, 2}, 2),
+      test::concatenate(grid_box({1.9, 0.6, 0.6}, {2.3, 1, 1}, 2),
+                        grid_box({1.5, 1, 1}, {1.9, 2.4, 1.4}, 2)));
+  PolygonSoup soup{input.vertices, {}};
+  for (const auto& t : input.triangles) soup.faces.push_back({t[0], t[1], t[2]});
+  try {
+    prepare_input(soup);
+    FAIL() << "the plain mode took a pinched vertex";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is pinched: the triangles around it form 2 fans"),
+              std::string::npos)
+        << e.what();
+  }
+  const double size = 0.03 * std::sqrt(3.0 * 2.4 * 2.4);
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_EQ(run.repairs.pinched_vertices_split, 1u);
+  expect_verified("parts pinched at a buried corner", run, size, {0});
+}
+
 // Triangles that face against their neighbours (a careless export) are turned to agree
 // before the solid is taken: otherwise the winding number is 0 on both sides of them, the
 // box has holes where they are, and the run does not give a closed manifold.
