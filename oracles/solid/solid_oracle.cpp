@@ -381,14 +381,37 @@ class SolidOracle final : public SolidSurfaceOracle {
   }
 
   // Whether the point p of input triangle t is on the solid's boundary, judged a little
-  // inside t (kNudge of the way to its centroid): at an edge or a corner of the input
-  // the probe along t's normal would run along the neighbouring faces (at a box's corner,
-  // along its edge) and start on the surface.
+  // inside t (kNudge of the way to its centroid): at an edge or a corner of the input the
+  // probe along t's normal can run along the neighbouring faces (at a box's corner, along
+  // its edge) and start on the surface. On a crossing curve of two sheets t's side towards
+  // its centroid may be buried while p is not: there p itself is judged.
   bool on_boundary_in(const Vec3& p, std::int64_t t) const {
+    const Vec3 n = normal_of(static_cast<std::uint32_t>(t));
     const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
     const Vec3 centroid =
         (mesh_.vertices[tri[0]] + mesh_.vertices[tri[1]] + mesh_.vertices[tri[2]]) / 3.0;
-    return on_boundary(p + kNudge * (centroid - p), normal_of(static_cast<std::uint32_t>(t)));
+    if (on_boundary(p + kNudge * (centroid - p), n)) return true;
+    Vec3 out;
+    return sheets_crossing_at(p, n, out) >= 2 && on_boundary(p, n);
+  }
+
+  // How many sheets the probe through p along n crosses at p itself, all inside their
+  // triangles (0 when one of them is crossed on an edge or at a vertex); `out` is the sum
+  // of their normals, the direction out of all of them.
+  int sheets_crossing_at(const Vec3& p, const Vec3& n, Vec3& out) const {
+    thread_local std::vector<SurfaceHit> hits;
+    thread_local std::vector<char> on_edge;
+    const double tolerance = 1e-3 * probe_;
+    base_->all_crossings(Segment3{p - probe_ * n, p + probe_ * n}, hits, on_edge);
+    out = Vec3{0, 0, 0};
+    int sheets = 0;
+    for (std::size_t k = 0; k < hits.size(); ++k)
+      if (squared_distance(hits[k].point, p) <= tolerance * tolerance) {
+        if (on_edge[k]) return 0;
+        out = out + hits[k].normal;
+        ++sheets;
+      }
+    return sheets;
   }
 
   // Whether the point p of an input triangle with unit normal n is on the solid's boundary.
@@ -397,14 +420,28 @@ class SolidOracle final : public SolidSurfaceOracle {
   // first triangle's (by t, then id), so their shared part is counted once.
   bool on_boundary(const Vec3& p, const Vec3& n, std::int64_t owner = -1) const {
     thread_local std::vector<SurfaceHit> hits;
-    all_hits(Segment3{p - probe_ * n, p + probe_ * n}, hits);
     // The boundary crossing must be p's own: another sheet within the probe's reach (near a
     // crossing curve) may be the boundary while p is buried.
     const double tolerance = 1e-3 * probe_;
-    for (const SurfaceHit& h : hits)
-      if (squared_distance(h.point, p) <= tolerance * tolerance)
-        return owner < 0 || h.primitive == owner;
-    return false;
+    auto probe = [&](const Vec3& d) {
+      all_hits(Segment3{p - probe_ * d, p + probe_ * d}, hits);
+      for (const SurfaceHit& h : hits)
+        if (squared_distance(h.point, p) <= tolerance * tolerance)
+          return owner < 0 || h.primitive == owner ? 1 : 0;
+      return -1;  // no boundary crossing at p
+    };
+    const int along_normal = probe(n);
+    if (along_normal >= 0) return along_normal == 1;
+    // On a crossing curve of several sheets the line along n can pass from inside one to
+    // inside another (w the same on both sides) while an air wedge opens beside it: the
+    // direction out of every sheet there (the sum of their normals) crosses into it. Only
+    // where the sheets cross inside their triangles: at a corner or an edge of the input
+    // that direction can run into another part.
+    Vec3 out;
+    if (sheets_crossing_at(p, n, out) < 2) return false;
+    const double len = norm(out);
+    if (!(len > 1e-3)) return false;
+    return probe(out / len) == 1;
   }
 
   void classify() {

@@ -460,6 +460,19 @@ TEST(SolidOracle, KeepsOnlyTheCrossingsBetweenInsideAndOutside) {
     ASSERT_GT(norm(p), 0.98);
     ASSERT_GT(norm(p - kSlant), 0.98);
   }
+  // Where the spheres meet at a narrow groove (1.95 apart: normals 154 degrees apart), the
+  // points of the crossing circle are on the boundary (the air wedge opens beside them),
+  // though the line along either sheet's normal passes from inside one sphere to inside the
+  // other there: the mesher's vertices on grooves must measure as on the surface.
+  const TriangleMesh groove =
+      test::concatenate(test::icosphere(3), test::icosphere(3, 1.95 * kSlant));
+  const auto grooved = make_solid_oracle(orient_for_solid(groove).mesh);
+  const std::vector<CrossingSegment> circle = crossing_segments(groove);
+  ASSERT_FALSE(circle.empty());
+  for (const CrossingSegment& seg : circle) {
+    const Vec3 mid = 0.5 * (seg.a + seg.b);
+    ASSERT_LT(grooved->closest_point(mid).distance, 1e-9) << "crossing point taken for buried";
+  }
   const double union_area = solid->area();
   const double one = surface_area(test::icosphere(3));
   // Two unit spheres at distance 1: each keeps 3/4 of its area (a cap of height 1/2 is buried).
