@@ -8,7 +8,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -22,6 +21,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
+#include "union_find.h"
 
 namespace rdmesh {
 namespace {
@@ -430,12 +430,7 @@ std::size_t weld_border_points(const std::vector<Vec3>& points,
   };
   std::map<std::array<long long, 3>, std::vector<std::uint32_t>> grid;
   for (std::uint32_t v : border) grid[cell(points[v])].push_back(v);
-  std::map<std::uint32_t, std::uint32_t> root;  // border point -> the smallest it is welded to
-  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t v) {
-    const auto it = root.find(v);
-    if (it == root.end() || it->second == v) return v;
-    return it->second = find(it->second);
-  };
+  UnionFind welded(points.size());  // each border point joins the smallest near it
   for (std::uint32_t v : border) {
     const auto c = cell(points[v]);
     for (long long dx = -1; dx <= 1; ++dx)
@@ -445,14 +440,13 @@ std::size_t weld_border_points(const std::vector<Vec3>& points,
           if (it == grid.end()) continue;
           for (std::uint32_t u : it->second) {
             if (u <= v || squared_distance(points[u], points[v]) > tol * tol) continue;
-            const std::uint32_t ru = find(u), rv = find(v);
-            if (ru != rv) root[std::max(ru, rv)] = std::min(ru, rv);
+            welded.unite(u, v);
           }
         }
   }
   std::size_t moved = 0;
-  for (std::uint32_t v : border) moved += find(v) != v;
-  for (std::uint32_t& r : representative) r = find(r);
+  for (std::uint32_t v : border) moved += welded.find(v) != v;
+  for (std::uint32_t& r : representative) r = welded.find(r);
   return moved;
 }
 
@@ -468,16 +462,7 @@ struct PinchedVertex {
 // gives every fan but the first (in triangle order) its own copy of the vertex.
 PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
   const std::size_t corners = 3 * mesh.triangles.size();
-  std::vector<std::uint32_t> parent(corners);
-  std::iota(parent.begin(), parent.end(), 0u);
-  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t c) {
-    return parent[c] == c ? c : parent[c] = find(parent[c]);
-  };
-  auto unite = [&](std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  };
+  UnionFind fan(corners);  // corners of one fan around their vertex
   struct Half {
     std::uint32_t lo, hi, corner_lo, corner_hi;  // the triangle's corners at lo and hi
   };
@@ -494,8 +479,8 @@ PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
   });
   for (std::size_t i = 0; i + 1 < halves.size(); ++i)
     if (halves[i].lo == halves[i + 1].lo && halves[i].hi == halves[i + 1].hi) {
-      unite(halves[i].corner_lo, halves[i + 1].corner_lo);
-      unite(halves[i].corner_hi, halves[i + 1].corner_hi);
+      fan.unite(halves[i].corner_lo, halves[i + 1].corner_lo);
+      fan.unite(halves[i].corner_hi, halves[i + 1].corner_hi);
     }
   PinchedVertex out;
   // The fan (root corner) that keeps each vertex, and the copies of the others.
@@ -504,7 +489,7 @@ PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> copies;  // (root corner, new vertex)
   for (std::uint32_t c = 0; c < corners; ++c) {
     const std::uint32_t v = mesh.triangles[c / 3][c % 3];
-    const std::uint32_t root = find(c);
+    const std::uint32_t root = fan.find(c);
     if (keeper[v] == UINT32_MAX) {
       keeper[v] = root;
       fans[v] = 1;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -14,6 +13,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/solid.h"
+#include "union_find.h"
 
 namespace rdmesh {
 
@@ -113,20 +113,19 @@ void close_holes(TriangleMesh& mesh, SolidOrientation& out) {
     for (int k = 0; k < std::abs(m); ++k)
       border.push_back(m > 0 ? edge : std::make_pair(edge.second, edge.first));
   if (border.empty()) return;
-  // Loops: connected components of the border edges (union-find over their vertices).
-  std::map<std::uint32_t, std::uint32_t> parent;
-  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t v) {
-    auto it = parent.find(v);
-    if (it == parent.end()) return parent[v] = v;
-    return it->second == v ? v : it->second = find(it->second);
-  };
+  // Loops: connected components of the border edges.
+  UnionFind loop(mesh.vertices.size());
+  std::vector<std::uint32_t> on_border;
   for (const auto& [a, b] : border) {
-    const std::uint32_t ra = find(a), rb = find(b);
-    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    loop.unite(a, b);
+    on_border.push_back(a);
+    on_border.push_back(b);
   }
+  std::sort(on_border.begin(), on_border.end());
+  on_border.erase(std::unique(on_border.begin(), on_border.end()), on_border.end());
   std::map<std::uint32_t, std::uint32_t> apex;  // loop root -> apex vertex
   std::map<std::uint32_t, std::vector<std::uint32_t>> members;
-  for (const auto& [v, p] : parent) members[find(v)].push_back(v);
+  for (std::uint32_t v : on_border) members[loop.find(v)].push_back(v);
   for (const auto& [root, vs] : members) {
     Vec3 c{0, 0, 0};
     for (std::uint32_t v : vs) c = c + mesh.vertices[v];
@@ -134,7 +133,7 @@ void close_holes(TriangleMesh& mesh, SolidOrientation& out) {
     mesh.vertices.push_back(c / static_cast<double>(vs.size()));
   }
   for (const auto& [a, b] : border) {
-    const std::uint32_t o = apex[find(a)];
+    const std::uint32_t o = apex[loop.find(a)];
     mesh.triangles.push_back({b, a, o});
     const Vec3 &pa = mesh.vertices[a], &pb = mesh.vertices[b], &po = mesh.vertices[o];
     out.hole_area += 0.5 * norm(cross(pa - po, pb - po));

@@ -8,26 +8,10 @@
 
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh.h"
+#include "union_find.h"
 
 namespace rdmesh {
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // One directed edge of a triangle: (lo, hi) with `forward` telling whether the triangle
 // traverses it lo -> hi.
