@@ -11,7 +11,7 @@
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Exact_rational.h>
+#include <CGAL/Mpzf.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
@@ -100,6 +100,31 @@ using Vertex_handle = Delaunay::Vertex_handle;
 using Cell_handle = Delaunay::Cell_handle;
 
 Vec3 to_vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
+
+// Sorts 3 or 4 vertices by id, by a sorting network (std::sort costs more than the facet).
+template <std::size_t N>
+void sort_by_id(std::array<Vertex_handle, N>& v) {
+  static_assert(N == 3 || N == 4);
+  std::array<std::uint32_t, N> id;
+  for (std::size_t k = 0; k < N; ++k) id[k] = v[k]->info().id;
+  const auto order = [&](std::size_t a, std::size_t b) {
+    if (id[b] < id[a]) {
+      std::swap(id[a], id[b]);
+      std::swap(v[a], v[b]);
+    }
+  };
+  if constexpr (N == 3) {
+    order(0, 1);
+    order(1, 2);
+    order(0, 1);
+  } else {
+    order(0, 1);
+    order(2, 3);
+    order(0, 2);
+    order(1, 3);
+    order(1, 2);
+  }
+}
 Point to_point(const Vec3& p) { return {p.x, p.y, p.z}; }
 
 std::string format_point(const Vec3& p) {
@@ -108,10 +133,29 @@ std::string format_point(const Vec3& p) {
   return s.str();
 }
 
+// num / den rounded toward zero (as a rational's to_double rounds it), num and den exact.
+double quotient_toward_zero(const CGAL::Mpzf& num, const CGAL::Mpzf& den) {
+  if (CGAL::is_zero(num)) return 0.0;
+  const bool negative = (num.sign() == CGAL::NEGATIVE) != (den.sign() == CGAL::NEGATIVE);
+  const CGAL::Mpzf n = num.sign() == CGAL::NEGATIVE ? -num : num;
+  const CGAL::Mpzf d = den.sign() == CGAL::NEGATIVE ? -den : den;
+  double t = std::abs(num.to_double() / den.to_double());  // within a few units of the last place
+  if (!std::isfinite(t)) return negative ? -t : t;
+  while (t > 0.0 && CGAL::Mpzf(t) * d > n) t = std::nextafter(t, 0.0);
+  for (double up = std::nextafter(t, kInfinity); CGAL::Mpzf(up) * d <= n;
+       up = std::nextafter(t, kInfinity))
+    t = up;
+  return negative ? -t : t;
+}
+
 // Circumcentre of the tetrahedron (p0, p1, p2, p3), exactly, rounded to double. Used when
-// the double formula is ill-conditioned (nearly flat cells).
+// the double formula is ill-conditioned (nearly flat cells). The numerators and the
+// determinant are exact in CGAL's Mpzf (multi-precision floats: exact +, −, ×); each
+// quotient is then rounded toward zero exactly. A rational type gives the same doubles,
+// but its normalisations (gcds) took over half the refinement time on sphere966, whose
+// flat faces carry many coplanar samples.
 Vec3 exact_circumcenter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
-  using Q = CGAL::Exact_rational;
+  using Q = CGAL::Mpzf;
   const Q ax = Q(p1.x) - Q(p0.x), ay = Q(p1.y) - Q(p0.y), az = Q(p1.z) - Q(p0.z);
   const Q bx = Q(p2.x) - Q(p0.x), by = Q(p2.y) - Q(p0.y), bz = Q(p2.z) - Q(p0.z);
   const Q cx = Q(p3.x) - Q(p0.x), cy = Q(p3.y) - Q(p0.y), cz = Q(p3.z) - Q(p0.z);
@@ -123,11 +167,11 @@ Vec3 exact_circumcenter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Ve
   const Q cax = cy * az - cz * ay, cay = cz * ax - cx * az, caz = cx * ay - cy * ax;
   const Q abx = ay * bz - az * by, aby = az * bx - ax * bz, abz = ax * by - ay * bx;
   const Q det = Q(2) * (ax * bcx + ay * bcy + az * bcz);
-  if (det == Q(0)) return {kInfinity, kInfinity, kInfinity};
-  const Q x = (a2 * bcx + b2 * cax + c2 * abx) / det;
-  const Q y = (a2 * bcy + b2 * cay + c2 * aby) / det;
-  const Q z = (a2 * bcz + b2 * caz + c2 * abz) / det;
-  return {p0.x + CGAL::to_double(x), p0.y + CGAL::to_double(y), p0.z + CGAL::to_double(z)};
+  if (CGAL::is_zero(det)) return {kInfinity, kInfinity, kInfinity};
+  const double x = quotient_toward_zero(a2 * bcx + b2 * cax + c2 * abx, det);
+  const double y = quotient_toward_zero(a2 * bcy + b2 * cay + c2 * aby, det);
+  const double z = quotient_toward_zero(a2 * bcz + b2 * caz + c2 * abz, det);
+  return {p0.x + x, p0.y + y, p0.z + z};
 }
 
 // The geometry of one facet, its vertices taken in increasing id order so that the same
@@ -301,6 +345,7 @@ class Refiner {
     const Box3 box = oracle.bounding_box();
     // S lies in its box; the margin keeps crossings on the box faces inside the clip.
     clip_box_ = box.inflated(0.01 * box.diagonal());
+    sq_tiny_edge_ = kTinyEdge * kTinyEdge * box.diagonal() * box.diagonal();
     sq_size_ = criteria.facet_size * criteria.facet_size;
     const double alpha = criteria.facet_angle_deg * 3.14159265358979323846 / 180.0;
     sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
@@ -339,8 +384,7 @@ class Refiner {
     // rounding of the formula must not depend on it, or the output would not be
     // reproducible.
     std::array<Vertex_handle, 4> v{c->vertex(0), c->vertex(1), c->vertex(2), c->vertex(3)};
-    std::sort(v.begin(), v.end(),
-              [](Vertex_handle a, Vertex_handle b) { return a->info().id < b->info().id; });
+    sort_by_id(v);
     const Vec3 p0 = to_vec(v[0]->point());
     const Vec3 p1 = to_vec(v[1]->point());
     const Vec3 p2 = to_vec(v[2]->point());
@@ -367,8 +411,7 @@ class Refiner {
     int k = 0;
     for (int j = 0; j < 4; ++j)
       if (j != i) f.v[k++] = c->vertex(j);
-    std::sort(f.v.begin(), f.v.end(),
-              [](Vertex_handle a, Vertex_handle b) { return a->info().id < b->info().id; });
+    sort_by_id(f.v);
     for (int j = 0; j < 3; ++j) {
       f.p[j] = to_vec(f.v[j]->point());
       f.ids[j] = f.v[j]->info().id;
@@ -506,30 +549,63 @@ class Refiner {
     const FacetFrame f = frame(c, i);
     const DualResult d = examine(c, i, f);
     store(c, i, d.restricted ? d.sq_radius : -1.0);
+    // A new restricted facet changes the links of its three vertices.
+    if (d.restricted && criteria_.manifold)
+      for (const Vertex_handle u : f.v) mark_dirty(u);
     const Badness b = badness(d, f);
-    if (b.bad) queue_.push({b.priority, f.ids, c, i, c->generation, d.sq_radius});
+    if (b.bad)
+      enqueue(c, i, b.priority, f.ids, d.sq_radius, false);
   }
 
-  // Registers a vertex just inserted: names it, re-examines the facets of its new cells
-  // (only those changed: the ones containing it, and the ones opposite it, whose dual lost
-  // an end), and marks its neighbours for a manifold check.
+  // Queues facet (c, i) through the cell that owns it (owns_facet), never through the other:
+  // an entry whose cell dies is dropped (see refine), and which of the two cells dies first
+  // is a matter of geometry, whereas which one a facet iterator or the topology repair
+  // happens to name depends on where CGAL put them in memory.
+  void enqueue(Cell_handle c, int i, double priority, const std::array<std::uint32_t, 3>& ids,
+               double sq_radius, bool topology) {
+    if (!owns_facet(c, i)) {
+      const Cell_handle n = c->neighbor(i);
+      i = n->index(c);
+      c = n;
+    }
+    queue_.push({priority, ids, c, i, c->generation, sq_radius, topology});
+  }
+
+  // Registers a vertex just inserted into the hole whose outer side hole_ lists: names it
+  // and examines the facets of its new cells that changed. Those through v are new. Those
+  // opposite v were facets of the hole's boundary, whose dual lost the end that was a dead
+  // cell's circumcentre: a Voronoi edge only shrinks when a site is added, so one that did
+  // not meet S before (stored radius < 0) does not now, and is not asked again.
   void on_new_vertex(Vertex_handle v) {
     v->info().id = static_cast<std::uint32_t>(by_id_.size());
     by_id_.push_back(v);
-    cells_.clear();
-    dt_.incident_cells(v, std::back_inserter(cells_));
-    for (Cell_handle c : cells_) {
+    for (const auto& [outside, j] : hole_) {
+      const Cell_handle c = outside->neighbor(j);  // the new cell on this boundary facet
       const int iv = c->index(v);
       for (int i = 0; i < 4; ++i) {
-        // A facet through v is shared by two new cells: examine it from one of them.
-        if (i != iv && !owns_facet(c, i)) continue;
+        if (i == iv) {
+          if (outside->ball_sq_radius[j] < 0.0 && !tiny_facet(c, i)) {
+            c->ball_sq_radius[i] = -1.0;
+            continue;
+          }
+        } else if (!owns_facet(c, i)) {
+          continue;  // a facet through v is shared by two new cells: examined from one
+        }
         examine_and_queue(c, i);
       }
     }
-    if (criteria_.manifold) {
-      for (Cell_handle c : cells_)
-        for (int k = 0; k < 4; ++k) mark_dirty(c->vertex(k));
-    }
+  }
+
+  // A facet with an edge below kTinyEdge of the box's diagonal. At that scale the oracle's
+  // answers are not consistent to the end of a segment (Embree tests in single precision:
+  // on femur's spike, 1e-7 of the diagonal, a shrunken dual met S where the longer one had
+  // not), so the shrinking argument is not trusted there.
+  bool tiny_facet(Cell_handle c, int i) const {
+    const Point& a = c->vertex((i + 1) & 3)->point();
+    const Point& b = c->vertex((i + 2) & 3)->point();
+    const Point& d = c->vertex((i + 3) & 3)->point();
+    return std::min({CGAL::squared_distance(a, b), CGAL::squared_distance(b, d),
+                     CGAL::squared_distance(d, a)}) < sq_tiny_edge_;
   }
 
   // Which of a facet's two cells speaks for it: the one whose opposite vertex has the
@@ -551,14 +627,54 @@ class Refiner {
     dirty_.push(u->info().id);
   }
 
-  // Inserts p; false when p is already a vertex (nothing changes).
-  bool insert(const Vec3& p, Cell_handle hint, Reason why) {
-    const std::size_t before = dt_.number_of_vertices();
-    const Vertex_handle v = dt_.insert(to_point(p), hint);
-    if (dt_.number_of_vertices() == before) {
-      ++failed_insertions_;
-      return false;
+  // Inserts p; false when p is already a vertex (nothing changes). The conflict zone is
+  // found here rather than inside CGAL's insert, for two things insert does not give: the
+  // restricted facets it destroys (their vertices' links change: only those vertices and
+  // the vertices of new restricted facets need a manifold check) and the new cells (one on
+  // each boundary facet of the zone, without a search around the new vertex).
+  //
+  // When p is the centre of a surface Delaunay ball of facet (hint, facet), no point location
+  // is needed: p lies on the facet's dual strictly inside the circumsphere of one of its two
+  // cells (along the dual, the spheres through the facet's circle grow away from its plane,
+  // and the cell whose circumcentre is beyond p on p's side of the plane contains p in its
+  // sphere), and any cell in conflict starts the search of the zone.
+  bool insert(const Vec3& p, Cell_handle hint, Reason why, int facet = -1) {
+    const Point point = to_point(p);
+    Cell_handle start;
+    if (facet >= 0) {
+      if (dt_.side_of_sphere(hint, point) == CGAL::ON_BOUNDED_SIDE) {
+        start = hint;
+      } else if (dt_.side_of_sphere(hint->neighbor(facet), point) == CGAL::ON_BOUNDED_SIDE) {
+        start = hint->neighbor(facet);
+      }
     }
+    if (start == Cell_handle()) {
+      Delaunay::Locate_type lt;
+      int li, lj;
+      start = dt_.locate(point, lt, li, lj, hint);
+      if (lt == Delaunay::VERTEX) {
+        ++failed_insertions_;
+        return false;
+      }
+    }
+    conflict_cells_.clear();
+    boundary_.clear();
+    dt_.find_conflicts(point, start, std::back_inserter(boundary_),
+                       std::back_inserter(conflict_cells_));
+    if (criteria_.manifold)
+      for (const Cell_handle z : conflict_cells_)
+        for (int i = 0; i < 4; ++i) {
+          if (z->ball_sq_radius[i] < 0.0) continue;
+          for (int k = 1; k < 4; ++k) mark_dirty(z->vertex((i + k) & 3));
+        }
+    hole_.clear();
+    for (const auto& [z, i] : boundary_) {
+      const Cell_handle outside = z->neighbor(i);
+      hole_.emplace_back(outside, outside->index(z));
+    }
+    const Vertex_handle v = dt_.insert_in_hole(point, conflict_cells_.begin(),
+                                               conflict_cells_.end(), boundary_.front().first,
+                                               boundary_.front().second);
     ++stats_.insertions;
     switch (why) {
       case Reason::Size: ++stats_.by_size; break;
@@ -632,23 +748,17 @@ class Refiner {
       if (!queue_.empty()) {
         const QueueEntry e = queue_.top();
         queue_.pop();
-        // The facet, by its vertices: through the remembered cell while that cell lives,
-        // else looked up. Whether an entry is current then depends on the triangulation
-        // alone, never on which cells CGAL rebuilt: on sphere966 (cospherical, centrally
-        // symmetric) an entry's remembered cell was rebuilt in some runs of one process and
-        // kept in others, with the same queue history, and antipodal facets were refined in
-        // either order. Why CGAL's insertion rebuilt it is not pinned down (its small-hole
-        // insertion glues the new cells through a hash of vertex addresses; its point
-        // location's random walk is seeded the same on every call).
-        Cell_handle cell = e.cell;
-        int index = e.index;
-        if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) {
-          int i0, i1, i2;
-          if (!dt_.is_facet(by_id_[e.ids[0]], by_id_[e.ids[1]], by_id_[e.ids[2]], cell, i0, i1,
-                            i2))
-            continue;  // the facet is gone
-          index = 6 - i0 - i1 - i2;
-        }
+        // An entry whose cell is gone is dropped without looking its facet up (the lookup
+        // searches the cells around a vertex, and most such facets are gone too): a facet
+        // that outlived one of its cells was on the boundary of that insertion's conflict
+        // zone, was examined again there, and queued again if still bad. The entry's cell
+        // is the facet's owner (enqueue), so whether it is gone depends on the geometry
+        // alone. (Naming the facet by either cell made sphere966 — cospherical, centrally
+        // symmetric, with antipodal facets whose priorities are a rounding apart — refine
+        // antipodal pairs in either order from one run of a process to the next.)
+        const Cell_handle cell = e.cell;
+        const int index = e.index;
+        if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) continue;
         if (cell->ball_sq_radius[index] != e.sq_radius) continue;  // re-examined since
         const FacetFrame f = frame(cell, index);
         const DualResult d = examine(cell, index, f);
@@ -656,7 +766,7 @@ class Refiner {
                                      : badness(d, f);
         if (!b.bad) continue;
         if (!budget_left()) return;
-        if (insert(d.center, cell, b.reason)) insert_mirror(d.center, d.sq_radius);
+        if (insert(d.center, cell, b.reason, index)) insert_mirror(d.center, d.sq_radius);
         continue;
       }
       if (criteria_.manifold && fix_one_manifold_violation()) {
@@ -894,9 +1004,14 @@ class Refiner {
       return false;
     // An abandoned manifold repair leaves a violation no topology repair can remove.
     if (stats_.manifold_repairs_abandoned > 0) return false;
-    const Snapshot snap = snapshot();
+    Snapshot snap = snapshot();
     const MeshTopology topo = analyze_topology(snap.mesh);
-    if (topo.closed() && topo.manifold() && topo.sorted_genera() == input_genera_) return false;
+    if (topo.closed() && topo.manifold() && topo.sorted_genera() == input_genera_) {
+      // Refinement is over: this is the output, unless something is inserted after all.
+      final_snapshot_ = std::move(snap);
+      final_snapshot_insertions_ = stats_.insertions;
+      return false;
+    }
     ++topology_round_;
     const double sq_floor = sq_size_ / std::pow(4.0, topology_round_);
     const std::vector<std::uint32_t> component = component_ids(snap.mesh);
@@ -912,8 +1027,7 @@ class Refiner {
                               topo.components[component[k]].signed_volume < 0.0;
       if (!suspicious) continue;
       const FacetFrame f = frame(e.cell, e.index);
-      queue_.push({std::sqrt(sq_radius / sq_size_), f.ids, e.cell, e.index, e.cell->generation,
-                   sq_radius, true});
+      enqueue(e.cell, e.index, std::sqrt(sq_radius / sq_size_), f.ids, sq_radius, true);
       ++queued;
     }
     return follow_surface(criteria_.facet_size / std::pow(2.0, topology_round_)) || queued > 0;
@@ -1028,6 +1142,8 @@ class Refiner {
   const Options& options_;
   const std::size_t budget_;
   Box3 clip_box_;
+  static constexpr double kTinyEdge = 1e-5;
+  double sq_tiny_edge_ = 0.0;
   double sq_size_ = 0.0;
   double sq_sin_angle_ = 0.0;
   double sq_distance_ = 0.0;
@@ -1043,6 +1159,9 @@ class Refiner {
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;
   std::vector<Cell_handle> cells_;
+  std::vector<Cell_handle> conflict_cells_;
+  std::vector<std::pair<Cell_handle, int>> boundary_;  // the conflict zone's boundary facets
+  std::vector<std::pair<Cell_handle, int>> hole_;      // the same facets from outside
   std::vector<LinkEdge> link_;
   std::vector<std::size_t> link_fan_;  // fan (component of the link) of each entry of link_
   std::size_t fans_ = 0;
@@ -1063,6 +1182,9 @@ class Refiner {
   static constexpr double kMirrorGap = 0.25;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
+  // The restricted facets as the last topology check saw them, and when.
+  std::optional<Snapshot> final_snapshot_;
+  std::size_t final_snapshot_insertions_ = 0;
   std::vector<std::uint32_t> ends_;
 
   Status status_ = Status::Converged;
@@ -1135,7 +1257,9 @@ Result Refiner::extract() {
   result.status = status_;
   result.reason = reason_;
   result.criteria = criteria_;
-  Snapshot snap = snapshot();
+  Snapshot snap = final_snapshot_ && final_snapshot_insertions_ == stats_.insertions
+                      ? std::move(*final_snapshot_)
+                      : snapshot();
   result.mesh = std::move(snap.mesh);
   const double max_sq_radius = snap.max_sq_radius;
   const double max_center_distance = snap.max_center_distance;

@@ -157,11 +157,12 @@ TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {
 }
 
 // sphere966's vertices are cospherical and centrally symmetric: facets come in antipodal
-// pairs with priorities a rounding apart; a queue entry's remembered cell was rebuilt by
-// CGAL in some runs of one process and kept in others, and the pair was refined in either
-// order (5 runs in 7 differed from the first in one trial; found by the side-by-side
-// benchmark, whose runs are forked from one process). Five runs in one process, on 1 and 2
-// threads, with the benchmark's criteria: byte-identical output.
+// pairs with priorities a rounding apart, and anything in the queue's handling that depends
+// on memory layout refines a pair in either order (5 runs in 7 differed from the first in
+// one trial; found by the side-by-side benchmark, whose runs are forked from one process;
+// again when queue entries named a facet by whichever of its cells an iterator gave). Five
+// runs in one process, on 1 and 2 threads, with the benchmark's criteria: byte-identical
+// output.
 TEST(MeshRealDeterminism, SameOutputForRepeatedRunsOnACosphericalInput) {
   const TriangleMesh input = test::load_shared_mesh("sphere966.off");
   const double diag = bounding_box(input).diagonal();
