@@ -6,10 +6,12 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <tuple>
+#include <vector>
 
 #include "rdmesh/errors.h"
 
@@ -154,13 +156,104 @@ std::vector<Vec3> farthest_point_initial_points(const TriangleMesh& mesh,
   return points;
 }
 
+namespace {
+
+// Longest-edge bisection of triangle (a, b, c) until every piece's longest edge is at most
+// `spacing`: calls emit(m) for the midpoint made by each bisection, and returns how many.
+// Each piece's corners are then among a, b, c and the points emitted, so every point of
+// the triangle is within spacing/√3 of one (a piece's farthest point from its corners is
+// its circumcentre when acute, R ≤ longest/√3, else the middle of its longest edge). For
+// degenerate (collinear) triangles, where it samples the segment.
+template <class Emit>
+std::size_t bisect_to(const Vec3& a, const Vec3& b, const Vec3& c, double spacing, Emit&& emit) {
+  const double sq_spacing = spacing * spacing;
+  std::size_t count = 0;
+  std::vector<std::array<Vec3, 3>> stack{{a, b, c}};
+  while (!stack.empty()) {
+    const std::array<Vec3, 3> t = stack.back();
+    stack.pop_back();
+    int longest = 0;
+    double sq_longest = -1.0;
+    for (int k = 0; k < 3; ++k) {
+      const double sq = squared_distance(t[k], t[(k + 1) % 3]);
+      if (sq > sq_longest) {
+        sq_longest = sq;
+        longest = k;
+      }
+    }
+    if (sq_longest <= sq_spacing) continue;
+    const Vec3& p = t[longest];
+    const Vec3& q = t[(longest + 1) % 3];
+    const Vec3& r = t[(longest + 2) % 3];
+    const Vec3 m = 0.5 * (p + q);
+    emit(m);
+    ++count;
+    stack.push_back({p, m, r});
+    stack.push_back({m, q, r});
+  }
+  return count;
+}
+
+// A square lattice of step s = spacing·√(2/3) in the plane of triangle (a, b, c), anchored
+// at a and aligned with ab: each lattice point within s/√2 of the triangle, moved to its
+// closest point of the triangle, is emitted; returns how many. Every point p of the
+// triangle is within s/√2 = spacing/√3 of a lattice point q (the square's covering radius),
+// which is then emitted as its projection, no farther from p than q (projection onto a
+// convex set never increases distances, and p projects to itself). About area/s² points
+// plus a band along the edges, whatever the shape. False through `ok` when the triangle
+// has no reliable plane.
+template <class Emit>
+std::size_t lattice_cover(const Vec3& a, const Vec3& b, const Vec3& c, double spacing,
+                          bool& ok, Emit&& emit) {
+  const Vec3 ab = b - a, ac = c - a;
+  const double len_ab = norm(ab);
+  ok = false;
+  if (!(len_ab > 0.0)) return 0;
+  const Vec3 u = ab / len_ab;
+  const Vec3 w = ac - dot(ac, u) * u;
+  const double len_w = norm(w);
+  if (!(len_w > 1e-9 * std::max(len_ab, norm(ac)))) return 0;
+  ok = true;
+  const Vec3 v = w / len_w;
+  const double step = spacing * std::sqrt(2.0 / 3.0);
+  const double reach = step / std::sqrt(2.0);
+  const double cx = dot(ac, u), cy = len_w;  // c in the (u, v) frame; a = (0, 0), b = (|ab|, 0)
+  const auto i0 = static_cast<long long>(std::floor((std::min(0.0, cx) - reach) / step));
+  const auto i1 = static_cast<long long>(std::ceil((std::max(len_ab, cx) + reach) / step));
+  const auto j0 = static_cast<long long>(std::floor(-reach / step));
+  const auto j1 = static_cast<long long>(std::ceil((cy + reach) / step));
+  std::size_t count = 0;
+  for (long long i = i0; i <= i1; ++i)
+    for (long long j = j0; j <= j1; ++j) {
+      const Vec3 q = a + (static_cast<double>(i) * step) * u + (static_cast<double>(j) * step) * v;
+      const Vec3 on = closest_point_on_triangle(q, a, b, c);
+      if (squared_distance(q, on) > reach * reach) continue;
+      emit(on);
+      ++count;
+    }
+  return count;
+}
+
+}  // namespace
+
 std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing) {
   if (!(spacing > 0.0) || !std::isfinite(spacing))
     throw InvalidInputError("surface_samples: spacing must be positive and finite");
   // 1e9 points are 24 GB of coordinates: a spacing that small is a caller's mistake, and
   // failing early beats exhausting memory.
   constexpr double kMaxSamples = 1e9;
+  // Each triangle is sampled by whichever cover gives fewer points: the barycentric grid of
+  // n = ⌈longest edge / spacing⌉ steps ((n+1)(n+2)/2 points whatever the area: the best on
+  // a well-shaped triangle), or a square lattice in its plane (lattice_cover: about
+  // 1.5·area/spacing² points plus a band along the edges, whatever the shape; pinion's long
+  // thin triangles took 4.5 million grid points at a spacing of 1/400 of the diagonal, 120
+  // per output vertex). A degenerate triangle is bisected instead (bisect_to). Each cover
+  // puts every point of the triangle within spacing/√3 of a sample. A triangle whose grid
+  // would be over 64 points has its lattice counted first (a pass without storing).
+  constexpr double kCompareAbove = 64.0;
+  enum class Cover : std::uint8_t { Grid, Lattice, Bisection };
   std::vector<std::uint32_t> subdivisions(mesh.triangles.size());
+  std::vector<Cover> cover(mesh.triangles.size(), Cover::Grid);
   double total = static_cast<double>(mesh.vertices.size());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tri = mesh.triangles[t];
@@ -170,10 +263,24 @@ std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing)
     const double longest =
         std::max({distance(a, b), distance(b, c), distance(c, a)});
     const double n = std::max(1.0, std::ceil(longest / spacing));
-    total += 0.5 * (n + 1.0) * (n + 2.0);
-    if (total > kMaxSamples)
+    const double grid = 0.5 * (n + 1.0) * (n + 2.0);
+    if (total + grid > kMaxSamples)
       throw InvalidInputError("surface_samples: spacing too small (over 1e9 samples)");
     subdivisions[t] = static_cast<std::uint32_t>(n);
+    double count = grid;
+    if (grid > kCompareAbove) {
+      bool ok = false;
+      const double lattice =
+          static_cast<double>(lattice_cover(a, b, c, spacing, ok, [](const Vec3&) {}));
+      if (ok && lattice < grid) {
+        cover[t] = Cover::Lattice;
+        count = lattice;
+      } else if (!ok) {
+        cover[t] = Cover::Bisection;
+        count = static_cast<double>(bisect_to(a, b, c, spacing, [](const Vec3&) {}));
+      }
+    }
+    total += count;
   }
 
   std::vector<Vec3> samples;
@@ -186,8 +293,20 @@ std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing)
 
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const std::uint32_t n = subdivisions[t];
-    if (n < 2) continue;  // the corners alone
     const auto& tri = mesh.triangles[t];
+    const auto keep = [&](const Vec3& p) { samples.push_back(p); };
+    if (cover[t] == Cover::Lattice) {
+      bool ok = false;
+      lattice_cover(mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]], spacing,
+                    ok, keep);
+      continue;
+    }
+    if (cover[t] == Cover::Bisection) {
+      bisect_to(mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]], spacing,
+                keep);
+      continue;
+    }
+    if (n < 2) continue;  // the corners alone
     const Vec3& a = mesh.vertices[tri[0]];
     const Vec3 ab = mesh.vertices[tri[1]] - a;
     const Vec3 ac = mesh.vertices[tri[2]] - a;

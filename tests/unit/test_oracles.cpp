@@ -790,6 +790,44 @@ TEST(MeshOracleTest, InitialPointsPerComponent) {
   EXPECT_EQ(make_aabb_oracle(tet)->initial_points(10, 1).size(), 4u);
 }
 
+// A long thin prism: its six side triangles are needles (10 long, 0.05 across). The
+// barycentric grid would put (n+1)(n+2)/2 = 5151 points on each at spacing 0.1; the cover
+// must stay proportional to area and perimeter, and still put every point within
+// spacing/√3 of a sample.
+TEST(MeshOracleTest, SurfaceSamplesOfNeedleTrianglesFollowTheirArea) {
+  const double length = 10.0, width = 0.05, spacing = 0.1;
+  TriangleMesh prism;
+  prism.vertices = {{0, 0, 0}, {0, width, 0}, {0, 0, width},
+                    {length, 0, 0}, {length, width, 0}, {length, 0, width}};
+  prism.triangles = {{0, 2, 1}, {3, 4, 5}};
+  for (std::uint32_t a = 0; a < 3; ++a) {
+    const std::uint32_t b = (a + 1) % 3;
+    prism.triangles.push_back({a, b, b + 3});
+    prism.triangles.push_back({a, b + 3, a + 3});
+  }
+  const auto oracle = make_embree_oracle(prism);
+  const std::vector<Vec3> samples = oracle->surface_samples(spacing);
+  double area = 0.0, perimeter = 0.0;
+  for (const auto& t : prism.triangles) {
+    const Vec3 &a = prism.vertices[t[0]], &b = prism.vertices[t[1]], &c = prism.vertices[t[2]];
+    area += 0.5 * norm(cross(b - a, c - a));
+    perimeter += distance(a, b) + distance(b, c) + distance(c, a);
+  }
+  EXPECT_LT(static_cast<double>(samples.size()), 4.0 * (area / (spacing * spacing) + perimeter / spacing))
+      << "area " << area << ", perimeter " << perimeter;
+  Random rnd(11);
+  double worst = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    const auto& t = prism.triangles[rnd.index(prism.triangles.size())];
+    const Vec3 p = rnd.on_triangle(prism.vertices[t[0]], prism.vertices[t[1]], prism.vertices[t[2]]);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Vec3& s : samples) best = std::min(best, distance(p, s));
+    worst = std::max(worst, best);
+  }
+  EXPECT_LE(worst, spacing / std::sqrt(3.0));
+  for (const Vec3& s : samples) EXPECT_LT(oracle->closest_point(s).distance, 1e-12);
+}
+
 TEST(MeshOracleTest, SurfaceSamplesCoverTheMesh) {
   const TriangleMesh mesh = load_off("fandisk.off");
   const auto oracle = make_embree_oracle(mesh);
