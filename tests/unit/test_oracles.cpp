@@ -790,6 +790,22 @@ TEST(MeshOracleTest, InitialPointsPerComponent) {
   EXPECT_EQ(make_aabb_oracle(tet)->initial_points(10, 1).size(), 4u);
 }
 
+// The largest distance from `points` random points of the mesh (a random triangle, then a
+// uniform point of it) to their nearest sample, by brute force.
+double farthest_from_samples(const TriangleMesh& mesh, const std::vector<Vec3>& samples,
+                             int points, std::uint64_t seed) {
+  Random rnd(seed);
+  double worst = 0.0;
+  for (int i = 0; i < points; ++i) {
+    const auto& t = mesh.triangles[rnd.index(mesh.triangles.size())];
+    const Vec3 p = rnd.on_triangle(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Vec3& s : samples) best = std::min(best, distance(p, s));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
 // A long thin prism: its six side triangles are needles (10 long, 0.05 across). The
 // barycentric grid would put (n+1)(n+2)/2 = 5151 points on each at spacing 0.1; the cover
 // must stay proportional to area and perimeter, and still put every point within
@@ -815,16 +831,7 @@ TEST(MeshOracleTest, SurfaceSamplesOfNeedleTrianglesFollowTheirArea) {
   }
   EXPECT_LT(static_cast<double>(samples.size()), 4.0 * (area / (spacing * spacing) + perimeter / spacing))
       << "area " << area << ", perimeter " << perimeter;
-  Random rnd(11);
-  double worst = 0.0;
-  for (int i = 0; i < 3000; ++i) {
-    const auto& t = prism.triangles[rnd.index(prism.triangles.size())];
-    const Vec3 p = rnd.on_triangle(prism.vertices[t[0]], prism.vertices[t[1]], prism.vertices[t[2]]);
-    double best = std::numeric_limits<double>::infinity();
-    for (const Vec3& s : samples) best = std::min(best, distance(p, s));
-    worst = std::max(worst, best);
-  }
-  EXPECT_LE(worst, spacing / std::sqrt(3.0));
+  EXPECT_LE(farthest_from_samples(prism, samples, 3000, 11), spacing / std::sqrt(3.0));
   for (const Vec3& s : samples) EXPECT_LT(oracle->closest_point(s).distance, 1e-12);
 }
 
@@ -833,16 +840,7 @@ TEST(MeshOracleTest, SurfaceSamplesCoverTheMesh) {
   const auto oracle = make_embree_oracle(mesh);
   const double spacing = 0.01 * oracle->bounding_box().diagonal();
   const std::vector<Vec3> samples = oracle->surface_samples(spacing);
-  Random rnd(10);
-  double worst = 0.0;
-  for (int i = 0; i < 1000; ++i) {
-    const auto& t = mesh.triangles[rnd.index(mesh.triangles.size())];
-    const Vec3 p = rnd.on_triangle(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
-    double best = std::numeric_limits<double>::infinity();
-    for (const Vec3& s : samples) best = std::min(best, distance(p, s));
-    worst = std::max(worst, best);
-  }
-  EXPECT_LE(worst, spacing / std::sqrt(3.0));
+  EXPECT_LE(farthest_from_samples(mesh, samples, 1000, 10), spacing / std::sqrt(3.0));
   for (std::size_t i = 0; i < samples.size(); i += 13)
     EXPECT_LT(oracle->closest_point(samples[i]).distance, 1e-12 * spacing);
   EXPECT_THROW(oracle->surface_samples(-1.0), InvalidInputError);
