@@ -83,7 +83,9 @@ class SurfaceOracle {
                                            std::uint64_t seed) const = 0;
 
   /// Points on S such that every point of S is within about `spacing` of one of them
-  /// (for mesh inputs: the vertices and a grid on each triangle). Deterministic.
+  /// (for mesh inputs: the vertices, and on each triangle a barycentric grid or a square
+  /// lattice projected onto it, whichever has fewer points; within spacing/√3).
+  /// Deterministic.
   /// \pre spacing > 0.
   virtual std::vector<Vec3> surface_samples(double spacing) const = 0;
 
