@@ -362,21 +362,13 @@ struct EdgeExample {
 };
 
 std::optional<EdgeExample> first_edge(const TriangleMesh& mesh, bool border) {
-  std::vector<std::array<std::uint32_t, 3>> edges;  // (lo, hi, triangle)
-  edges.reserve(3 * mesh.triangles.size());
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.triangles[t][k];
-      const std::uint32_t b = mesh.triangles[t][(k + 1) % 3];
-      edges.push_back({std::min(a, b), std::max(a, b), t});
-    }
-  std::sort(edges.begin(), edges.end());
+  const std::vector<EdgeUse> edges = sorted_edge_uses(mesh.triangles);
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
-    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) ++j;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
     const std::size_t uses = j - i;
     if (border ? uses == 1 : uses >= 3)
-      return EdgeExample{edges[i][0], edges[i][1], edges[i][2], uses};
+      return EdgeExample{edges[i].lo, edges[i].hi, edges[i].triangle, uses};
     i = j;
   }
   return std::nullopt;
@@ -398,21 +390,18 @@ constexpr double kWeldTolerance = 1e-6;
 std::size_t weld_border_points(const std::vector<Vec3>& points,
                                const std::vector<std::array<std::size_t, 3>>& triangles,
                                std::vector<std::uint32_t>& representative) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(3 * triangles.size());
+  std::vector<std::array<std::uint32_t, 3>> mapped;
+  mapped.reserve(triangles.size());
   for (const auto& t : triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = representative[t[k]], b = representative[t[(k + 1) % 3]];
-      if (a != b) edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
+    mapped.push_back({representative[t[0]], representative[t[1]], representative[t[2]]});
+  const std::vector<EdgeUse> edges = sorted_edge_uses(mapped);
   std::vector<std::uint32_t> border;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
     if (j - i == 1) {
-      border.push_back(edges[i].first);
-      border.push_back(edges[i].second);
+      border.push_back(edges[i].lo);
+      border.push_back(edges[i].hi);
     }
     i = j;
   }
@@ -463,24 +452,15 @@ struct PinchedVertex {
 PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
   const std::size_t corners = 3 * mesh.triangles.size();
   UnionFind fan(corners);  // corners of one fan around their vertex
-  struct Half {
-    std::uint32_t lo, hi, corner_lo, corner_hi;  // the triangle's corners at lo and hi
+  // The triangle's corner at the edge's lower (at_lo) or higher vertex.
+  auto corner = [](const EdgeUse& e, bool at_lo) {
+    return 3 * e.triangle + (e.forward == at_lo ? e.corner : (e.corner + 1) % 3);
   };
-  std::vector<Half> halves;
-  halves.reserve(corners);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
-      const std::uint32_t ca = 3 * t + k, cb = 3 * t + (k + 1) % 3;
-      halves.push_back(a < b ? Half{a, b, ca, cb} : Half{b, a, cb, ca});
-    }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
-    return std::tie(x.lo, x.hi, x.corner_lo) < std::tie(y.lo, y.hi, y.corner_lo);
-  });
+  const std::vector<EdgeUse> halves = sorted_edge_uses(mesh.triangles);
   for (std::size_t i = 0; i + 1 < halves.size(); ++i)
     if (halves[i].lo == halves[i + 1].lo && halves[i].hi == halves[i + 1].hi) {
-      fan.unite(halves[i].corner_lo, halves[i + 1].corner_lo);
-      fan.unite(halves[i].corner_hi, halves[i + 1].corner_hi);
+      fan.unite(corner(halves[i], true), corner(halves[i + 1], true));
+      fan.unite(corner(halves[i], false), corner(halves[i + 1], false));
     }
   PinchedVertex out;
   // The fan (root corner) that keeps each vertex, and the copies of the others.

@@ -263,36 +263,18 @@ struct Snapshot {
 // orients each component to agree, by area-weighted majority, with the surface normals at
 // the ball centres. Only for a manifold facet set (every edge in at most two facets).
 void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedFacet>& facets) {
-  struct Half {
-    std::uint32_t lo, hi, facet;
-    bool operator<(const Half& o) const {
-      return std::tie(lo, hi, facet) < std::tie(o.lo, o.hi, o.facet);
-    }
-  };
-  std::vector<Half> halves;
-  halves.reserve(facets.size() * 3);
-  for (std::uint32_t f = 0; f < facets.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
-      halves.push_back({std::min(a, b), std::max(a, b), f});
-    }
-  std::sort(halves.begin(), halves.end());
-  // Neighbours across each edge (manifold: at most one).
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  triangles.reserve(facets.size());
+  for (const ExtractedFacet& f : facets) triangles.push_back(f.v);
+  const std::vector<EdgeUse> halves = sorted_edge_uses(triangles);
+  // Neighbours across each edge (manifold: at most one), by edge slot (the edge's corner).
   std::vector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
-  auto edge_slot = [&](std::uint32_t f, std::uint32_t lo, std::uint32_t hi) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = facets[f].v[k], b = facets[f].v[(k + 1) % 3];
-      if (std::min(a, b) == lo && std::max(a, b) == hi) return k;
-    }
-    return -1;
-  };
   for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
     if (halves[i].lo != halves[i + 1].lo || halves[i].hi != halves[i + 1].hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == halves[i].lo && halves[i + 2].hi == halves[i].hi)
       return;  // non-manifold edge: leave the per-facet orientation as it is
-    const std::uint32_t f = halves[i].facet, g = halves[i + 1].facet;
-    across[f][edge_slot(f, halves[i].lo, halves[i].hi)] = g;
-    across[g][edge_slot(g, halves[i].lo, halves[i].hi)] = f;
+    across[halves[i].triangle][halves[i].corner] = halves[i + 1].triangle;
+    across[halves[i + 1].triangle][halves[i + 1].corner] = halves[i].triangle;
   }
   // Directed edge a->b in facet f?
   auto has_directed = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {

@@ -28,22 +28,8 @@ constexpr double kMaxHoleAreaFraction = 0.05;
 // triangles had. Returns the number of triangles turned.
 // \throws InvalidInputError when a patch cannot be oriented (a Moebius-like band).
 std::size_t orient_consistently(TriangleMesh& mesh) {
-  struct Half {
-    std::uint32_t lo, hi, triangle;
-    bool forward;  // the triangle runs lo -> hi
-    bool operator<(const Half& o) const {
-      return std::tie(lo, hi, triangle) < std::tie(o.lo, o.hi, o.triangle);
-    }
-  };
   const std::size_t nt = mesh.triangles.size();
-  std::vector<Half> halves;
-  halves.reserve(3 * nt);
-  for (std::uint32_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
-      halves.push_back({std::min(a, b), std::max(a, b), t, a < b});
-    }
-  std::sort(halves.begin(), halves.end());
+  const std::vector<EdgeUse> halves = sorted_edge_uses(mesh.triangles);
   // Neighbours across edges of exactly two triangles, with whether they agree.
   struct Link {
     std::uint32_t other;

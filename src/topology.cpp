@@ -13,37 +13,9 @@
 namespace rdmesh {
 namespace {
 
-// One directed edge of a triangle: (lo, hi) with `forward` telling whether the triangle
-// traverses it lo -> hi.
-struct HalfEdge {
-  std::uint32_t lo, hi, triangle;
-  bool forward;
-  bool operator<(const HalfEdge& o) const {
-    if (lo != o.lo) return lo < o.lo;
-    if (hi != o.hi) return hi < o.hi;
-    return triangle < o.triangle;
-  }
-};
-
-std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh) {
-  std::vector<HalfEdge> edges;
-  edges.reserve(mesh.triangles.size() * 3);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& tri = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = tri[k];
-      const std::uint32_t b = tri[(k + 1) % 3];
-      if (a == b) continue;  // collapsed edge: not an edge
-      edges.push_back({std::min(a, b), std::max(a, b), t, a < b});
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  return edges;
-}
-
 // Labels triangles by edge-connected component, numbered in order of first triangle.
 std::vector<std::uint32_t> label_components(const TriangleMesh& mesh,
-                                            const std::vector<HalfEdge>& edges) {
+                                            const std::vector<EdgeUse>& edges) {
   UnionFind uf(mesh.triangles.size());
   for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
     if (edges[i].lo == edges[i + 1].lo && edges[i].hi == edges[i + 1].hi)
@@ -71,55 +43,75 @@ void check_indices(const TriangleMesh& mesh) {
                                 static_cast<std::int64_t>(t), v);
 }
 
-// Number of vertices whose incident triangles do not form a single fan (edge-connected
-// around the vertex), plus interior-looking vertices whose fan does not close.
-std::size_t count_non_manifold_vertices(const TriangleMesh& mesh) {
-  const std::size_t nv = mesh.vertices.size();
-  std::vector<std::uint32_t> start(nv + 1, 0);
-  for (const auto& tri : mesh.triangles)
-    for (std::uint32_t v : tri) ++start[v + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<std::uint32_t> incident(start.back());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t v : mesh.triangles[t]) incident[fill[v]++] = t;
-
-  std::size_t bad = 0;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> spokes;  // (other vertex, local tri)
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    const std::uint32_t b = start[v];
-    const std::uint32_t e = start[v + 1];
-    if (b == e) continue;
-    spokes.clear();
-    for (std::uint32_t i = b; i < e; ++i) {
-      const auto& tri = mesh.triangles[incident[i]];
-      for (std::uint32_t w : tri)
-        if (w != v) spokes.emplace_back(w, i - b);
+// Number of vertices whose incident triangles do not form a single fan: the corners at a
+// vertex are joined across every edge whose uses they bound (all the uses of an edge, so an
+// edge of three or more triangles joins them all), and a vertex with more than one class of
+// corners is counted. Collapsed edges join nothing.
+std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, const std::vector<EdgeUse>& edges) {
+  UnionFind fan(3 * mesh.triangles.size());
+  auto corner_at = [](const EdgeUse& e, bool at_lo) {
+    const std::uint32_t next = (e.corner + 1) % 3;
+    return 3 * e.triangle + (e.forward == at_lo ? e.corner : next);
+  };
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    for (; j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi; ++j) {
+      fan.unite(corner_at(edges[i], true), corner_at(edges[j], true));
+      fan.unite(corner_at(edges[i], false), corner_at(edges[j], false));
     }
-    std::sort(spokes.begin(), spokes.end());
-    UnionFind uf(e - b);
-    for (std::size_t k = 0; k + 1 < spokes.size(); ++k)
-      if (spokes[k].first == spokes[k + 1].first) uf.unite(spokes[k].second, spokes[k + 1].second);
-    std::size_t fans = 0;
-    for (std::uint32_t i = 0; i < e - b; ++i)
-      if (uf.find(i) == i) ++fans;
-    if (fans > 1) ++bad;
+    i = j;
   }
+  std::vector<std::uint8_t> fans(mesh.vertices.size(), 0);
+  std::size_t bad = 0;
+  for (std::uint32_t c = 0; c < fan.parent.size(); ++c)
+    if (fan.find(c) == c && ++fans[mesh.triangles[c / 3][c % 3]] == 2) ++bad;
   return bad;
 }
 
 }  // namespace
 
+std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  std::uint32_t top = 0;
+  for (const auto& tri : triangles) top = std::max({top, tri[0], tri[1], tri[2]});
+  // Counting sort by the lower vertex; each bucket is filled in (triangle, corner) order, so
+  // a stable sort by the higher vertex inside it gives the full order.
+  std::vector<std::uint32_t> start(triangles.empty() ? 1 : std::size_t{top} + 2, 0);
+  for (const auto& tri : triangles)
+    for (int k = 0; k < 3; ++k)
+      if (tri[k] != tri[(k + 1) % 3]) ++start[std::min(tri[k], tri[(k + 1) % 3]) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<EdgeUse> uses(start.back());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::uint32_t t = 0; t < triangles.size(); ++t)
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      const std::uint32_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
+      if (a == b) continue;  // collapsed edge: not an edge
+      uses[fill[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), t, k, a < b};
+    }
+  auto by_hi = [](const EdgeUse& x, const EdgeUse& y) { return x.hi < y.hi; };
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) {
+    EdgeUse* b = uses.data() + start[v];
+    EdgeUse* e = uses.data() + start[v + 1];
+    if (e - b > 32) {
+      std::stable_sort(b, e, by_hi);
+      continue;
+    }
+    for (EdgeUse* i = b + 1; i < e; ++i)  // insertion sort: stable, fast on a vertex's few edges
+      for (EdgeUse* j = i; j > b && by_hi(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
+  }
+  return uses;
+}
+
 std::vector<std::uint32_t> component_ids(const TriangleMesh& mesh) {
   check_indices(mesh);
-  return label_components(mesh, sorted_half_edges(mesh));
+  return label_components(mesh, sorted_edge_uses(mesh.triangles));
 }
 
 MeshTopology analyze_topology(const TriangleMesh& mesh) {
   check_indices(mesh);
   MeshTopology topo;
   topo.triangles = mesh.triangles.size();
-  const std::vector<HalfEdge> edges = sorted_half_edges(mesh);
+  const std::vector<EdgeUse> edges = sorted_edge_uses(mesh.triangles);
   const std::vector<std::uint32_t> label = label_components(mesh, edges);
   const std::uint32_t ncomp =
       label.empty() ? 0 : *std::max_element(label.begin(), label.end()) + 1;
@@ -155,20 +147,23 @@ MeshTopology analyze_topology(const TriangleMesh& mesh) {
   }
 
   // Vertices per component: a vertex belongs to the component of its triangles (a vertex
-  // shared by two components is a non-manifold vertex and is counted in both).
+  // shared by two components is a non-manifold vertex and is counted in both). Triangles are
+  // visited component by component (counting sort by label), a vertex stamped with the last
+  // component that counted it.
+  std::vector<std::uint32_t> first(ncomp + 1, 0);
+  for (std::uint32_t l : label) ++first[l + 1];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  std::vector<std::uint32_t> by_component(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) by_component[first[label[t]]++] = t;
   std::vector<std::uint32_t> seen(mesh.vertices.size(), UINT32_MAX);
-  std::vector<std::vector<std::uint32_t>> comp_vertices(ncomp);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t v : mesh.triangles[t]) comp_vertices[label[t]].push_back(v);
   std::size_t used = 0;
-  for (std::uint32_t k = 0; k < ncomp; ++k) {
-    auto& vs = comp_vertices[k];
-    std::sort(vs.begin(), vs.end());
-    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
-    topo.components[k].vertices = vs.size();
-    for (std::uint32_t v : vs) {
+  for (std::uint32_t t : by_component) {
+    const std::uint32_t k = label[t];
+    for (std::uint32_t v : mesh.triangles[t]) {
+      if (seen[v] == k) continue;
       if (seen[v] == UINT32_MAX) ++used;
       seen[v] = k;
+      ++topo.components[k].vertices;
     }
   }
   topo.vertices = used;
@@ -176,7 +171,7 @@ MeshTopology analyze_topology(const TriangleMesh& mesh) {
   for (ComponentTopology& c : topo.components)
     c.euler_characteristic = static_cast<int>(c.vertices) - static_cast<int>(c.edges) +
                              static_cast<int>(c.triangles);
-  topo.non_manifold_vertices = count_non_manifold_vertices(mesh);
+  topo.non_manifold_vertices = count_non_manifold_vertices(mesh, edges);
   return topo;
 }
 

@@ -59,7 +59,20 @@ struct MeshTopology {
   std::vector<int> sorted_genera() const;
 };
 
-/// Computes the topology summary. Linear time, hash-free (sorting of edges).
+/// One use of an undirected edge by a triangle.
+struct EdgeUse {
+  std::uint32_t lo, hi;    ///< the edge's vertex ids, lo < hi
+  std::uint32_t triangle;  ///< the triangle using it
+  std::uint32_t corner;    ///< the edge runs from the triangle's corner `corner` to the next
+  bool forward;            ///< the triangle runs lo -> hi
+};
+
+/// Every use of an edge by the triangles (collapsed edges, a == b, are skipped), ordered by
+/// (lo, hi, triangle, corner): the uses of one edge are consecutive. Linear time (counting
+/// sort by the lower vertex), no hashing, so the order never depends on memory layout.
+std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t, 3>>& triangles);
+
+/// Computes the topology summary. Linear time, hash-free (counting sort of the edges).
 /// \pre every index in `mesh.triangles` is < `mesh.vertices.size()`.
 MeshTopology analyze_topology(const TriangleMesh& mesh);
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -121,15 +122,26 @@ std::vector<Vec3> farthest_point_initial_points(const TriangleMesh& mesh,
   if (per_component == 0 || mesh.triangles.empty()) return points;
   const std::vector<std::uint32_t> component = component_ids(mesh);
   const std::uint32_t count = *std::max_element(component.begin(), component.end()) + 1;
-  std::vector<std::vector<std::uint32_t>> members(count);
+  // The vertices of each component in ascending id order (a vertex of several components,
+  // a pinched one, in each): the components of each vertex's triangles, vertex by vertex.
+  std::vector<std::uint32_t> first(mesh.vertices.size() + 1, 0);
+  for (const auto& tri : mesh.triangles)
+    for (std::uint32_t v : tri) ++first[v + 1];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  std::vector<std::uint32_t> corner_component(first.back());
+  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
   for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t v : mesh.triangles[t]) members[component[t]].push_back(v);
+    for (std::uint32_t v : mesh.triangles[t]) corner_component[fill[v]++] = component[t];
+  std::vector<std::vector<std::uint32_t>> members(count);
+  for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v)
+    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i) {
+      std::vector<std::uint32_t>& m = members[corner_component[i]];
+      if (m.empty() || m.back() != v) m.push_back(v);
+    }
 
   std::vector<double> nearest2;
   for (std::uint32_t k = 0; k < count; ++k) {
-    std::vector<std::uint32_t>& verts = members[k];
-    std::sort(verts.begin(), verts.end());
-    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    const std::vector<std::uint32_t>& verts = members[k];
     // One generator per component, so adding a component does not move the others' points.
     // The golden-ratio constant spreads consecutive component ids over the seed space.
     std::mt19937_64 rng(seed + 0x9E3779B97F4A7C15ull * (k + 1));
@@ -362,23 +374,10 @@ MeshOracleBase::MeshOracleBase(TriangleMesh mesh, const std::string& who)
 
 void MeshOracleBase::find_sharp_creases() {
   // Edges of exactly two triangles whose normals are more than 90 degrees apart.
-  struct Half {
-    std::uint32_t lo, hi, triangle;
-    bool operator<(const Half& o) const {
-      return std::tie(lo, hi, triangle) < std::tie(o.lo, o.hi, o.triangle);
-    }
-  };
-  std::vector<Half> halves;
-  halves.reserve(3 * mesh_.triangles.size());
-  for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh_.triangles[t][k], b = mesh_.triangles[t][(k + 1) % 3];
-      halves.push_back({std::min(a, b), std::max(a, b), t});
-    }
-  std::sort(halves.begin(), halves.end());
+  const std::vector<EdgeUse> halves = sorted_edge_uses(mesh_.triangles);
   for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
-    const Half& x = halves[i];
-    const Half& y = halves[i + 1];
+    const EdgeUse& x = halves[i];
+    const EdgeUse& y = halves[i + 1];
     if (x.lo != y.lo || x.hi != y.hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi) continue;
     if (dot(normals_[x.triangle], normals_[y.triangle]) >= 0.0) continue;

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <tuple>
 #include <vector>
 
 #include "rdmesh/errors.h"
@@ -357,6 +359,60 @@ TEST(TopologyDefects, EmptyMeshHasNoComponents) {
   EXPECT_EQ(topo.components.size(), 0u);
   EXPECT_EQ(topo.total_genus(), 0);
   EXPECT_TRUE(component_ids(TriangleMesh{}).empty());
+}
+
+// ---------------------------------------------------------------------------------------
+// sorted_edge_uses: the counting sort against a comparison sort of the same uses.
+
+TEST(EdgeUses, OrderAndFieldsMatchAComparisonSort) {
+  std::mt19937 rng(7);
+  for (int round = 0; round < 20; ++round) {
+    // Few vertices and many triangles: high valences (buckets over the insertion-sort
+    // size), repeated edges, and collapsed edges (a == b), which are not edges.
+    const std::uint32_t nv = 3 + rng() % (round < 10 ? 8 : 200);
+    std::vector<std::array<std::uint32_t, 3>> tris(50 + rng() % 400);
+    for (auto& t : tris)
+      for (auto& v : t) v = rng() % nv;
+    std::vector<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>> want;
+    for (std::uint32_t t = 0; t < tris.size(); ++t)
+      for (std::uint32_t k = 0; k < 3; ++k) {
+        const std::uint32_t a = tris[t][k], b = tris[t][(k + 1) % 3];
+        if (a != b) want.emplace_back(std::min(a, b), std::max(a, b), t, k);
+      }
+    std::sort(want.begin(), want.end());
+    const std::vector<EdgeUse> got = sorted_edge_uses(tris);
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      const EdgeUse& e = got[i];
+      ASSERT_EQ(std::make_tuple(e.lo, e.hi, e.triangle, e.corner), want[i]) << "use " << i;
+      EXPECT_EQ(e.forward, tris[e.triangle][e.corner] == e.lo);
+      EXPECT_EQ(tris[e.triangle][(e.corner + 1) % 3], e.forward ? e.hi : e.lo);
+    }
+  }
+  EXPECT_TRUE(sorted_edge_uses({}).empty());
+}
+
+TEST(TopologyDefects, TwoWideFansOnOneVertexMakeOneNonManifoldVertex) {
+  // Two discs of 40 triangles each around vertex 0 (open fans, so each alone is a border
+  // vertex, which is manifold), joined only at vertex 0.
+  TriangleMesh m;
+  m.vertices.push_back({0, 0, 0});
+  for (int disc = 0; disc < 2; ++disc) {
+    const auto first = static_cast<std::uint32_t>(m.vertices.size());
+    for (int i = 0; i <= 40; ++i) {
+      const double a = 0.9 * std::numbers::pi * i / 40.0 + disc * std::numbers::pi;
+      m.vertices.push_back({std::cos(a), std::sin(a), 0.0});
+    }
+    for (std::uint32_t i = 0; i < 40; ++i) m.triangles.push_back({0, first + i, first + i + 1});
+  }
+  MeshTopology topo = analyze_topology(m);
+  EXPECT_EQ(topo.non_manifold_vertices, 1u);
+  EXPECT_EQ(topo.components.size(), 2u);
+  EXPECT_EQ(topo.border_edges, 84u);
+  m.triangles.resize(40);  // one disc: its centre is a border vertex of one fan
+  topo = analyze_topology(m);
+  EXPECT_EQ(topo.non_manifold_vertices, 0u);
+  EXPECT_EQ(topo.components[0].vertices, 42u);
 }
 
 }  // namespace
