@@ -92,13 +92,24 @@ bool pierces(const Point& p, const Point& q, const Point& a, const Point& b, con
   return s1 != CGAL::COPLANAR && s1 == s2 && s2 == s3;
 }
 
-// Whether an edge of one triangle passes through the interior of the other.
+// Whether an edge of one triangle passes through the interior of the other. An edge with an
+// end at a corner of the other triangle (by index) has that end on the triangle's plane, so it
+// does not pierce it: skipped without a predicate. This matters for speed, not for the
+// answer: the orientation of a point on the plane is exactly zero, which the floating-point
+// filter cannot certify, and neighbours in a mesh share corners, so without the skip most
+// candidate pairs went to exact arithmetic.
 bool triangles_cross(const std::array<std::uint32_t, 3>& a, const std::array<std::uint32_t, 3>& b,
                      const std::vector<Point>& p) {
-  for (int k = 0; k < 3; ++k) {
-    if (pierces(p[a[k]], p[a[(k + 1) % 3]], p[b[0]], p[b[1]], p[b[2]])) return true;
-    if (pierces(p[b[k]], p[b[(k + 1) % 3]], p[a[0]], p[a[1]], p[a[2]])) return true;
-  }
+  auto corner_of = [](const std::array<std::uint32_t, 3>& t, std::uint32_t v) {
+    return t[0] == v || t[1] == v || t[2] == v;
+  };
+  auto edge_pierces = [&](const std::array<std::uint32_t, 3>& s, int k,
+                          const std::array<std::uint32_t, 3>& t) {
+    const std::uint32_t u = s[k], w = s[(k + 1) % 3];
+    return !corner_of(t, u) && !corner_of(t, w) && pierces(p[u], p[w], p[t[0]], p[t[1]], p[t[2]]);
+  };
+  for (int k = 0; k < 3; ++k)
+    if (edge_pierces(a, k, b) || edge_pierces(b, k, a)) return true;
   return false;
 }
 

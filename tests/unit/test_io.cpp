@@ -996,6 +996,14 @@ TEST(ExactCrossing, SheetsThroughEachOtherCrossTouchingDoesNot) {
   t.vertices[4] = {0.6, 0.6, 1};
   t.vertices[5] = {3, 3, 1};
   EXPECT_TRUE(find_crossing(t).has_value());
+  // Triangles sharing a corner (by index): the edges at that corner cannot pierce, the edge
+  // opposite it can.
+  TriangleMesh fan;
+  fan.vertices = {{0, 0, 0}, {4, 0, 0}, {0, 4, 0}, {1, 1, -1}, {1, 1, 1}};
+  fan.triangles = {{0, 1, 2}, {0, 3, 4}};
+  EXPECT_TRUE(find_crossing(fan).has_value());
+  fan.vertices[3] = {1, 1, 0.5};  // the opposite edge now stays above the first triangle
+  EXPECT_FALSE(find_crossing(fan).has_value());
 }
 
 // An icosphere and its copy shifted along x meet without any edge piercing a triangle's
