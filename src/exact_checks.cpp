@@ -13,10 +13,12 @@
 #include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
 #include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
 #include <CGAL/box_intersection_d.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <atomic>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -122,8 +124,10 @@ std::vector<Point> cgal_points(const TriangleMesh& mesh) {
 }
 
 // Calls pair(i, j) for every two non-degenerate triangles whose bounding boxes meet (CGAL's
-// box intersection), and degenerate(t) for each degenerate one.
-template <class Pair, class Degenerate>
+// box intersection), and degenerate(t) for each degenerate one. With CGAL::Parallel_tag the
+// box intersection runs on TBB's threads and calls pair concurrently (degenerate is called
+// before it starts, on the calling thread).
+template <class Concurrency = CGAL::Sequential_tag, class Pair, class Degenerate>
 void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& points, Pair&& pair,
                        Degenerate&& degenerate) {
   std::vector<Box> boxes;
@@ -142,35 +146,46 @@ void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& point
   std::vector<const Box*> box_pointers;
   box_pointers.reserve(boxes.size());
   for (const Box& b : boxes) box_pointers.push_back(&b);
-  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(
+  CGAL::box_self_intersection_d<Concurrency>(
       box_pointers.begin(), box_pointers.end(),
       [&](const Box* x, const Box* y) { pair(x->info(), y->info()); });
 }
 
 // The smallest pair that `meet` accepts (meet(pair, points): do these two triangles meet in
 // the caller's sense). A degenerate triangle t counts as (t, t), as in CGAL, when
-// `degenerate_counts`.
+// `degenerate_counts`. The candidates are tested on every thread TBB allows (the command
+// line's --threads): the answer is the smallest accepted pair, whatever the order in which
+// the box intersection reports candidates or the threads test them.
 template <class Meet>
 std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degenerate_counts,
                                           Meet meet) {
   const std::vector<Point> points = cgal_points(mesh);
-  // The answer is the smallest pair, so that it does not depend on the order in which the box
-  // intersection reports candidates.
-  std::optional<Pair> best;
-  auto offer = [&](Pair pair) {
-    if (!best || pair < *best) best = pair;
+  // The best pair so far as (first << 32 | second), which orders like the pair.
+  constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
+  std::atomic<std::uint64_t> best{kNone};
+  auto key = [](std::uint32_t i, std::uint32_t j) { return std::uint64_t{i} << 32 | j; };
+  auto offer = [&](std::uint64_t k) {
+    std::uint64_t current = best.load(std::memory_order_relaxed);
+    while (k < current && !best.compare_exchange_weak(current, k, std::memory_order_relaxed)) {
+    }
   };
-  for_each_box_pair(
-      mesh, points,
-      [&](std::uint32_t i, std::uint32_t j) {
-        const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
-        if (best && !(pair < *best)) return;  // cannot improve the answer: skip the exact test
-        if (meet(pair, points)) offer(pair);
-      },
-      [&](std::uint32_t t) {
-        if (degenerate_counts) offer({t, t});
-      });
-  return best;
+  auto candidate = [&](std::uint32_t i, std::uint32_t j) {
+    const Pair pair = i < j ? Pair{i, j} : Pair{j, i};
+    const std::uint64_t k = key(pair.first, pair.second);
+    // A pair not below the best cannot improve the answer: skip the exact test.
+    if (k >= best.load(std::memory_order_relaxed)) return;
+    if (meet(pair, points)) offer(k);
+  };
+  auto degenerate = [&](std::uint32_t t) {
+    if (degenerate_counts) offer(key(t, t));
+  };
+  if (tbb::this_task_arena::max_concurrency() > 1)
+    for_each_box_pair<CGAL::Parallel_tag>(mesh, points, candidate, degenerate);
+  else
+    for_each_box_pair(mesh, points, candidate, degenerate);
+  const std::uint64_t found = best.load();
+  if (found == kNone) return std::nullopt;
+  return Pair{static_cast<std::uint32_t>(found >> 32), static_cast<std::uint32_t>(found)};
 }
 
 }  // namespace

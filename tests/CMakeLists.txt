@@ -25,7 +25,7 @@ add_executable(rdmesh_unit_tests
   fuzz/fuzz_targets.cpp
   unit/test_export.cpp
 )
-target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib GTest::gtest_main)
+target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib GTest::gtest_main TBB::tbb)
 target_compile_definitions(rdmesh_unit_tests PRIVATE
   RDMESH_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 # The dual-edge unit tests look at the refiner through an internal header.

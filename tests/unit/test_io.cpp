@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <bit>
@@ -16,6 +17,7 @@
 #include <iostream>
 #include <numbers>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -1045,6 +1047,30 @@ TEST(ExactSelfIntersection, AnswerIsTheSmallestPairWhateverTheOrder) {
     const auto pair = find_self_intersection(m);
     ASSERT_TRUE(pair);
     EXPECT_EQ(pair, brute_force(m)) << "reversed " << reversed;
+  }
+}
+
+TEST(ExactSelfIntersection, SameSmallestPairOnOneThreadAndOnTwo) {
+  // Randomly placed tetrahedra, many of them overlapping: with two threads the candidate
+  // pairs are tested concurrently, and the answer must still be the smallest pair.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> at(0.0, 3.0);
+  for (int round = 0; round < 4; ++round) {
+    TriangleMesh m;
+    for (int k = 0; k < 30; ++k) m = concatenate(m, tetrahedron({at(rng), at(rng), at(rng)}));
+    std::vector<std::uint32_t> group(m.triangles.size());
+    for (std::size_t t = 0; t < group.size(); ++t) group[t] = static_cast<std::uint32_t>(t / 4);
+    std::optional<std::pair<std::uint32_t, std::uint32_t>> one[3], two[3];
+    for (int threads : {1, 2}) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      auto& out = threads == 1 ? one : two;
+      out[0] = find_self_intersection(m);
+      out[1] = find_crossing(m);
+      out[2] = find_crossing_or_contact_between_groups(m, group);
+    }
+    ASSERT_TRUE(one[0]) << "round " << round;
+    EXPECT_EQ(one[0], brute_force(m)) << "round " << round;
+    for (int q = 0; q < 3; ++q) EXPECT_EQ(one[q], two[q]) << "round " << round << " query " << q;
   }
 }
 
