@@ -149,7 +149,8 @@ void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& point
   // Below this many boxes the box intersection scans instead of splitting further. CGAL's
   // default (10) spent most of the time splitting: on 1.42M triangles of a perturbed
   // subdivided elephant the crossing check took 16.8 s with it, 11.0 s with 100, 6.1 s with
-  // 1000, 5.2 s with 3000; on the shared meshes (1k-13k triangles) 1000 was the fastest too.
+  // 1000, 5.2 s with 3000; on elephant, fandisk and bones (4k-13k triangles) 1000 was the
+  // fastest too.
   constexpr std::ptrdiff_t kScanBelow = 1000;
   CGAL::box_self_intersection_d<Concurrency>(
       box_pointers.begin(), box_pointers.end(),

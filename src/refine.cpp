@@ -204,15 +204,18 @@ struct Badness {
   Reason reason = Reason::Size;
 };
 
+// 48 bytes (the field order avoids padding): the heap's sift-down touches a few entries per
+// level, and smaller entries miss the cache less.
 struct QueueEntry {
   double priority;
-  std::array<std::uint32_t, 3> ids;
   Cell_handle cell;
-  int index;
   std::uint64_t generation;
   double sq_radius;
+  std::array<std::uint32_t, 3> ids;
+  std::uint8_t index;     // the facet's index in `cell`, 0..3
   bool topology = false;  // queued by the topology repair, not by a criterion
 };
+static_assert(sizeof(QueueEntry) <= 48);
 
 // Max-heap on priority; ties broken by vertex ids, so the order never depends on addresses.
 struct QueueOrder {
@@ -550,7 +553,7 @@ class Refiner {
       i = n->index(c);
       c = n;
     }
-    queue_.push({priority, ids, c, i, c->generation, sq_radius, topology});
+    queue_.push({priority, c, c->generation, sq_radius, ids, static_cast<std::uint8_t>(i), topology});
   }
 
   // Registers a vertex just inserted into the hole whose outer side hole_ lists: names it
