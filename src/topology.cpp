@@ -61,7 +61,7 @@ std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, const std::vec
     }
     i = j;
   }
-  std::vector<std::uint8_t> fans(mesh.vertices.size(), 0);
+  std::vector<std::uint32_t> fans(mesh.vertices.size(), 0);
   std::size_t bad = 0;
   for (std::uint32_t c = 0; c < fan.parent.size(); ++c)
     if (fan.find(c) == c && ++fans[mesh.triangles[c / 3][c % 3]] == 2) ++bad;
