@@ -452,15 +452,11 @@ struct PinchedVertex {
 PinchedVertex find_pinched_vertices(TriangleMesh& mesh, bool split) {
   const std::size_t corners = 3 * mesh.triangles.size();
   UnionFind fan(corners);  // corners of one fan around their vertex
-  // The triangle's corner at the edge's lower (at_lo) or higher vertex.
-  auto corner = [](const EdgeUse& e, bool at_lo) {
-    return 3 * e.triangle + (e.forward == at_lo ? e.corner : (e.corner + 1) % 3);
-  };
   const std::vector<EdgeUse> halves = sorted_edge_uses(mesh.triangles);
   for (std::size_t i = 0; i + 1 < halves.size(); ++i)
     if (halves[i].lo == halves[i + 1].lo && halves[i].hi == halves[i + 1].hi) {
-      fan.unite(corner(halves[i], true), corner(halves[i + 1], true));
-      fan.unite(corner(halves[i], false), corner(halves[i + 1], false));
+      fan.unite(halves[i].corner_at(true), halves[i + 1].corner_at(true));
+      fan.unite(halves[i].corner_at(false), halves[i + 1].corner_at(false));
     }
   PinchedVertex out;
   // The fan (root corner) that keeps each vertex, and the copies of the others.
@@ -669,8 +665,12 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
 
   // 7. Pinched vertices: the triangles around a vertex must form one fan. Where two parts of
   // the surface share only a point, the plain mode refuses; the solid mode gives each fan
-  // its own copy of the point (the parts then touch there, as two components).
-  const PinchedVertex pinched = find_pinched_vertices(mesh, options.solid);
+  // its own copy of the point (the parts then touch there, as two components). The topology
+  // above counted them (its non-manifold vertices, the edges being manifold by now): the
+  // second pairing of the edges is done only when there is one.
+  const PinchedVertex pinched = topology.non_manifold_vertices > 0
+                                    ? find_pinched_vertices(mesh, options.solid)
+                                    : PinchedVertex{};
   if (pinched.count > 0 && !options.solid)
     throw InvalidInputError(
         "vertex " + std::to_string(original_of[pinched.example]) + " is pinched: the triangles "

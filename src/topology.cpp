@@ -49,15 +49,11 @@ void check_indices(const TriangleMesh& mesh) {
 // corners is counted. Collapsed edges join nothing.
 std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, const std::vector<EdgeUse>& edges) {
   UnionFind fan(3 * mesh.triangles.size());
-  auto corner_at = [](const EdgeUse& e, bool at_lo) {
-    const std::uint32_t next = (e.corner + 1) % 3;
-    return 3 * e.triangle + (e.forward == at_lo ? e.corner : next);
-  };
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
     for (; j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi; ++j) {
-      fan.unite(corner_at(edges[i], true), corner_at(edges[j], true));
-      fan.unite(corner_at(edges[i], false), corner_at(edges[j], false));
+      fan.unite(edges[i].corner_at(true), edges[j].corner_at(true));
+      fan.unite(edges[i].corner_at(false), edges[j].corner_at(false));
     }
     i = j;
   }

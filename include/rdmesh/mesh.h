@@ -65,6 +65,11 @@ struct EdgeUse {
   std::uint32_t triangle;  ///< the triangle using it
   std::uint32_t corner;    ///< the edge runs from the triangle's corner `corner` to the next
   bool forward;            ///< the triangle runs lo -> hi
+  /// The triangle's corner (3 × triangle + local index) at the edge's `lo` end (at_lo) or
+  /// at its `hi` end.
+  std::uint32_t corner_at(bool at_lo) const {
+    return 3 * triangle + (forward == at_lo ? corner : (corner + 1) % 3);
+  }
 };
 
 /// Every use of an edge by the triangles (collapsed edges, a == b, are skipped), ordered by

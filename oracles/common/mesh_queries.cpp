@@ -9,7 +9,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -124,18 +123,11 @@ std::vector<Vec3> farthest_point_initial_points(const TriangleMesh& mesh,
   const std::uint32_t count = *std::max_element(component.begin(), component.end()) + 1;
   // The vertices of each component in ascending id order (a vertex of several components,
   // a pinched one, in each): the components of each vertex's triangles, vertex by vertex.
-  std::vector<std::uint32_t> first(mesh.vertices.size() + 1, 0);
-  for (const auto& tri : mesh.triangles)
-    for (std::uint32_t v : tri) ++first[v + 1];
-  std::partial_sum(first.begin(), first.end(), first.begin());
-  std::vector<std::uint32_t> corner_component(first.back());
-  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t v : mesh.triangles[t]) corner_component[fill[v]++] = component[t];
+  const VertexTriangles around = vertex_triangles(mesh);
   std::vector<std::vector<std::uint32_t>> members(count);
   for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v)
-    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i) {
-      std::vector<std::uint32_t>& m = members[corner_component[i]];
+    for (std::uint32_t i = around.offsets[v]; i < around.offsets[v + 1]; ++i) {
+      std::vector<std::uint32_t>& m = members[component[around.triangles[i]]];
       if (m.empty() || m.back() != v) m.push_back(v);
     }
 
