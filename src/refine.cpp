@@ -14,6 +14,9 @@
 #include <CGAL/Mpzf.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -194,6 +197,7 @@ struct DualResult {
   double sq_radius = -1.0;
   Vec3 normal;         // surface normal at `center`
   std::size_t hits = 0;
+  bool queried = false;  // the dual met the box and the oracle was asked
 };
 
 enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Mirror };
@@ -243,6 +247,43 @@ bool clip_line(const Vec3& origin, const Vec3& dir, const Box3& box, double& lo,
   }
   return true;
 }
+
+// A set of cells for walks that must not mark the triangulation (several threads walk at
+// once): open addressing on the address, cleared by forgetting the slots used.
+class CellSet {
+ public:
+  void clear() {
+    for (const std::size_t k : used_) keys_[k] = nullptr;
+    used_.clear();
+    if (keys_.empty()) grow(256);
+  }
+  // True when c was not in the set.
+  bool insert(const void* c) {
+    if (2 * (used_.size() + 1) > keys_.size()) grow(2 * keys_.size());
+    std::size_t k = slot(c);
+    for (; keys_[k] != nullptr; k = (k + 1) & mask_)
+      if (keys_[k] == c) return false;
+    keys_[k] = c;
+    used_.push_back(k);
+    return true;
+  }
+
+ private:
+  std::size_t slot(const void* c) const {
+    return (reinterpret_cast<std::uintptr_t>(c) * 0x9E3779B97F4A7C15ULL >> 20) & mask_;
+  }
+  void grow(std::size_t size) {
+    std::vector<const void*> old;
+    for (const std::size_t k : used_) old.push_back(keys_[k]);
+    keys_.assign(size, nullptr);
+    mask_ = size - 1;
+    used_.clear();
+    for (const void* c : old) insert(c);
+  }
+  std::vector<const void*> keys_;
+  std::vector<std::size_t> used_;
+  std::size_t mask_ = 0;
+};
 
 // --- extraction -------------------------------------------------------------------------
 
@@ -346,9 +387,13 @@ class Refiner {
 
   void run() {
     start_ = std::chrono::steady_clock::now();
+    const int threads = options_.threads > 0 ? options_.threads
+                                             : tbb::this_task_arena::max_concurrency();
+    if (threads > 1) arena_.emplace(threads);
     insert_initial_sample();
     timings_.initial_sample_s = elapsed();
     refine();
+    examine_pending();  // the facets of the last batch, whatever ended the refinement
     timings_.refinement_s = elapsed() - timings_.initial_sample_s;
   }
 
@@ -361,9 +406,13 @@ class Refiner {
  private:
   // --- geometry of facets and duals --------------------------------------------------
 
+  // The circumcentre stored by circumcenter(c), which must have been called.
+  static Vec3 cached_circumcenter(Cell_handle c) {
+    return {c->circumcenter_cache[0], c->circumcenter_cache[1], c->circumcenter_cache[2]};
+  }
+
   Vec3 circumcenter(Cell_handle c) {
-    if (c->circumcenter_valid)
-      return {c->circumcenter_cache[0], c->circumcenter_cache[1], c->circumcenter_cache[2]};
+    if (c->circumcenter_valid) return cached_circumcenter(c);
     // The vertices in id order: the same cell may come out of an insertion with its vertices
     // permuted (the permutation depends on where the conflict-zone walk started), and the
     // rounding of the formula must not depend on it, or the output would not be
@@ -425,14 +474,16 @@ class Refiner {
   // The dual of facet (c, i) clipped to the box, as a segment on the facet's axis (so that
   // every point of it is equidistant from the three vertices to rounding). False when the
   // dual misses the box.
-  bool dual_segment(Cell_handle c, int i, const FacetFrame& f, Segment3& seg) {
+  // The circumcentres of the finite cells among c and c->neighbor(i) must be cached
+  // (prepare_dual): this runs on several threads at once and writes nothing.
+  bool dual_segment(Cell_handle c, int i, const FacetFrame& f, Segment3& seg) const {
     const Cell_handle n = c->neighbor(i);
     const bool c_inf = dt_.is_infinite(c);
     const bool n_inf = dt_.is_infinite(n);
     if (!f.well_conditioned) {
       // No reliable axis: fall back on the raw segment between the circumcentres.
       if (c_inf || n_inf) return false;
-      Vec3 a = circumcenter(c), b = circumcenter(n);
+      Vec3 a = cached_circumcenter(c), b = cached_circumcenter(n);
       if (std::lexicographical_compare(&b.x, &b.x + 3, &a.x, &a.x + 3)) std::swap(a, b);
       double t0, t1;
       const Segment3 raw{a, b};
@@ -442,14 +493,14 @@ class Refiner {
     }
     double lo, hi;
     if (!c_inf && !n_inf) {
-      const double s1 = dot(circumcenter(c) - f.circumcenter, f.axis);
-      const double s2 = dot(circumcenter(n) - f.circumcenter, f.axis);
+      const double s1 = dot(cached_circumcenter(c) - f.circumcenter, f.axis);
+      const double s2 = dot(cached_circumcenter(n) - f.circumcenter, f.axis);
       lo = std::min(s1, s2);
       hi = std::max(s1, s2);
     } else {
       const Cell_handle fin = c_inf ? n : c;
       const int j = c_inf ? n->index(c) : i;
-      const double s0 = dot(circumcenter(fin) - f.circumcenter, f.axis);
+      const double s0 = dot(cached_circumcenter(fin) - f.circumcenter, f.axis);
       // The Voronoi ray leaves the finite cell's circumcentre away from its fourth vertex;
       // which side that is, is decided exactly.
       const CGAL::Orientation side = CGAL::orientation(f.v[0]->point(), f.v[1]->point(),
@@ -471,16 +522,31 @@ class Refiner {
     return true;
   }
 
+  void prepare_dual(Cell_handle c, int i) {
+    if (!dt_.is_infinite(c)) circumcenter(c);
+    const Cell_handle n = c->neighbor(i);
+    if (!dt_.is_infinite(n)) circumcenter(n);
+  }
+
   DualResult examine(Cell_handle c, int i, const FacetFrame& f) {
+    prepare_dual(c, i);
+    const DualResult r = examine_prepared(c, i, f, hits_);
+    stats_.oracle_queries += r.queried;
+    return r;
+  }
+
+  // examine() once prepare_dual(c, i) has run; `hits` is scratch. Safe on several threads.
+  DualResult examine_prepared(Cell_handle c, int i, const FacetFrame& f,
+                              std::vector<SurfaceHit>& hits) const {
     DualResult r;
     Segment3 seg;
     if (!dual_segment(c, i, f, seg)) return r;
-    oracle_.all_hits(seg, hits_);
-    ++stats_.oracle_queries;
-    if (hits_.empty()) return r;
+    oracle_.all_hits(seg, hits);
+    r.queried = true;
+    if (hits.empty()) return r;
     r.restricted = true;
-    r.hits = hits_.size();
-    for (const SurfaceHit& h : hits_) {
+    r.hits = hits.size();
+    for (const SurfaceHit& h : hits) {
       // Equal for the three vertices up to rounding; the largest is the safe side.
       const double sq = std::max({squared_distance(h.point, f.p[0]),
                                   squared_distance(h.point, f.p[1]),
@@ -533,13 +599,16 @@ class Refiner {
     }
     const FacetFrame f = frame(c, i);
     const DualResult d = examine(c, i, f);
+    record(c, i, f, d, badness(d, f));
+  }
+
+  // Stores what the dual of facet (c, i) meets and queues the facet when it is bad.
+  void record(Cell_handle c, int i, const FacetFrame& f, const DualResult& d, const Badness& b) {
     store(c, i, d.restricted ? d.sq_radius : -1.0);
     // A new restricted facet changes the links of its three vertices.
     if (d.restricted && criteria_.manifold)
       for (const Vertex_handle u : f.v) mark_dirty(u);
-    const Badness b = badness(d, f);
-    if (b.bad)
-      enqueue(c, i, b.priority, f.ids, d.sq_radius, false);
+    if (b.bad) enqueue(c, i, b.priority, f.ids, d.sq_radius, false);
   }
 
   // Queues facet (c, i) through the cell that owns it (owns_facet), never through the other:
@@ -557,28 +626,102 @@ class Refiner {
   }
 
   // Registers a vertex just inserted into the hole whose outer side hole_ lists: names it
-  // and examines the facets of its new cells that changed. Those through v are new. Those
-  // opposite v were facets of the hole's boundary, whose dual lost the end that was a dead
-  // cell's circumcentre: a Voronoi edge only shrinks when a site is added, so one that did
-  // not meet S before (stored radius < 0) does not now, and is not asked again.
+  // and marks the facets of its new cells that changed as unexamined (examine_pending asks
+  // the oracle about them, a batch at a time). Those through v are new. Those opposite v
+  // were facets of the hole's boundary, whose dual lost the end that was a dead cell's
+  // circumcentre: a Voronoi edge only shrinks when a site is added, so one that did not meet
+  // S before (stored radius < 0) does not now, and is not asked again.
   void on_new_vertex(Vertex_handle v) {
     v->info().id = static_cast<std::uint32_t>(by_id_.size());
     by_id_.push_back(v);
     for (const auto& [outside, j] : hole_) {
       const Cell_handle c = outside->neighbor(j);  // the new cell on this boundary facet
       const int iv = c->index(v);
-      for (int i = 0; i < 4; ++i) {
-        if (i == iv) {
-          if (outside->ball_sq_radius[j] < 0.0 && !tiny_facet(c, i)) {
-            c->ball_sq_radius[i] = -1.0;
-            continue;
-          }
-        } else if (!owns_facet(c, i)) {
-          continue;  // a facet through v is shared by two new cells: examined from one
-        }
-        examine_and_queue(c, i);
-      }
+      c->ball_sq_radius.fill(kUnexamined);
+      const double before = outside->ball_sq_radius[j];
+      if (before < 0.0 && before != kUnexamined && !tiny_facet(c, iv))
+        c->ball_sq_radius[iv] = -1.0;
+      pending_.push_back({c, c->generation});
     }
+    ++pending_insertions_;
+  }
+
+  // Examines the unexamined facets of the cells that the insertions since the last call
+  // created and that are still alive, each facet once, then stores and queues the results
+  // in a fixed order. The oracle queries run in parallel; what is examined, and the order
+  // in which results are recorded, depend only on the insertions, so the output is the
+  // same for any number of threads. A facet created and destroyed within the batch is never
+  // asked about.
+  void examine_pending() {
+    pending_insertions_ = 0;
+    if (pending_.empty()) return;
+    live_.clear();
+    for (const PendingCell& p : pending_)
+      if (dt_.tds().cells().is_used(p.cell) && p.cell->generation == p.generation)
+        live_.push_back(p.cell);
+    pending_.clear();
+    // Calls f(c, i) for each unexamined facet of the live cells, in a fixed order; a facet
+    // between two new cells once, from its owner, unless its result was stored already.
+    const auto each_unexamined = [&](auto&& f) {
+      for (const Cell_handle c : live_)
+        for (int i = 0; i < 4; ++i) {
+          if (c->ball_sq_radius[i] != kUnexamined) continue;
+          const Cell_handle n = c->neighbor(i);
+          if (n->ball_sq_radius[n->index(c)] == kUnexamined && !owns_facet(c, i)) continue;
+          f(c, i);
+        }
+    };
+    // One thread, or too few facets for a parallel pass: each is examined and recorded in
+    // turn, in the order used below, with the same results (a facet seen again from its
+    // other cell was stored already, and skipped as the owner rule skips it below).
+    if (!arena_ || 2 * live_.size() < kParallelFacets) {
+      each_unexamined([&](Cell_handle c, int i) { examine_and_queue(c, i); });
+      return;
+    }
+    // Each live cell's circumcentre is written by one task; the old cells next to them are
+    // done afterwards, on this thread.
+    in_parallel(live_.size(), 64, [&](std::size_t k) {
+      if (!dt_.is_infinite(live_[k])) circumcenter(live_[k]);
+    });
+    work_.clear();
+    each_unexamined([&](Cell_handle c, int i) {
+      if (dt_.is_infinite(c, i)) {
+        store(c, i, -1.0);
+        return;
+      }
+      prepare_dual(c, i);
+      work_.push_back({c, i});
+    });
+    results_.resize(work_.size());
+    in_parallel(work_.size(), 32, [&](std::size_t k) {
+      thread_local std::vector<SurfaceHit> hits;
+      const auto [c, i] = work_[k];
+      Examined& e = results_[k];
+      e.frame = frame(c, i);
+      e.dual = examine_prepared(c, i, e.frame, hits);
+      e.badness = badness(e.dual, e.frame);
+    });
+    for (std::size_t k = 0; k < work_.size(); ++k) {
+      const Examined& e = results_[k];
+      stats_.oracle_queries += e.dual.queried;
+      record(work_[k].first, work_[k].second, e.frame, e.dual, e.badness);
+    }
+  }
+
+  // f(0), ..., f(n - 1), on the refiner's threads when there are several; f must not
+  // depend on the order.
+  template <class F>
+  void in_parallel(std::size_t n, std::size_t grain, F&& f) {
+    if (!arena_ || n <= grain) {
+      for (std::size_t k = 0; k < n; ++k) f(k);
+      return;
+    }
+    arena_->execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t k = r.begin(); k != r.end(); ++k) f(k);
+                        });
+    });
   }
 
   // A facet with an edge below kTinyEdge of the box's diagonal. At that scale the oracle's
@@ -625,14 +768,7 @@ class Refiner {
   // sphere), and any cell in conflict starts the search of the zone.
   bool insert(const Vec3& p, Cell_handle hint, Reason why, int facet = -1) {
     const Point point = to_point(p);
-    Cell_handle start;
-    if (facet >= 0) {
-      if (dt_.side_of_sphere(hint, point) == CGAL::ON_BOUNDED_SIDE) {
-        start = hint;
-      } else if (dt_.side_of_sphere(hint->neighbor(facet), point) == CGAL::ON_BOUNDED_SIDE) {
-        start = hint->neighbor(facet);
-      }
-    }
+    Cell_handle start = facet >= 0 ? conflict_start(point, hint, facet) : Cell_handle();
     if (start == Cell_handle()) {
       Delaunay::Locate_type lt;
       int li, lj;
@@ -646,20 +782,35 @@ class Refiner {
     boundary_.clear();
     dt_.find_conflicts(point, start, std::back_inserter(boundary_),
                        std::back_inserter(conflict_cells_));
+    fill_hole(point, conflict_cells_, boundary_, why);
+    return true;
+  }
+
+  // A cell of facet (c, i) whose circumsphere holds p strictly, or none (see insert).
+  Cell_handle conflict_start(const Point& p, Cell_handle c, int i) const {
+    if (dt_.side_of_sphere(c, p) == CGAL::ON_BOUNDED_SIDE) return c;
+    if (dt_.side_of_sphere(c->neighbor(i), p) == CGAL::ON_BOUNDED_SIDE) return c->neighbor(i);
+    return Cell_handle();
+  }
+
+  // Inserts point into the hole made of the conflict zone `zone` (its boundary facets seen
+  // from inside in `boundary`), registers the new vertex and marks the vertices of the
+  // restricted facets that die for a manifold check.
+  void fill_hole(const Point& point, const std::vector<Cell_handle>& zone,
+                 const std::vector<std::pair<Cell_handle, int>>& boundary, Reason why) {
     if (criteria_.manifold)
-      for (const Cell_handle z : conflict_cells_)
+      for (const Cell_handle z : zone)
         for (int i = 0; i < 4; ++i) {
           if (z->ball_sq_radius[i] < 0.0) continue;
           for (int k = 1; k < 4; ++k) mark_dirty(z->vertex((i + k) & 3));
         }
     hole_.clear();
-    for (const auto& [z, i] : boundary_) {
+    for (const auto& [z, i] : boundary) {
       const Cell_handle outside = z->neighbor(i);
       hole_.emplace_back(outside, outside->index(z));
     }
-    const Vertex_handle v = dt_.insert_in_hole(point, conflict_cells_.begin(),
-                                               conflict_cells_.end(), boundary_.front().first,
-                                               boundary_.front().second);
+    const Vertex_handle v = dt_.insert_in_hole(point, zone.begin(), zone.end(),
+                                               boundary.front().first, boundary.front().second);
     ++stats_.insertions;
     switch (why) {
       case Reason::Size: ++stats_.by_size; break;
@@ -671,7 +822,6 @@ class Refiner {
       case Reason::Mirror: ++stats_.by_mirror; break;
     }
     on_new_vertex(v);
-    return true;
   }
 
   // After inserting p to refine a facet whose ball has squared radius sq_radius: near a
@@ -730,6 +880,7 @@ class Refiner {
     std::size_t steps = 0;
     for (;;) {
       if ((++steps & 255) == 0 && !poll()) return;
+      if (queue_.empty() || pending_insertions_ >= kBatch) examine_pending();
       if (!queue_.empty()) {
         const QueueEntry e = queue_.top();
         queue_.pop();
@@ -750,6 +901,14 @@ class Refiner {
         const Badness b = e.topology ? Badness{d.restricted, e.priority, Reason::Topology}
                                      : badness(d, f);
         if (!b.bad) continue;
+        if (b.priority < e.priority) {
+          // The facet changed since it was queued (a neighbour cell of the batch not yet
+          // examined): back in the queue at what it is worth now.
+          QueueEntry again = e;
+          again.priority = b.priority;
+          queue_.push(again);
+          continue;
+        }
         if (!budget_left()) return;
         if (insert(d.center, cell, b.reason, index)) insert_mirror(d.center, d.sq_radius);
         continue;
@@ -811,13 +970,20 @@ class Refiner {
   // by inserting the centre of the largest ball among the facets concerned. True when
   // something was inserted (or the budget stopped the run).
   bool fix_one_manifold_violation() {
+    // The dirty vertices are classified in parallel (each thread with its own scratch).
+    dirty_ids_.clear();
     while (!dirty_.empty()) {
-      const std::uint32_t id = dirty_.top();
+      dirty_ids_.push_back(dirty_.top());
       dirty_.pop();
-      by_id_[id]->info().dirty = false;
-      const Violation found = manifold_violation(by_id_[id]);
-      if (found.kind != ViolationKind::None) violations_.push({found.kind, id});
+      by_id_[dirty_ids_.back()]->info().dirty = false;
     }
+    dirty_kinds_.resize(dirty_ids_.size());
+    in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
+      thread_local LinkScratch scratch;
+      dirty_kinds_[k] = manifold_violation(by_id_[dirty_ids_[k]], scratch, arena_.has_value()).kind;
+    });
+    for (std::size_t k = 0; k < dirty_ids_.size(); ++k)
+      if (dirty_kinds_[k] != ViolationKind::None) violations_.push({dirty_kinds_[k], dirty_ids_[k]});
     while (!violations_.empty()) {
       const auto [kind, id] = violations_.top();
       violations_.pop();
@@ -850,12 +1016,33 @@ class Refiner {
     return false;
   }
 
-  // Calls f(c, i, iv) once for each restricted facet (c, i) through v (iv = c->index(v)).
+  // The cells incident to v (finite), found by a walk that marks nothing in the
+  // triangulation (CGAL's incident_cells marks cells): safe on several threads at once.
+  void incident_cells(Vertex_handle v, std::vector<Cell_handle>& cells) const {
+    thread_local CellSet seen;
+    seen.clear();
+    cells.assign(1, v->cell());
+    seen.insert(&*v->cell());
+    for (std::size_t head = 0; head < cells.size(); ++head) {
+      const Cell_handle c = cells[head];
+      for (int i = 0; i < 4; ++i)
+        if (c->vertex(i) != v && seen.insert(&*c->neighbor(i))) cells.push_back(c->neighbor(i));
+    }
+  }
+
+  // Calls f(c, i, iv) once for each restricted facet (c, i) through v (iv = c->index(v));
+  // `cells` is scratch. Concurrent: safe while other threads do the same (slower than
+  // CGAL's walk, which marks the cells it visits).
   template <class F>
-  void for_each_restricted_facet_around(Vertex_handle v, F&& f) {
-    cells_.clear();
-    dt_.incident_cells(v, std::back_inserter(cells_));
-    for (Cell_handle c : cells_) {
+  void for_each_restricted_facet_around(Vertex_handle v, std::vector<Cell_handle>& cells,
+                                        bool concurrent, F&& f) const {
+    if (concurrent) {
+      incident_cells(v, cells);
+    } else {
+      cells.clear();
+      dt_.incident_cells(v, std::back_inserter(cells));
+    }
+    for (Cell_handle c : cells) {
       const int iv = c->index(v);
       for (int i = 0; i < 4; ++i) {
         if (i == iv || c->ball_sq_radius[i] < 0.0) continue;
@@ -865,19 +1052,33 @@ class Refiner {
     }
   }
 
-  Violation manifold_violation(Vertex_handle v) {
-    link_.clear();
-    for_each_restricted_facet_around(v, [&](Cell_handle c, int i, int iv) {
+  // The scratch of manifold_violation: the link of the vertex and its ends.
+  struct LinkScratch {
+    std::vector<Cell_handle> cells;
+    std::vector<LinkEdge> link;  // sorted by (a, b)
+    std::vector<std::uint32_t> ends;
+  };
+
+  Violation manifold_violation(Vertex_handle v) { return manifold_violation(v, link_, false); }
+
+  // Reads the triangulation only; concurrent: several threads may classify vertices at
+  // once, each with its own scratch. The result does not depend on the order in which the
+  // cells around v are found (the link is sorted, ties are broken by ids).
+  Violation manifold_violation(Vertex_handle v, LinkScratch& scratch, bool concurrent) const {
+    std::vector<LinkEdge>& link = scratch.link;
+    std::vector<std::uint32_t>& ends = scratch.ends;
+    link.clear();
+    for_each_restricted_facet_around(v, scratch.cells, concurrent, [&](Cell_handle c, int i, int iv) {
       std::array<std::uint32_t, 2> other{};
       int k = 0;
       for (int j = 0; j < 4; ++j)
         if (j != i && j != iv) other[k++] = c->vertex(j)->info().id;
-      link_.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
+      link.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
                        c->ball_sq_radius[i]});
     });
-    if (link_.empty()) return {};
+    if (link.empty()) return {};
     // A canonical order, so that sums over the link do not depend on the cells' layout.
-    std::sort(link_.begin(), link_.end(), [](const LinkEdge& x, const LinkEdge& y) {
+    std::sort(link.begin(), link.end(), [](const LinkEdge& x, const LinkEdge& y) {
       return std::tie(x.a, x.b) < std::tie(y.a, y.b);
     });
     // Largest ball first, ties by ids: the choice never depends on memory layout.
@@ -886,13 +1087,13 @@ class Refiner {
       return std::tie(x.a, x.b) < std::tie(y.a, y.b);
     };
     // Fans: connected components of the link (facets sharing an edge through v).
-    ends_.clear();
-    for (const LinkEdge& e : link_) {
-      ends_.push_back(e.a);
-      ends_.push_back(e.b);
+    ends.clear();
+    for (const LinkEdge& e : link) {
+      ends.push_back(e.a);
+      ends.push_back(e.b);
     }
-    std::sort(ends_.begin(), ends_.end());
-    std::vector<std::uint32_t> names(ends_.begin(), ends_.end());
+    std::sort(ends.begin(), ends.end());
+    std::vector<std::uint32_t> names(ends.begin(), ends.end());
     names.erase(std::unique(names.begin(), names.end()), names.end());
     std::vector<std::size_t> parent(names.size());
     std::iota(parent.begin(), parent.end(), 0);
@@ -905,24 +1106,21 @@ class Refiner {
                                       names.begin());
     };
     std::size_t fans = names.size();
-    for (const LinkEdge& e : link_) {
+    for (const LinkEdge& e : link) {
       const std::size_t a = find(slot(e.a)), b = find(slot(e.b));
       if (a != b) {
         parent[std::max(a, b)] = std::min(a, b);
         --fans;
       }
     }
-    link_fan_.clear();
-    for (const LinkEdge& e : link_) link_fan_.push_back(find(slot(e.a)));
-    fans_ = fans;
     // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
-    for (std::size_t i = 0; i < ends_.size();) {
+    for (std::size_t i = 0; i < ends.size();) {
       std::size_t j = i;
-      while (j < ends_.size() && ends_[j] == ends_[i]) ++j;
+      while (j < ends.size() && ends[j] == ends[i]) ++j;
       if (j - i != 2) {
-        const std::uint32_t w = ends_[i];
+        const std::uint32_t w = ends[i];
         std::optional<LinkEdge> best;
-        for (const LinkEdge& e : link_)
+        for (const LinkEdge& e : link)
           if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
         return {j - i > 2 ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, *best};
       }
@@ -930,10 +1128,10 @@ class Refiner {
     }
     // Every link vertex has degree 2: the link is a union of cycles; it must be one.
     if (fans == 1) return {};
-    return {ViolationKind::SeveralFans, *std::min_element(link_.begin(), link_.end(), larger)};
+    return {ViolationKind::SeveralFans, *std::min_element(link.begin(), link.end(), larger)};
   }
 
-  // Where to insert to repair a violation at v (link_ and link_fan_ describe v's facets).
+  // Where to insert to repair a violation at v (link_ describes v's facets).
   //
   // Near a sharp blade (two sheets of S meeting at a dihedral angle below 90 degrees), a
   // sample v on one sheet is nearer to part of the other sheet than any sample there: v's
@@ -954,7 +1152,7 @@ class Refiner {
     Vec3 sum;
     std::size_t count = 0;
     double min_sq_radius = kInfinity;
-    for (const LinkEdge& e : link_) {
+    for (const LinkEdge& e : link_.link) {
       const FacetFrame f = frame(e.cell, e.index);
       const DualResult d = examine(e.cell, e.index, f);
       if (!d.restricted) continue;
@@ -965,7 +1163,7 @@ class Refiner {
         ++count;
       }
     }
-    if (count == 0 || count == link_.size()) return largest_dual.center;
+    if (count == 0 || count == link_.link.size()) return largest_dual.center;
     const Vec3 target = oracle_.closest_point(sum / static_cast<double>(count)).point;
     const Vertex_handle near = dt_.nearest_vertex(to_point(target), largest.cell);
     // A point on top of an existing vertex repairs nothing: fall back on the largest ball.
@@ -1065,7 +1263,7 @@ class Refiner {
   // Distance from p to the restricted facets incident to v (to v when it has none).
   double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
     double best = squared_distance(p, to_vec(v->point()));
-    for_each_restricted_facet_around(v, [&](Cell_handle c, int i, int) {
+    for_each_restricted_facet_around(v, cells_, false, [&](Cell_handle c, int i, int) {
       const FacetFrame f = frame(c, i);  // vertices in id order: reproducible rounding
       best = std::min(best, squared_distance(p, closest_point_on_triangle(p, f.p[0], f.p[1], f.p[2])));
     });
@@ -1085,21 +1283,38 @@ class Refiner {
       std::size_t sample;
       Vertex_handle nearest;
     };
+    // A vertex of the cell containing a sample within ε settles it without a nearest-vertex
+    // search. The samples are located in parallel, in blocks of fixed size whatever the
+    // number of threads: consecutive samples are close to each other, so within a block the
+    // last cell is a good start. (CGAL's locate marks nothing; its nearest_vertex does, so
+    // the searches for the samples left run afterwards on this thread.)
+    constexpr std::size_t kBlock = 512;
+    located_.resize(uncovered_.size());
+    // Each block starts from the cell of its first sample, found along a chain of the first
+    // samples (a walk from the hull to each block would cost more than the block).
+    block_starts_.clear();
+    for (std::size_t k = 0; k < uncovered_.size(); k += kBlock)
+      block_starts_.push_back(dt_.locate(to_point(samples_[uncovered_[k]]),
+                                         block_starts_.empty() ? Cell_handle() : block_starts_.back()));
+    in_parallel(block_starts_.size(), 1, [&](std::size_t b) {
+      Cell_handle hint = block_starts_[b];
+      for (std::size_t k = b * kBlock; k < std::min(uncovered_.size(), (b + 1) * kBlock); ++k) {
+        const Point p = to_point(samples_[uncovered_[k]]);
+        hint = dt_.locate(p, hint);
+        bool covered = false;
+        for (int j = 0; j < 4 && !covered; ++j)
+          covered = !dt_.is_infinite(hint->vertex(j)) &&
+                    CGAL::squared_distance(hint->vertex(j)->point(), p) <= sq_size_;
+        located_[k] = covered ? Cell_handle() : hint;
+      }
+    });
     std::vector<Far> far;
-    Cell_handle hint;
-    for (const std::size_t k : uncovered_) {
-      const Point p = to_point(samples_[k]);
-      // Consecutive samples are close to each other: the last cell is a good start. A vertex
-      // of the cell containing p within ε settles it without a nearest-vertex search.
-      hint = dt_.locate(p, hint);
-      bool covered = false;
-      for (int j = 0; j < 4 && !covered; ++j)
-        covered = !dt_.is_infinite(hint->vertex(j)) &&
-                  CGAL::squared_distance(hint->vertex(j)->point(), p) <= sq_size_;
-      if (covered) continue;
-      const Vertex_handle nearest = dt_.nearest_vertex(p, hint);
+    for (std::size_t k = 0; k < uncovered_.size(); ++k) {
+      if (located_[k] == Cell_handle()) continue;
+      const Point p = to_point(samples_[uncovered_[k]]);
+      const Vertex_handle nearest = dt_.nearest_vertex(p, located_[k]);
       const double sq = CGAL::squared_distance(nearest->point(), p);
-      if (sq > sq_size_) far.push_back({sq, k, nearest});
+      if (sq > sq_size_) far.push_back({sq, uncovered_[k], nearest});
     }
     uncovered_.clear();
     for (const Far& f : far) uncovered_.push_back(f.sample);
@@ -1141,15 +1356,45 @@ class Refiner {
   std::vector<Vec3> samples_;
   std::vector<std::size_t> uncovered_;  // samples not yet within ε of a vertex (ascending)
 
+  // The batch of insertions whose new facets are not examined yet (examine_pending).
+  struct PendingCell {
+    Cell_handle cell;
+    std::uint64_t generation;
+  };
+  struct Examined {
+    FacetFrame frame;
+    DualResult dual;
+    Badness badness;
+  };
+  // Insertions per batch in the refinement loop. One: the new facets of an insertion are
+  // queued before the next one, as in a one-at-a-time refinement; the phases that insert
+  // many points at once (coverage, the topology repair's samples) make larger batches.
+  // Larger batches in the loop itself (16, 64: more work per parallel pass) change the
+  // order of insertions: the outputs differ, and on the shared meshes some hard cases
+  // (femur's spike, a solid whose parts touch at an edge) came out worse; not used.
+  static constexpr std::size_t kBatch = 1;
+  // Fewer new facets than this (about two per new cell) are examined on the calling
+  // thread: a parallel pass costs more than it saves below.
+  static constexpr std::size_t kParallelFacets = 256;
+  static constexpr double kUnexamined = -2.0;  // in ball_sq_radius: not asked yet
+  std::vector<PendingCell> pending_;
+  std::size_t pending_insertions_ = 0;
+  std::vector<Cell_handle> live_;
+  std::vector<std::pair<Cell_handle, int>> work_;
+  std::vector<Examined> results_;
+  std::optional<tbb::task_arena> arena_;  // set when more than one thread is allowed
+
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;
   std::vector<Cell_handle> cells_;
   std::vector<Cell_handle> conflict_cells_;
   std::vector<std::pair<Cell_handle, int>> boundary_;  // the conflict zone's boundary facets
   std::vector<std::pair<Cell_handle, int>> hole_;      // the same facets from outside
-  std::vector<LinkEdge> link_;
-  std::vector<std::size_t> link_fan_;  // fan (component of the link) of each entry of link_
-  std::size_t fans_ = 0;
+  LinkScratch link_;  // the last vertex manifold_violation(v) looked at
+  std::vector<Cell_handle> located_;  // cover_surface: cell of each uncovered sample
+  std::vector<Cell_handle> block_starts_;
+  std::vector<std::uint32_t> dirty_ids_;
+  std::vector<ViolationKind> dirty_kinds_;
   // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little
   // depth, but a spike or a corner where sharp creases meet can need balls of ε/1000 and
   // less before the link of the vertex there is one disc (femur at 1%: down to about
@@ -1170,7 +1415,6 @@ class Refiner {
   // The restricted facets as the last topology check saw them, and when.
   std::optional<Snapshot> final_snapshot_;
   std::size_t final_snapshot_insertions_ = 0;
-  std::vector<std::uint32_t> ends_;
 
   Status status_ = Status::Converged;
   std::string reason_;

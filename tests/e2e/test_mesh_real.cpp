@@ -138,22 +138,48 @@ TEST(SharpBladeTooNarrow, StopsInBoundedTimeAndSaysSo) {
   EXPECT_LE(r.quality.max_ball_radius, c.facet_size);
 }
 
+// `input` meshed at `relative_size` of its diagonal on `a` threads and on `b` threads (the
+// oracle built with as many).
+std::pair<Result, Result> mesh_on(const TriangleMesh& input, double relative_size, int a, int b) {
+  auto run = [&](int threads) {
+    EmbreeOracleOptions oo;
+    oo.threads = threads;
+    const auto oracle = make_embree_oracle(input, oo);
+    Criteria c;
+    c.facet_size = relative_size * oracle->bounding_box().diagonal();
+    Options o;
+    o.threads = threads;
+    return mesh_surface(*oracle, c, o);
+  };
+  return {run(a), run(b)};
+}
+
 TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {
-  const TriangleMesh input = test::load_shared_mesh("elephant.off");
-  Criteria c;
-  EmbreeOracleOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
-  const auto o1 = make_embree_oracle(input, one);
-  const auto o2 = make_embree_oracle(input, two);
-  c.facet_size = 0.01 * o1->bounding_box().diagonal();
-  Options a, b;
-  a.threads = 1;
-  b.threads = 2;
-  const Result r1 = mesh_surface(*o1, c, a);
-  const Result r2 = mesh_surface(*o2, c, b);
+  const auto [r1, r2] = mesh_on(test::load_shared_mesh("elephant.off"), 0.01, 1, 2);
   EXPECT_EQ(r1.mesh.vertices, r2.mesh.vertices);
   EXPECT_EQ(r1.mesh.triangles, r2.mesh.triangles);
+}
+
+// The refinement classifies vertices for the manifold and coverage checks, and examines the
+// new facets of large batches of insertions (the coverage and topology repairs), on several
+// threads. femur at 1% goes through every repair (manifold, mirror across a sharp crease,
+// topology, coverage); fandisk is the CAD model. Three threads split the work differently
+// from two.
+TEST(MeshRealDeterminism, SameOutputOnOneAndThreeThreadsThroughEveryRepair) {
+  for (const char* name : {"femur.off", "fandisk.off"}) {
+    const auto [r1, r3] = mesh_on(test::load_shared_mesh(name), 0.01, 1, 3);
+    ASSERT_EQ(r1.status, Status::Converged) << name << ": " << r1.reason;
+    if (std::string(name) == "femur.off") {
+      EXPECT_GT(r1.stats.by_manifold, 0u);
+      EXPECT_GT(r1.stats.by_mirror, 0u);
+      EXPECT_GT(r1.stats.by_topology, 0u);
+      EXPECT_GT(r1.stats.by_coverage, 0u);
+    }
+    EXPECT_EQ(r1.stats.insertions, r3.stats.insertions) << name;
+    EXPECT_EQ(r1.stats.oracle_queries, r3.stats.oracle_queries) << name;
+    EXPECT_EQ(r1.mesh.vertices, r3.mesh.vertices) << name;
+    EXPECT_EQ(r1.mesh.triangles, r3.mesh.triangles) << name;
+  }
 }
 
 // sphere966's vertices are cospherical and centrally symmetric: facets come in antipodal
