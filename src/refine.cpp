@@ -31,6 +31,7 @@
 #include <queue>
 #include <sstream>
 #include <tuple>
+#include <unordered_map>
 
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
@@ -1260,6 +1261,62 @@ class Refiner {
     std::iota(uncovered_.begin(), uncovered_.end(), std::size_t{0});
   }
 
+  // Sets near_[k] for every sample k within ε of a vertex (squared distance ≤ ε²), looking
+  // from each vertex at the samples in the grid cells (of side ε) around it. False when the
+  // grid would be too fine to index (then nothing is marked).
+  bool mark_samples_near_vertices() {
+    const double h = criteria_.facet_size;
+    const Vec3 lo = clip_box_.min;
+    const Vec3 extent = clip_box_.max - clip_box_.min;
+    constexpr double kCells = 1 << 20;
+    if (!(extent.x / h < kCells && extent.y / h < kCells && extent.z / h < kCells)) return false;
+    const auto cell_of = [&](const Vec3& p) {
+      return std::array<std::int64_t, 3>{static_cast<std::int64_t>((p.x - lo.x) / h),
+                                         static_cast<std::int64_t>((p.y - lo.y) / h),
+                                         static_cast<std::int64_t>((p.z - lo.z) / h)};
+    };
+    const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
+             static_cast<std::uint64_t>(z);
+    };
+    if (sample_cells_.empty()) {
+      // The samples sorted by cell, and where each cell's run starts.
+      std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples_.size());
+      for (std::size_t k = 0; k < samples_.size(); ++k) {
+        const auto c = cell_of(samples_[k]);
+        keyed[k] = {key(c[0], c[1], c[2]), static_cast<std::uint32_t>(k)};
+      }
+      std::sort(keyed.begin(), keyed.end());
+      sample_order_.resize(keyed.size());
+      for (std::size_t k = 0; k < keyed.size(); ++k) {
+        sample_order_[k] = keyed[k].second;
+        if (k == 0 || keyed[k].first != keyed[k - 1].first)
+          sample_cells_.emplace(keyed[k].first, static_cast<std::uint32_t>(k));
+      }
+      cell_keys_.resize(keyed.size());
+      for (std::size_t k = 0; k < keyed.size(); ++k) cell_keys_[k] = keyed[k].first;
+    }
+    near_.assign(samples_.size(), 0);
+    for (const Vertex_handle v : by_id_) {
+      const Point& pv = v->point();
+      const auto c = cell_of(to_vec(pv));
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+        for (std::int64_t dy = -1; dy <= 1; ++dy)
+          for (std::int64_t dz = -1; dz <= 1; ++dz) {
+            if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0) continue;
+            const std::uint64_t k = key(c[0] + dx, c[1] + dy, c[2] + dz);
+            const auto it = sample_cells_.find(k);
+            if (it == sample_cells_.end()) continue;
+            for (std::size_t j = it->second; j < cell_keys_.size() && cell_keys_[j] == k; ++j) {
+              const std::uint32_t s = sample_order_[j];
+              if (!near_[s] && CGAL::squared_distance(to_point(samples_[s]), pv) <= sq_size_)
+                near_[s] = 1;
+            }
+          }
+    }
+    return true;
+  }
+
   // Distance from p to the restricted facets incident to v (to v when it has none).
   double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
     double best = squared_distance(p, to_vec(v->point()));
@@ -1283,6 +1340,15 @@ class Refiner {
       std::size_t sample;
       Vertex_handle nearest;
     };
+    // The first time, nearly every sample is looked at: those within ε of a vertex are
+    // found from the vertices' side instead, through a grid of the samples (the same test,
+    // squared distance ≤ ε², as below), and only the others go on.
+    if (uncovered_.size() > by_id_.size() && mark_samples_near_vertices()) {
+      std::size_t kept = 0;
+      for (const std::size_t k : uncovered_)
+        if (!near_[k]) uncovered_[kept++] = k;
+      uncovered_.resize(kept);
+    }
     // A vertex of the cell containing a sample within ε settles it without a nearest-vertex
     // search. The samples are located in parallel, in blocks of fixed size whatever the
     // number of threads: consecutive samples are close to each other, so within a block the
@@ -1393,6 +1459,12 @@ class Refiner {
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
   std::vector<Cell_handle> located_;  // cover_surface: cell of each uncovered sample
   std::vector<Cell_handle> block_starts_;
+  // mark_samples_near_vertices: the samples in grid-cell order, each one's cell key, where
+  // each cell's run starts, and the marks.
+  std::vector<std::uint32_t> sample_order_;
+  std::vector<std::uint64_t> cell_keys_;
+  std::unordered_map<std::uint64_t, std::uint32_t> sample_cells_;
+  std::vector<char> near_;
   std::vector<std::uint32_t> dirty_ids_;
   std::vector<ViolationKind> dirty_kinds_;
   // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little
