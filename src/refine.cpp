@@ -649,10 +649,10 @@ class Refiner {
 
   // Examines the unexamined facets of the cells that the insertions since the last call
   // created and that are still alive, each facet once, then stores and queues the results
-  // in a fixed order. The oracle queries run in parallel; what is examined, and the order
-  // in which results are recorded, depend only on the insertions, so the output is the
-  // same for any number of threads. A facet created and destroyed within the batch is never
-  // asked about.
+  // in a fixed order. The oracle queries of a large batch run in parallel; what is
+  // examined, and the order in which results are recorded, depend only on the insertions,
+  // so the output is the same for any number of threads. A facet created and destroyed
+  // within the batch is never asked about.
   void examine_pending() {
     pending_insertions_ = 0;
     if (pending_.empty()) return;
@@ -902,14 +902,6 @@ class Refiner {
         const Badness b = e.topology ? Badness{d.restricted, e.priority, Reason::Topology}
                                      : badness(d, f);
         if (!b.bad) continue;
-        if (b.priority < e.priority) {
-          // The facet changed since it was queued (a neighbour cell of the batch not yet
-          // examined): back in the queue at what it is worth now.
-          QueueEntry again = e;
-          again.priority = b.priority;
-          queue_.push(again);
-          continue;
-        }
         if (!budget_left()) return;
         if (insert(d.center, cell, b.reason, index)) insert_mirror(d.center, d.sq_radius);
         continue;
