@@ -1253,10 +1253,11 @@ class Refiner {
     std::iota(uncovered_.begin(), uncovered_.end(), std::size_t{0});
   }
 
-  // Sets near_[k] for every sample k within ε of a vertex (squared distance ≤ ε²), looking
-  // from each vertex at the samples in the grid cells (of side ε) around it. False when the
-  // grid would be too fine to index (then nothing is marked).
-  bool mark_samples_near_vertices() {
+  // Marks (near[k] = 1) every sample k within ε of a vertex (squared distance ≤ ε²),
+  // looking from each vertex at the samples in the grid cells (of side ε) around it. The
+  // grid lives only during the call. False when it would be too fine to index (then
+  // nothing is marked).
+  bool mark_samples_near_vertices(std::vector<char>& near) const {
     const double h = criteria_.facet_size;
     const Vec3 lo = clip_box_.min;
     const Vec3 extent = clip_box_.max - clip_box_.min;
@@ -1271,24 +1272,22 @@ class Refiner {
       return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
              static_cast<std::uint64_t>(z);
     };
-    if (sample_cells_.empty()) {
-      // The samples sorted by cell, and where each cell's run starts.
-      std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples_.size());
-      for (std::size_t k = 0; k < samples_.size(); ++k) {
-        const auto c = cell_of(samples_[k]);
-        keyed[k] = {key(c[0], c[1], c[2]), static_cast<std::uint32_t>(k)};
-      }
-      std::sort(keyed.begin(), keyed.end());
-      sample_order_.resize(keyed.size());
-      for (std::size_t k = 0; k < keyed.size(); ++k) {
-        sample_order_[k] = keyed[k].second;
-        if (k == 0 || keyed[k].first != keyed[k - 1].first)
-          sample_cells_.emplace(keyed[k].first, static_cast<std::uint32_t>(k));
-      }
-      cell_keys_.resize(keyed.size());
-      for (std::size_t k = 0; k < keyed.size(); ++k) cell_keys_[k] = keyed[k].first;
+    // The samples sorted by cell, and each cell's run in that order.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples_.size());
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const auto c = cell_of(samples_[k]);
+      keyed[k] = {key(c[0], c[1], c[2]), static_cast<std::uint32_t>(k)};
     }
-    near_.assign(samples_.size(), 0);
+    std::sort(keyed.begin(), keyed.end());
+    std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> runs;
+    for (std::size_t k = 0; k < keyed.size(); ++k) {
+      if (k > 0 && keyed[k].first == keyed[k - 1].first) continue;
+      std::size_t end = k + 1;
+      while (end < keyed.size() && keyed[end].first == keyed[k].first) ++end;
+      runs.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
+                                       static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(end)));
+    }
+    near.assign(samples_.size(), 0);
     for (const Vertex_handle v : by_id_) {
       const Point& pv = v->point();
       const auto c = cell_of(to_vec(pv));
@@ -1296,13 +1295,12 @@ class Refiner {
         for (std::int64_t dy = -1; dy <= 1; ++dy)
           for (std::int64_t dz = -1; dz <= 1; ++dz) {
             if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0) continue;
-            const std::uint64_t k = key(c[0] + dx, c[1] + dy, c[2] + dz);
-            const auto it = sample_cells_.find(k);
-            if (it == sample_cells_.end()) continue;
-            for (std::size_t j = it->second; j < cell_keys_.size() && cell_keys_[j] == k; ++j) {
-              const std::uint32_t s = sample_order_[j];
-              if (!near_[s] && CGAL::squared_distance(to_point(samples_[s]), pv) <= sq_size_)
-                near_[s] = 1;
+            const auto it = runs.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+            if (it == runs.end()) continue;
+            for (std::uint32_t j = it->second.first; j < it->second.second; ++j) {
+              const std::uint32_t s = keyed[j].second;
+              if (!near[s] && CGAL::squared_distance(to_point(samples_[s]), pv) <= sq_size_)
+                near[s] = 1;
             }
           }
     }
@@ -1335,10 +1333,11 @@ class Refiner {
     // The first time, nearly every sample is looked at: those within ε of a vertex are
     // found from the vertices' side instead, through a grid of the samples (the same test,
     // squared distance ≤ ε², as below), and only the others go on.
-    if (uncovered_.size() > by_id_.size() && mark_samples_near_vertices()) {
+    if (std::vector<char> near;
+        uncovered_.size() > by_id_.size() && mark_samples_near_vertices(near)) {
       std::size_t kept = 0;
       for (const std::size_t k : uncovered_)
-        if (!near_[k]) uncovered_[kept++] = k;
+        if (!near[k]) uncovered_[kept++] = k;
       uncovered_.resize(kept);
     }
     // A vertex of the cell containing a sample within ε settles it without a nearest-vertex
@@ -1451,12 +1450,6 @@ class Refiner {
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
   std::vector<Cell_handle> located_;  // cover_surface: cell of each uncovered sample
   std::vector<Cell_handle> block_starts_;
-  // mark_samples_near_vertices: the samples in grid-cell order, each one's cell key, where
-  // each cell's run starts, and the marks.
-  std::vector<std::uint32_t> sample_order_;
-  std::vector<std::uint64_t> cell_keys_;
-  std::unordered_map<std::uint64_t, std::uint32_t> sample_cells_;
-  std::vector<char> near_;
   std::vector<std::uint32_t> dirty_ids_;
   std::vector<ViolationKind> dirty_kinds_;
   // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little
