@@ -31,7 +31,6 @@
 #include <queue>
 #include <sstream>
 #include <tuple>
-#include <unordered_map>
 
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
@@ -600,16 +599,28 @@ class Refiner {
     }
     const FacetFrame f = frame(c, i);
     const DualResult d = examine(c, i, f);
-    record(c, i, f, d, badness(d, f));
+    record(c, i, examined(f, d, badness(d, f)));
+  }
+
+  // What record needs of an examined facet (small: a large batch holds one per facet).
+  struct Examined {
+    std::array<Vertex_handle, 3> v;  // in id order
+    std::array<std::uint32_t, 3> ids;
+    double sq_radius = -1.0;  // the surface Delaunay ball's; < 0 when not restricted
+    Badness badness;
+    bool queried = false;
+  };
+  static Examined examined(const FacetFrame& f, const DualResult& d, const Badness& b) {
+    return {f.v, f.ids, d.restricted ? d.sq_radius : -1.0, b, d.queried};
   }
 
   // Stores what the dual of facet (c, i) meets and queues the facet when it is bad.
-  void record(Cell_handle c, int i, const FacetFrame& f, const DualResult& d, const Badness& b) {
-    store(c, i, d.restricted ? d.sq_radius : -1.0);
+  void record(Cell_handle c, int i, const Examined& e) {
+    store(c, i, e.sq_radius);
     // A new restricted facet changes the links of its three vertices.
-    if (d.restricted && criteria_.manifold)
-      for (const Vertex_handle u : f.v) mark_dirty(u);
-    if (b.bad) enqueue(c, i, b.priority, f.ids, d.sq_radius, false);
+    if (e.sq_radius >= 0.0 && criteria_.manifold)
+      for (const Vertex_handle u : e.v) mark_dirty(u);
+    if (e.badness.bad) enqueue(c, i, e.badness.priority, e.ids, e.sq_radius, false);
   }
 
   // Queues facet (c, i) through the cell that owns it (owns_facet), never through the other:
@@ -661,6 +672,18 @@ class Refiner {
       if (dt_.tds().cells().is_used(p.cell) && p.cell->generation == p.generation)
         live_.push_back(p.cell);
     pending_.clear();
+    // A large batch (the repairs' many insertions) does not keep its buffers for the rest
+    // of the run.
+    struct Release {
+      Refiner& r;
+      ~Release() {
+        constexpr std::size_t kKeep = 8192;
+        if (r.pending_.capacity() > kKeep) std::vector<PendingCell>().swap(r.pending_);
+        if (r.live_.capacity() > kKeep) std::vector<Cell_handle>().swap(r.live_);
+        if (r.work_.capacity() > kKeep) std::vector<std::pair<Cell_handle, int>>().swap(r.work_);
+        if (r.results_.capacity() > kKeep) std::vector<Examined>().swap(r.results_);
+      }
+    } release{*this};
     // Calls f(c, i) for each unexamined facet of the live cells, in a fixed order; a facet
     // between two new cells once, from its owner, unless its result was stored already.
     const auto each_unexamined = [&](auto&& f) {
@@ -697,15 +720,13 @@ class Refiner {
     in_parallel(work_.size(), 32, [&](std::size_t k) {
       thread_local std::vector<SurfaceHit> hits;
       const auto [c, i] = work_[k];
-      Examined& e = results_[k];
-      e.frame = frame(c, i);
-      e.dual = examine_prepared(c, i, e.frame, hits);
-      e.badness = badness(e.dual, e.frame);
+      const FacetFrame f = frame(c, i);
+      const DualResult d = examine_prepared(c, i, f, hits);
+      results_[k] = examined(f, d, badness(d, f));
     });
     for (std::size_t k = 0; k < work_.size(); ++k) {
-      const Examined& e = results_[k];
-      stats_.oracle_queries += e.dual.queried;
-      record(work_[k].first, work_[k].second, e.frame, e.dual, e.badness);
+      stats_.oracle_queries += results_[k].queried;
+      record(work_[k].first, work_[k].second, results_[k]);
     }
   }
 
@@ -1249,8 +1270,7 @@ class Refiner {
     // ε(1 + 1/(2√3)) ≈ 1.29ε of one (a mesh oracle's grid puts each point of S within
     // spacing/√3 of a sample). A finer grid costs more than the meshing on coarse inputs.
     samples_ = oracle_.surface_samples(0.5 * criteria_.facet_size);
-    uncovered_.resize(samples_.size());
-    std::iota(uncovered_.begin(), uncovered_.end(), std::size_t{0});
+    all_uncovered_ = true;  // uncovered_ is every sample, not listed (see cover_surface)
   }
 
   // Marks (near[k] = 1) every sample k within ε of a vertex (squared distance ≤ ε²),
@@ -1272,20 +1292,23 @@ class Refiner {
       return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
              static_cast<std::uint64_t>(z);
     };
-    // The samples sorted by cell, and each cell's run in that order.
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples_.size());
-    for (std::size_t k = 0; k < samples_.size(); ++k) {
-      const auto c = cell_of(samples_[k]);
-      keyed[k] = {key(c[0], c[1], c[2]), static_cast<std::uint32_t>(k)};
-    }
-    std::sort(keyed.begin(), keyed.end());
-    std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> runs;
-    for (std::size_t k = 0; k < keyed.size(); ++k) {
-      if (k > 0 && keyed[k].first == keyed[k - 1].first) continue;
-      std::size_t end = k + 1;
-      while (end < keyed.size() && keyed[end].first == keyed[k].first) ++end;
-      runs.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
-                                       static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(end)));
+    // The samples sorted by cell (4 bytes each), and where each cell's run starts in that
+    // order (one entry per non-empty cell, searched by bisection): the grid is built when
+    // the triangulation is at its largest, so it is kept small.
+    std::vector<std::uint32_t> order(samples_.size());
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> runs;  // (cell key, first position)
+    {
+      std::vector<std::uint64_t> keys(samples_.size());  // freed before the marking
+      for (std::size_t k = 0; k < samples_.size(); ++k) {
+        const auto c = cell_of(samples_[k]);
+        keys[k] = key(c[0], c[1], c[2]);
+      }
+      std::iota(order.begin(), order.end(), 0u);
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
+      });
+      for (std::uint32_t j = 0; j < order.size(); ++j)
+        if (runs.empty() || runs.back().first != keys[order[j]]) runs.emplace_back(keys[order[j]], j);
     }
     near.assign(samples_.size(), 0);
     for (const Vertex_handle v : by_id_) {
@@ -1295,10 +1318,14 @@ class Refiner {
         for (std::int64_t dy = -1; dy <= 1; ++dy)
           for (std::int64_t dz = -1; dz <= 1; ++dz) {
             if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0) continue;
-            const auto it = runs.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-            if (it == runs.end()) continue;
-            for (std::uint32_t j = it->second.first; j < it->second.second; ++j) {
-              const std::uint32_t s = keyed[j].second;
+            const std::uint64_t k = key(c[0] + dx, c[1] + dy, c[2] + dz);
+            const auto it = std::lower_bound(
+                runs.begin(), runs.end(), k,
+                [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
+            if (it == runs.end() || it->first != k) continue;
+            const std::size_t end = it + 1 == runs.end() ? order.size() : (it + 1)->second;
+            for (std::size_t j = it->second; j < end; ++j) {
+              const std::uint32_t s = order[j];
               if (!near[s] && CGAL::squared_distance(to_point(samples_[s]), pv) <= sq_size_)
                 near[s] = 1;
             }
@@ -1330,15 +1357,17 @@ class Refiner {
       std::size_t sample;
       Vertex_handle nearest;
     };
-    // The first time, nearly every sample is looked at: those within ε of a vertex are
-    // found from the vertices' side instead, through a grid of the samples (the same test,
-    // squared distance ≤ ε², as below), and only the others go on.
-    if (std::vector<char> near;
-        uncovered_.size() > by_id_.size() && mark_samples_near_vertices(near)) {
-      std::size_t kept = 0;
-      for (const std::size_t k : uncovered_)
-        if (!near[k]) uncovered_[kept++] = k;
-      uncovered_.resize(kept);
+    // The first time, every sample is looked at: when there are more samples than
+    // vertices, those within ε of a vertex are found from the vertices' side instead,
+    // through a grid of the samples (the same test, squared distance ≤ ε², as below), and
+    // only the others are listed and go on.
+    if (all_uncovered_) {
+      all_uncovered_ = false;
+      std::vector<char> near;
+      const bool marked = samples_.size() > by_id_.size() && mark_samples_near_vertices(near);
+      uncovered_.clear();
+      for (std::uint32_t k = 0; k < samples_.size(); ++k)
+        if (!marked || !near[k]) uncovered_.push_back(k);
     }
     // A vertex of the cell containing a sample within ε settles it without a nearest-vertex
     // search. The samples are located in parallel, in blocks of fixed size whatever the
@@ -1374,7 +1403,7 @@ class Refiner {
       if (sq > sq_size_) far.push_back({sq, uncovered_[k], nearest});
     }
     uncovered_.clear();
-    for (const Far& f : far) uncovered_.push_back(f.sample);
+    for (const Far& f : far) uncovered_.push_back(static_cast<std::uint32_t>(f.sample));
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
       return x.sq_distance != y.sq_distance ? x.sq_distance > y.sq_distance : x.sample < y.sample;
     });
@@ -1411,17 +1440,13 @@ class Refiner {
   std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
   std::priority_queue<QueuedViolation, std::vector<QueuedViolation>, std::greater<>> violations_;
   std::vector<Vec3> samples_;
-  std::vector<std::size_t> uncovered_;  // samples not yet within ε of a vertex (ascending)
+  std::vector<std::uint32_t> uncovered_;  // samples not yet within ε of a vertex (ascending)
+  bool all_uncovered_ = false;            // every sample, before the first coverage pass
 
   // The batch of insertions whose new facets are not examined yet (examine_pending).
   struct PendingCell {
     Cell_handle cell;
     std::uint64_t generation;
-  };
-  struct Examined {
-    FacetFrame frame;
-    DualResult dual;
-    Badness badness;
   };
   // Insertions per batch in the refinement loop. One: the new facets of an insertion are
   // queued before the next one, as in a one-at-a-time refinement; the phases that insert
