@@ -1369,38 +1369,21 @@ class Refiner {
       for (std::uint32_t k = 0; k < samples_.size(); ++k)
         if (!marked || !near[k]) uncovered_.push_back(k);
     }
-    // A vertex of the cell containing a sample within ε settles it without a nearest-vertex
-    // search. The samples are located in parallel, in blocks of fixed size whatever the
-    // number of threads: consecutive samples are close to each other, so within a block the
-    // last cell is a good start. (CGAL's locate marks nothing; its nearest_vertex does, so
-    // the searches for the samples left run afterwards on this thread.)
-    constexpr std::size_t kBlock = 512;
-    located_.resize(uncovered_.size());
-    // Each block starts from the cell of its first sample, found along a chain of the first
-    // samples (a walk from the hull to each block would cost more than the block).
-    block_starts_.clear();
-    for (std::size_t k = 0; k < uncovered_.size(); k += kBlock)
-      block_starts_.push_back(dt_.locate(to_point(samples_[uncovered_[k]]),
-                                         block_starts_.empty() ? Cell_handle() : block_starts_.back()));
-    in_parallel(block_starts_.size(), 1, [&](std::size_t b) {
-      Cell_handle hint = block_starts_[b];
-      for (std::size_t k = b * kBlock; k < std::min(uncovered_.size(), (b + 1) * kBlock); ++k) {
-        const Point p = to_point(samples_[uncovered_[k]]);
-        hint = dt_.locate(p, hint);
-        bool covered = false;
-        for (int j = 0; j < 4 && !covered; ++j)
-          covered = !dt_.is_infinite(hint->vertex(j)) &&
-                    CGAL::squared_distance(hint->vertex(j)->point(), p) <= sq_size_;
-        located_[k] = covered ? Cell_handle() : hint;
-      }
-    });
     std::vector<Far> far;
-    for (std::size_t k = 0; k < uncovered_.size(); ++k) {
-      if (located_[k] == Cell_handle()) continue;
-      const Point p = to_point(samples_[uncovered_[k]]);
-      const Vertex_handle nearest = dt_.nearest_vertex(p, located_[k]);
+    Cell_handle hint;
+    for (const std::uint32_t k : uncovered_) {
+      const Point p = to_point(samples_[k]);
+      // Consecutive samples are close to each other: the last cell is a good start. A vertex
+      // of the cell containing p within ε settles it without a nearest-vertex search.
+      hint = dt_.locate(p, hint);
+      bool covered = false;
+      for (int j = 0; j < 4 && !covered; ++j)
+        covered = !dt_.is_infinite(hint->vertex(j)) &&
+                  CGAL::squared_distance(hint->vertex(j)->point(), p) <= sq_size_;
+      if (covered) continue;
+      const Vertex_handle nearest = dt_.nearest_vertex(p, hint);
       const double sq = CGAL::squared_distance(nearest->point(), p);
-      if (sq > sq_size_) far.push_back({sq, uncovered_[k], nearest});
+      if (sq > sq_size_) far.push_back({sq, k, nearest});
     }
     uncovered_.clear();
     for (const Far& f : far) uncovered_.push_back(static_cast<std::uint32_t>(f.sample));
@@ -1473,8 +1456,6 @@ class Refiner {
   std::vector<std::pair<Cell_handle, int>> boundary_;  // the conflict zone's boundary facets
   std::vector<std::pair<Cell_handle, int>> hole_;      // the same facets from outside
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
-  std::vector<Cell_handle> located_;  // cover_surface: cell of each uncovered sample
-  std::vector<Cell_handle> block_starts_;
   std::vector<std::uint32_t> dirty_ids_;
   std::vector<ViolationKind> dirty_kinds_;
   // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little

@@ -57,9 +57,9 @@ struct Progress {
 struct Options {
   /// Picks the initial sample; the same seed gives the same output, byte for byte.
   std::uint64_t seed = 0;
-  /// Threads for the parallel phases (oracle build; in refinement the manifold and coverage
-  /// checks and the oracle queries of large batches of insertions; measurements); 0 = all.
-  /// The output does not depend on it.
+  /// Threads for the parallel phases (oracle build; in refinement the manifold check and
+  /// the oracle queries of large batches of insertions; measurements); 0 = all. The output
+  /// does not depend on it.
   int threads = 0;
   /// Vertex budget; unset = `default_vertex_budget(estimate)`.
   std::optional<std::size_t> max_vertices;
