@@ -28,6 +28,7 @@
 #include <functional>
 #include <numeric>
 #include <optional>
+#include <new>
 #include <queue>
 #include <sstream>
 #include <tuple>
@@ -208,8 +209,7 @@ struct Badness {
   Reason reason = Reason::Size;
 };
 
-// 48 bytes (the field order avoids padding): the heap's sift-down touches a few entries per
-// level, and smaller entries miss the cache less.
+// 48 bytes (the field order avoids padding).
 struct QueueEntry {
   double priority;
   Cell_handle cell;
@@ -221,12 +221,96 @@ struct QueueEntry {
 };
 static_assert(sizeof(QueueEntry) <= 48);
 
-// Max-heap on priority; ties broken by vertex ids, so the order never depends on addresses.
-struct QueueOrder {
-  bool operator()(const QueueEntry& a, const QueueEntry& b) const {
-    if (a.priority != b.priority) return a.priority < b.priority;
-    return a.ids > b.ids;
+// Allocator of 64-byte aligned storage (for FacetQueue's keys).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const CacheLineAllocator<U>&) const { return false; }
+};
+
+// The facets to refine, highest priority first; ties broken by vertex ids (smallest first),
+// so the order never depends on addresses. A 4-ary heap of 16-byte keys (priority, slot)
+// over a slab of entries: a level of the sift-down compares four siblings, whose keys share
+// one cache line (the heap starts three keys into 64-byte aligned storage), and only equal
+// priorities look at an entry's ids. The entries never move.
+class FacetQueue {
+ public:
+  FacetQueue() : heap_(kOffset) {}
+  bool empty() const { return heap_.size() == kOffset; }
+  std::size_t size() const { return heap_.size() - kOffset; }
+
+  void push(const QueueEntry& e) {
+    std::uint32_t slot;
+    if (!free_.empty()) {
+      slot = free_.back();
+      free_.pop_back();
+      slots_[slot] = e;
+    } else {
+      slot = static_cast<std::uint32_t>(slots_.size());
+      slots_.push_back(e);
+    }
+    const Key key{e.priority, slot};
+    heap_.push_back(key);
+    Key* h = heap_.data() + kOffset;
+    std::size_t j = size() - 1;
+    while (j > 0) {
+      const std::size_t parent = (j - 1) / 4;
+      if (!before(key, h[parent])) break;
+      h[j] = h[parent];
+      j = parent;
+    }
+    h[j] = key;
   }
+
+  // Removes and returns the first entry. \pre !empty()
+  QueueEntry pop() {
+    Key* h = heap_.data() + kOffset;
+    const QueueEntry top = slots_[h[0].slot];
+    free_.push_back(h[0].slot);
+    const Key last = heap_.back();
+    heap_.pop_back();
+    const std::size_t n = size();
+    if (n == 0) return top;
+    std::size_t j = 0;
+    for (;;) {
+      const std::size_t first = 4 * j + 1;
+      if (first >= n) break;
+      std::size_t best = first;
+      const std::size_t end = std::min(first + 4, n);
+      for (std::size_t k = first + 1; k < end; ++k)
+        if (before(h[k], h[best])) best = k;
+      if (!before(h[best], last)) break;
+      h[j] = h[best];
+      j = best;
+    }
+    h[j] = last;
+    return top;
+  }
+
+ private:
+  struct Key {
+    double priority;
+    std::uint32_t slot;
+  };
+  static_assert(sizeof(Key) == 16);
+  static constexpr std::size_t kOffset = 3;  // children of key i at 4i+1..4i+4: aligned
+  // True when a pops before b.
+  bool before(const Key& a, const Key& b) const {
+    if (a.priority != b.priority) return a.priority > b.priority;
+    return slots_[a.slot].ids < slots_[b.slot].ids;
+  }
+  std::vector<Key, CacheLineAllocator<Key>> heap_;
+  std::vector<QueueEntry> slots_;
+  std::vector<std::uint32_t> free_;
 };
 
 // Range of s for which origin + s·dir lies in the box (Liang–Barsky on a line).
@@ -904,8 +988,7 @@ class Refiner {
       if ((++steps & 255) == 0 && !poll()) return;
       if (queue_.empty() || pending_insertions_ >= kBatch) examine_pending();
       if (!queue_.empty()) {
-        const QueueEntry e = queue_.top();
-        queue_.pop();
+        const QueueEntry e = queue_.pop();
         // An entry whose cell is gone is dropped without looking its facet up (the lookup
         // searches the cells around a vertex, and most such facets are gone too): a facet
         // that outlived one of its cells was on the boundary of that insertion's conflict
@@ -1419,7 +1502,7 @@ class Refiner {
 
   Delaunay dt_;
   std::vector<Vertex_handle> by_id_;
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, QueueOrder> queue_;
+  FacetQueue queue_;
   std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
   std::priority_queue<QueuedViolation, std::vector<QueuedViolation>, std::greater<>> violations_;
   std::vector<Vec3> samples_;
