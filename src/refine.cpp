@@ -30,6 +30,7 @@
 #include <optional>
 #include <new>
 #include <queue>
+#include <span>
 #include <sstream>
 #include <tuple>
 
@@ -1075,10 +1076,22 @@ class Refiner {
       by_id_[dirty_ids_.back()]->info().dirty = false;
     }
     dirty_kinds_.resize(dirty_ids_.size());
-    in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
-      thread_local LinkScratch scratch;
-      dirty_kinds_[k] = manifold_violation(by_id_[dirty_ids_[k]], scratch, arena_.has_value()).kind;
-    });
+    if (dirty_ids_.size() >= by_id_.size() / kBulkLinks) {
+      std::vector<std::uint32_t> start;
+      std::vector<LinkPair> edges;
+      collect_links(start, edges);
+      in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
+        thread_local std::vector<std::uint32_t> ends;
+        const std::uint32_t id = dirty_ids_[k];
+        const std::span<const LinkPair> link(edges.data() + start[id], start[id + 1] - start[id]);
+        dirty_kinds_[k] = link_defect(link, ends).first;
+      });
+    } else {
+      in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
+        thread_local LinkScratch scratch;
+        dirty_kinds_[k] = manifold_violation(by_id_[dirty_ids_[k]], scratch, arena_.has_value()).kind;
+      });
+    }
     for (std::size_t k = 0; k < dirty_ids_.size(); ++k)
       if (dirty_kinds_[k] != ViolationKind::None) violations_.push({dirty_kinds_[k], dirty_ids_[k]});
     while (!violations_.empty()) {
@@ -1183,50 +1196,101 @@ class Refiner {
       if (x.sq_radius != y.sq_radius) return x.sq_radius > y.sq_radius;
       return std::tie(x.a, x.b) < std::tie(y.a, y.b);
     };
+    const auto [kind, w] = link_defect(link, ends);
+    if (kind == ViolationKind::None) return {};
+    if (kind == ViolationKind::SeveralFans)
+      return {kind, *std::min_element(link.begin(), link.end(), larger)};
+    std::optional<LinkEdge> best;
+    for (const LinkEdge& e : link)
+      if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
+    return {kind, *best};
+  }
+
+  // What is wrong with a vertex's link, given as its edges (a, b) (the two other vertices of
+  // each restricted facet through it), in any order: an edge of the link's vertex w in three
+  // or more facets or in one (the first such w by id), several fans, or nothing.
+  template <class Edges>
+  static std::pair<ViolationKind, std::uint32_t> link_defect(const Edges& link,
+                                                             std::vector<std::uint32_t>& ends) {
+    if (link.empty()) return {ViolationKind::None, 0};
     // Fans: connected components of the link (facets sharing an edge through v).
     ends.clear();
-    for (const LinkEdge& e : link) {
+    for (const auto& e : link) {
       ends.push_back(e.a);
       ends.push_back(e.b);
     }
     std::sort(ends.begin(), ends.end());
-    std::vector<std::uint32_t> names(ends.begin(), ends.end());
-    names.erase(std::unique(names.begin(), names.end()), names.end());
-    std::vector<std::size_t> parent(names.size());
+    // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
+    std::size_t names = 0;
+    for (std::size_t i = 0; i < ends.size();) {
+      std::size_t j = i;
+      while (j < ends.size() && ends[j] == ends[i]) ++j;
+      if (j - i != 2)
+        return {j - i > 2 ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, ends[i]};
+      ++names;
+      i = j;
+    }
+    // Every link vertex has degree 2: the link is a union of cycles; it must be one. Each
+    // name appears twice in `ends`: its slot is its rank among the distinct names.
+    std::vector<std::size_t> parent(names);
     std::iota(parent.begin(), parent.end(), 0);
     auto find = [&](std::size_t x) {
       while (parent[x] != x) x = parent[x] = parent[parent[x]];
       return x;
     };
     auto slot = [&](std::uint32_t id) {
-      return static_cast<std::size_t>(std::lower_bound(names.begin(), names.end(), id) -
-                                      names.begin());
+      return static_cast<std::size_t>(std::lower_bound(ends.begin(), ends.end(), id) -
+                                      ends.begin()) / 2;
     };
-    std::size_t fans = names.size();
-    for (const LinkEdge& e : link) {
+    std::size_t fans = names;
+    for (const auto& e : link) {
       const std::size_t a = find(slot(e.a)), b = find(slot(e.b));
       if (a != b) {
         parent[std::max(a, b)] = std::min(a, b);
         --fans;
       }
     }
-    // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
-    for (std::size_t i = 0; i < ends.size();) {
-      std::size_t j = i;
-      while (j < ends.size() && ends[j] == ends[i]) ++j;
-      if (j - i != 2) {
-        const std::uint32_t w = ends[i];
-        std::optional<LinkEdge> best;
-        for (const LinkEdge& e : link)
-          if ((e.a == w || e.b == w) && (!best || larger(e, *best))) best = e;
-        return {j - i > 2 ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, *best};
-      }
-      i = j;
-    }
-    // Every link vertex has degree 2: the link is a union of cycles; it must be one.
-    if (fans == 1) return {};
-    return {ViolationKind::SeveralFans, *std::min_element(link.begin(), link.end(), larger)};
+    return {fans == 1 ? ViolationKind::None : ViolationKind::SeveralFans, 0};
   }
+
+  // The links of every vertex from one pass over the cells in memory order, for a check
+  // that classifies most vertices (the one after refinement classifies them all: a walk
+  // around each vertex reaches its cells out of order). The same facets as
+  // for_each_restricted_facet_around: each restricted facet once, through its owner, in the
+  // link of each of its finite vertices. Vertex id k's edges: edges[start[k]..start[k+1]).
+  struct LinkPair {
+    std::uint32_t a, b;
+  };
+  void collect_links(std::vector<std::uint32_t>& start, std::vector<LinkPair>& edges) const {
+    std::vector<std::array<std::uint32_t, 3>> facets;  // ids, or kNoId for the infinite vertex
+    for (auto c = dt_.tds().cells().begin(); c != dt_.tds().cells().end(); ++c)
+      for (int i = 0; i < 4; ++i) {
+        if (c->ball_sq_radius[i] < 0.0 || !owns_facet(c, i)) continue;
+        std::array<std::uint32_t, 3> ids{};
+        for (int j = 0, k = 0; j < 4; ++j)
+          if (j != i)
+            ids[k++] = dt_.is_infinite(c->vertex(j)) ? kNoId : c->vertex(j)->info().id;
+        facets.push_back(ids);
+      }
+    start.assign(by_id_.size() + 1, 0);
+    for (const auto& f : facets)
+      for (const std::uint32_t u : f)
+        if (u != kNoId) ++start[u + 1];
+    for (std::size_t k = 0; k < by_id_.size(); ++k) start[k + 1] += start[k];
+    edges.resize(start.back());
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (const auto& f : facets)
+      for (int j = 0; j < 3; ++j) {
+        if (f[j] == kNoId) continue;
+        // The walk names the infinite vertex by its info().id; no link vertex compares
+        // equal to it either way, but keep the same number.
+        const std::uint32_t x = f[(j + 1) % 3] == kNoId ? infinite_id() : f[(j + 1) % 3];
+        const std::uint32_t y = f[(j + 2) % 3] == kNoId ? infinite_id() : f[(j + 2) % 3];
+        edges[fill[f[j]]++] = {std::min(x, y), std::max(x, y)};
+      }
+  }
+  std::uint32_t infinite_id() const { return dt_.infinite_vertex()->info().id; }
+  static constexpr std::uint32_t kNoId = std::numeric_limits<std::uint32_t>::max();
 
   // Where to insert to repair a violation at v (link_ describes v's facets).
   //
@@ -1541,6 +1605,9 @@ class Refiner {
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
   std::vector<std::uint32_t> dirty_ids_;
   std::vector<ViolationKind> dirty_kinds_;
+  // A check with at least 1/kBulkLinks of the vertices dirty collects every link in one
+  // pass over the cells (collect_links) instead of walking around each dirty vertex.
+  static constexpr std::size_t kBulkLinks = 8;
   // Manifold repairs refine balls down to ε/2^20: thin gaps and short blades need little
   // depth, but a spike or a corner where sharp creases meet can need balls of ε/1000 and
   // less before the link of the vertex there is one disc (femur at 1%: down to about
