@@ -1458,18 +1458,27 @@ class Refiner {
         if (runs.empty() || runs.back().first != keys[order[j]]) runs.emplace_back(keys[order[j]], j);
     }
     near.assign(samples_.size(), 0);
-    for (const Vertex_handle v : by_id_) {
-      const Point& pv = v->point();
+    // The vertices in cell order too, so that neighbouring vertices search neighbouring
+    // runs and samples; the three cells of a column (x, y, z-1..z+1) have consecutive keys,
+    // so one bisection finds them.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> vertices(by_id_.size());
+    for (std::uint32_t k = 0; k < by_id_.size(); ++k) {
+      const auto c = cell_of(to_vec(by_id_[k]->point()));
+      vertices[k] = {key(c[0], c[1], c[2]), k};
+    }
+    std::sort(vertices.begin(), vertices.end());
+    for (const auto& [unused, id] : vertices) {
+      const Point& pv = by_id_[id]->point();
       const auto c = cell_of(to_vec(pv));
       for (std::int64_t dx = -1; dx <= 1; ++dx)
-        for (std::int64_t dy = -1; dy <= 1; ++dy)
-          for (std::int64_t dz = -1; dz <= 1; ++dz) {
-            if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0) continue;
-            const std::uint64_t k = key(c[0] + dx, c[1] + dy, c[2] + dz);
-            const auto it = std::lower_bound(
-                runs.begin(), runs.end(), k,
-                [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
-            if (it == runs.end() || it->first != k) continue;
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          if (c[0] + dx < 0 || c[1] + dy < 0) continue;
+          const std::uint64_t first = key(c[0] + dx, c[1] + dy, std::max<std::int64_t>(c[2] - 1, 0));
+          const std::uint64_t last = key(c[0] + dx, c[1] + dy, c[2] + 1);
+          auto it = std::lower_bound(
+              runs.begin(), runs.end(), first,
+              [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
+          for (; it != runs.end() && it->first <= last; ++it) {
             const std::size_t end = it + 1 == runs.end() ? order.size() : (it + 1)->second;
             for (std::size_t j = it->second; j < end; ++j) {
               const std::uint32_t s = order[j];
@@ -1477,6 +1486,7 @@ class Refiner {
                 near[s] = 1;
             }
           }
+        }
     }
     return true;
   }
