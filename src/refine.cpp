@@ -86,6 +86,10 @@ class RefinementCell : public Cb {
   std::array<double, 4> ball_sq_radius;
   std::array<double, 3> circumcenter_cache;
   bool circumcenter_valid;
+  // A bound on the distance from circumcenter_cache to the exact circumcentre (a posteriori,
+  // see Refiner::circumcenter, rounded up to a float: it fits beside the flag); it lets the
+  // conflict test decide most cells without the exact predicate.
+  float circumcenter_error;
   std::uint64_t generation;
 
  private:
@@ -515,12 +519,28 @@ class Refiner {
     Vec3 cc;
     // |det| ≥ 1e-6·|a||b||d| bounds the relative error of the double formula by ~1e-10;
     // flatter cells (whose circumcentres run far away) are computed exactly.
+    double error;
     if (std::abs(det) >= 1e-6 * scale) {
       cc = p0 + (squared_norm(a) * bd + squared_norm(b) * da + squared_norm(d) * ab) / det;
+      // The exact centre x* solves 2(p_k - p0)·x = |p_k|² - |p0|² (k = 1..3), whose
+      // residual at cc is r0² - r_k² (r_k = |cc - p_k|); the inverse of that system has
+      // columns bd, da, ab over det, so |cc - x*| ≤ (|bd| + |da| + |ab|) / |det| times the
+      // largest residual, each computed to within 4u(r0² + r_k²) (here 1e-15).
+      const double r0 = squared_distance(cc, p0);
+      double residual = 0.0;
+      for (const Vec3* q : {&p1, &p2, &p3}) {
+        const double rk = squared_distance(cc, *q);
+        residual = std::max(residual, std::abs(r0 - rk) + 1e-15 * (r0 + rk));
+      }
+      error = 1.01 * (norm(bd) + norm(da) + norm(ab)) / std::abs(det) * residual;
     } else {
-      cc = exact_circumcenter(p0, p1, p2, p3);
+      cc = exact_circumcenter(p0, p1, p2, p3);  // exact, rounded: within an ulp per coordinate
+      error = 4e-16 * (std::abs(cc.x) + std::abs(cc.y) + std::abs(cc.z));
     }
     c->circumcenter_cache = {cc.x, cc.y, cc.z};
+    float bound = std::isfinite(error) ? static_cast<float>(error) : HUGE_VALF;
+    if (static_cast<double>(bound) < error) bound = std::nextafter(bound, HUGE_VALF);
+    c->circumcenter_error = bound;
     c->circumcenter_valid = true;
     return cc;
   }
@@ -885,12 +905,61 @@ class Refiner {
         return false;
       }
     }
-    conflict_cells_.clear();
-    boundary_.clear();
-    dt_.find_conflicts(point, start, std::back_inserter(boundary_),
-                       std::back_inserter(conflict_cells_));
+    find_conflicts(point, start);
     fill_hole(point, conflict_cells_, boundary_, why);
     return true;
+  }
+
+  // The cells whose circumsphere holds p (conflict_cells_) and the boundary facets of their
+  // union seen from inside (boundary_): CGAL's search (Triangulation_3::find_conflicts, in
+  // the same order: a stack from `start`, neighbours 0..3, flags in tds_data, cleared after),
+  // with a conflict test that decides from the cached circumcentre when its error bound
+  // allows, and asks CGAL's exact predicate otherwise.
+  void find_conflicts(const Point& p, Cell_handle start) {
+    conflict_cells_.clear();
+    boundary_.clear();
+    stack_.clear();
+    stack_.push_back(start);
+    start->tds_data().mark_in_conflict();
+    conflict_cells_.push_back(start);
+    do {
+      const Cell_handle c = stack_.back();
+      stack_.pop_back();
+      for (int i = 0; i < 4; ++i) {
+        const Cell_handle test = c->neighbor(i);
+        if (test->tds_data().is_in_conflict()) continue;
+        if (test->tds_data().is_clear()) {
+          if (in_conflict(test, p)) {
+            stack_.push_back(test);
+            test->tds_data().mark_in_conflict();
+            conflict_cells_.push_back(test);
+            continue;
+          }
+          test->tds_data().mark_on_boundary();
+        }
+        boundary_.emplace_back(c, i);
+      }
+    } while (!stack_.empty());
+    for (const auto& [c, i] : boundary_) c->neighbor(i)->tds_data().clear();
+    for (const Cell_handle c : conflict_cells_) c->tds_data().clear();
+  }
+
+  // Whether p lies strictly inside c's circumsphere, with CGAL's symbolic perturbation for
+  // the cospherical case (as its own conflict search asks). With a cached centre cc within
+  // e of the exact one, |p - x|² - |v - x|² (v a vertex of c) is affine in x, so its value
+  // at the exact centre is the value at cc within 2e|p - v| ≤ 2e(|p - cc| + |v - cc|) (+ the
+  // rounding of the two squared distances).
+  bool in_conflict(Cell_handle c, const Point& p) const {
+    if (c->circumcenter_valid && !dt_.is_infinite(c)) {
+      const Vec3 cc = cached_circumcenter(c);
+      const double d2 = squared_distance(to_vec(p), cc);
+      const double r2 = squared_distance(to_vec(c->vertex(0)->point()), cc);
+      const double e = static_cast<double>(c->circumcenter_error);
+      const double slack = 4.0 * e * std::sqrt(std::max(d2, r2)) + 1e-15 * (d2 + r2);
+      if (d2 < r2 - slack) return true;
+      if (d2 > r2 + slack) return false;
+    }
+    return dt_.side_of_sphere(c, p, true) == CGAL::ON_BOUNDED_SIDE;
   }
 
   // A cell of facet (c, i) whose circumsphere holds p strictly, or none (see insert).
@@ -1610,6 +1679,7 @@ class Refiner {
   std::vector<SurfaceHit> hits_;
   std::vector<Cell_handle> cells_;
   std::vector<Cell_handle> conflict_cells_;
+  std::vector<Cell_handle> stack_;  // find_conflicts' search
   std::vector<std::pair<Cell_handle, int>> boundary_;  // the conflict zone's boundary facets
   std::vector<std::pair<Cell_handle, int>> hole_;      // the same facets from outside
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
