@@ -48,6 +48,7 @@ set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # ---------------------------------------------------------------------------------------
 # rdmesh::core — the engine. CGAL-heavy code is kept to refine.cpp and io.cpp.
 add_library(rdmesh_core STATIC
+  src/circumcenter.cpp
   src/geometry.cpp
   src/topology.cpp
   src/prepare_input.cpp

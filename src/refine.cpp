@@ -11,7 +11,6 @@
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Mpzf.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <tbb/blocked_range.h>
@@ -37,6 +36,7 @@
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
+#include "circumcenter.h"
 #include "refine_probe.h"
 
 namespace rdmesh {
@@ -140,47 +140,6 @@ std::string format_point(const Vec3& p) {
   std::ostringstream s;
   s << std::setprecision(17) << "(" << p.x << ", " << p.y << ", " << p.z << ")";
   return s.str();
-}
-
-// num / den rounded toward zero (as a rational's to_double rounds it), num and den exact.
-double quotient_toward_zero(const CGAL::Mpzf& num, const CGAL::Mpzf& den) {
-  if (CGAL::is_zero(num)) return 0.0;
-  const bool negative = (num.sign() == CGAL::NEGATIVE) != (den.sign() == CGAL::NEGATIVE);
-  const CGAL::Mpzf n = num.sign() == CGAL::NEGATIVE ? -num : num;
-  const CGAL::Mpzf d = den.sign() == CGAL::NEGATIVE ? -den : den;
-  double t = std::abs(num.to_double() / den.to_double());  // within a few units of the last place
-  if (!std::isfinite(t)) return negative ? -t : t;
-  while (t > 0.0 && CGAL::Mpzf(t) * d > n) t = std::nextafter(t, 0.0);
-  for (double up = std::nextafter(t, kInfinity); CGAL::Mpzf(up) * d <= n;
-       up = std::nextafter(t, kInfinity))
-    t = up;
-  return negative ? -t : t;
-}
-
-// Circumcentre of the tetrahedron (p0, p1, p2, p3), exactly, rounded to double. Used when
-// the double formula is ill-conditioned (nearly flat cells). The numerators and the
-// determinant are exact in CGAL's Mpzf (multi-precision floats: exact +, −, ×); each
-// quotient is then rounded toward zero exactly. A rational type gives the same doubles,
-// but its normalisations (gcds) took over half the refinement time on sphere966, whose
-// flat faces carry many coplanar samples.
-Vec3 exact_circumcenter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
-  using Q = CGAL::Mpzf;
-  const Q ax = Q(p1.x) - Q(p0.x), ay = Q(p1.y) - Q(p0.y), az = Q(p1.z) - Q(p0.z);
-  const Q bx = Q(p2.x) - Q(p0.x), by = Q(p2.y) - Q(p0.y), bz = Q(p2.z) - Q(p0.z);
-  const Q cx = Q(p3.x) - Q(p0.x), cy = Q(p3.y) - Q(p0.y), cz = Q(p3.z) - Q(p0.z);
-  const Q a2 = ax * ax + ay * ay + az * az;
-  const Q b2 = bx * bx + by * by + bz * bz;
-  const Q c2 = cx * cx + cy * cy + cz * cz;
-  // (b × c), (c × a), (a × b)
-  const Q bcx = by * cz - bz * cy, bcy = bz * cx - bx * cz, bcz = bx * cy - by * cx;
-  const Q cax = cy * az - cz * ay, cay = cz * ax - cx * az, caz = cx * ay - cy * ax;
-  const Q abx = ay * bz - az * by, aby = az * bx - ax * bz, abz = ax * by - ay * bx;
-  const Q det = Q(2) * (ax * bcx + ay * bcy + az * bcz);
-  if (CGAL::is_zero(det)) return {kInfinity, kInfinity, kInfinity};
-  const double x = quotient_toward_zero(a2 * bcx + b2 * cax + c2 * abx, det);
-  const double y = quotient_toward_zero(a2 * bcy + b2 * cay + c2 * aby, det);
-  const double z = quotient_toward_zero(a2 * bcz + b2 * caz + c2 * abz, det);
-  return {p0.x + x, p0.y + y, p0.z + z};
 }
 
 // The geometry of one facet, its vertices taken in increasing id order so that the same
@@ -508,41 +467,15 @@ class Refiner {
     // reproducible.
     std::array<Vertex_handle, 4> v{c->vertex(0), c->vertex(1), c->vertex(2), c->vertex(3)};
     sort_by_id(v);
-    const Vec3 p0 = to_vec(v[0]->point());
-    const Vec3 p1 = to_vec(v[1]->point());
-    const Vec3 p2 = to_vec(v[2]->point());
-    const Vec3 p3 = to_vec(v[3]->point());
-    const Vec3 a = p1 - p0, b = p2 - p0, d = p3 - p0;
-    const Vec3 bd = cross(b, d), da = cross(d, a), ab = cross(a, b);
-    const double det = 2.0 * dot(a, bd);
-    const double scale = norm(a) * norm(b) * norm(d);
-    Vec3 cc;
-    // |det| ≥ 1e-6·|a||b||d| bounds the relative error of the double formula by ~1e-10;
-    // flatter cells (whose circumcentres run far away) are computed exactly.
-    double error;
-    if (std::abs(det) >= 1e-6 * scale) {
-      cc = p0 + (squared_norm(a) * bd + squared_norm(b) * da + squared_norm(d) * ab) / det;
-      // The exact centre x* solves 2(p_k - p0)·x = |p_k|² - |p0|² (k = 1..3), whose
-      // residual at cc is r0² - r_k² (r_k = |cc - p_k|); the inverse of that system has
-      // columns bd, da, ab over det, so |cc - x*| ≤ (|bd| + |da| + |ab|) / |det| times the
-      // largest residual, each computed to within 4u(r0² + r_k²) (here 1e-15).
-      const double r0 = squared_distance(cc, p0);
-      double residual = 0.0;
-      for (const Vec3* q : {&p1, &p2, &p3}) {
-        const double rk = squared_distance(cc, *q);
-        residual = std::max(residual, std::abs(r0 - rk) + 1e-15 * (r0 + rk));
-      }
-      error = 1.01 * (norm(bd) + norm(da) + norm(ab)) / std::abs(det) * residual;
-    } else {
-      cc = exact_circumcenter(p0, p1, p2, p3);  // exact, rounded: within an ulp per coordinate
-      error = 4e-16 * (std::abs(cc.x) + std::abs(cc.y) + std::abs(cc.z));
-    }
-    c->circumcenter_cache = {cc.x, cc.y, cc.z};
+    const Circumcenter cc = tetrahedron_circumcenter(to_vec(v[0]->point()), to_vec(v[1]->point()),
+                                                     to_vec(v[2]->point()), to_vec(v[3]->point()));
+    const double error = cc.error;
+    c->circumcenter_cache = {cc.center.x, cc.center.y, cc.center.z};
     float bound = std::isfinite(error) ? static_cast<float>(error) : HUGE_VALF;
     if (static_cast<double>(bound) < error) bound = std::nextafter(bound, HUGE_VALF);
     c->circumcenter_error = bound;
     c->circumcenter_valid = true;
-    return cc;
+    return cc.center;
   }
 
   FacetFrame frame(Cell_handle c, int i) const {
@@ -945,19 +878,14 @@ class Refiner {
   }
 
   // Whether p lies strictly inside c's circumsphere, with CGAL's symbolic perturbation for
-  // the cospherical case (as its own conflict search asks). With a cached centre cc within
-  // e of the exact one, |p - x|² - |v - x|² (v a vertex of c) is affine in x, so its value
-  // at the exact centre is the value at cc within 2e|p - v| ≤ 2e(|p - cc| + |v - cc|) (+ the
-  // rounding of the two squared distances).
+  // the cospherical case (as its own conflict search asks): from the cached centre and its
+  // error bound when they decide (inside_sphere), by the exact predicate otherwise.
   bool in_conflict(Cell_handle c, const Point& p) const {
     if (c->circumcenter_valid && !dt_.is_infinite(c)) {
-      const Vec3 cc = cached_circumcenter(c);
-      const double d2 = squared_distance(to_vec(p), cc);
-      const double r2 = squared_distance(to_vec(c->vertex(0)->point()), cc);
-      const double e = static_cast<double>(c->circumcenter_error);
-      const double slack = 4.0 * e * std::sqrt(std::max(d2, r2)) + 1e-15 * (d2 + r2);
-      if (d2 < r2 - slack) return true;
-      if (d2 > r2 + slack) return false;
+      const std::optional<bool> inside =
+          inside_sphere(cached_circumcenter(c), static_cast<double>(c->circumcenter_error),
+                        to_vec(c->vertex(0)->point()), to_vec(p));
+      if (inside) return *inside;
     }
     return dt_.side_of_sphere(c, p, true) == CGAL::ON_BOUNDED_SIDE;
   }
