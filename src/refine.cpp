@@ -1279,8 +1279,8 @@ class Refiner {
     for (const auto& f : facets)
       for (int j = 0; j < 3; ++j) {
         if (f[j] == kNoId) continue;
-        // The walk names the infinite vertex by its info().id; no link vertex compares
-        // equal to it either way, but keep the same number.
+        // The infinite vertex by its info().id, as the walk names it: both paths give the
+        // same links.
         const std::uint32_t x = f[(j + 1) % 3] == kNoId ? infinite_id() : f[(j + 1) % 3];
         const std::uint32_t y = f[(j + 2) % 3] == kNoId ? infinite_id() : f[(j + 2) % 3];
         edges[fill[f[j]]++] = {std::min(x, y), std::max(x, y)};
