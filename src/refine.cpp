@@ -469,10 +469,12 @@ class Refiner {
     sort_by_id(v);
     const Circumcenter cc = tetrahedron_circumcenter(to_vec(v[0]->point()), to_vec(v[1]->point()),
                                                      to_vec(v[2]->point()), to_vec(v[3]->point()));
-    const double error = cc.error;
     c->circumcenter_cache = {cc.center.x, cc.center.y, cc.center.z};
-    float bound = std::isfinite(error) ? static_cast<float>(error) : HUGE_VALF;
-    if (static_cast<double>(bound) < error) bound = std::nextafter(bound, HUGE_VALF);
+    // Rounded up to a float; beyond the float range (or infinite) the bound is infinite,
+    // which leaves every test of this cell to the exact predicate.
+    float bound = cc.error <= std::numeric_limits<float>::max() ? static_cast<float>(cc.error)
+                                                                : HUGE_VALF;
+    if (static_cast<double>(bound) < cc.error) bound = std::nextafter(bound, HUGE_VALF);
     c->circumcenter_error = bound;
     c->circumcenter_valid = true;
     return cc.center;
