@@ -1420,10 +1420,10 @@ class Refiner {
   }
 
   // Marks (near[k] = 1) every sample k within ε of a vertex (squared distance ≤ ε²),
-  // looking from each vertex at the samples in the grid cells (of side ε) around it. The
+  // looking from each sample at the vertices in the grid cells (of side ε) around it. The
   // grid lives only during the call. False when it would be too fine to index (then
   // nothing is marked).
-  bool mark_samples_near_vertices(std::vector<char>& near) const {
+  bool mark_samples_near_vertices(std::vector<char>& near) {
     const double h = criteria_.facet_size;
     const Vec3 lo = clip_box_.min;
     const Vec3 extent = clip_box_.max - clip_box_.min;
@@ -1438,55 +1438,67 @@ class Refiner {
       return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
              static_cast<std::uint64_t>(z);
     };
-    // The samples sorted by cell (4 bytes each), and where each cell's run starts in that
-    // order (one entry per non-empty cell, searched by bisection): the grid is built when
-    // the triangulation is at its largest, so it is kept small.
-    std::vector<std::uint32_t> order(samples_.size());
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> runs;  // (cell key, first position)
-    {
-      std::vector<std::uint64_t> keys(samples_.size());  // freed before the marking
-      for (std::size_t k = 0; k < samples_.size(); ++k) {
-        const auto c = cell_of(samples_[k]);
-        keys[k] = key(c[0], c[1], c[2]);
-      }
-      std::iota(order.begin(), order.end(), 0u);
-      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
-      });
-      for (std::uint32_t j = 0; j < order.size(); ++j)
-        if (runs.empty() || runs.back().first != keys[order[j]]) runs.emplace_back(keys[order[j]], j);
-    }
-    near.assign(samples_.size(), 0);
-    // The vertices in cell order too, so that neighbouring vertices search neighbouring
-    // runs and samples; the three cells of a column (x, y, z-1..z+1) have consecutive keys,
-    // so one bisection finds them.
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> vertices(by_id_.size());
+    // The vertices sorted by cell, and where each cell's run starts in that order (one
+    // entry per non-empty cell, searched by bisection). There are several times fewer
+    // vertices than samples, so this grid is the small one.
+    std::vector<std::pair<std::uint64_t, Vec3>> vertices(by_id_.size());
     for (std::uint32_t k = 0; k < by_id_.size(); ++k) {
-      const auto c = cell_of(to_vec(by_id_[k]->point()));
-      vertices[k] = {key(c[0], c[1], c[2]), k};
+      const Vec3 p = to_vec(by_id_[k]->point());
+      const auto c = cell_of(p);
+      vertices[k] = {key(c[0], c[1], c[2]), p};
     }
-    std::sort(vertices.begin(), vertices.end());
-    for (const auto& [unused, id] : vertices) {
-      const Point& pv = by_id_[id]->point();
-      const auto c = cell_of(to_vec(pv));
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
-          if (c[0] + dx < 0 || c[1] + dy < 0) continue;
-          const std::uint64_t first = key(c[0] + dx, c[1] + dy, std::max<std::int64_t>(c[2] - 1, 0));
-          const std::uint64_t last = key(c[0] + dx, c[1] + dy, c[2] + 1);
-          auto it = std::lower_bound(
-              runs.begin(), runs.end(), first,
-              [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
-          for (; it != runs.end() && it->first <= last; ++it) {
-            const std::size_t end = it + 1 == runs.end() ? order.size() : (it + 1)->second;
-            for (std::size_t j = it->second; j < end; ++j) {
-              const std::uint32_t s = order[j];
-              if (!near[s] && CGAL::squared_distance(to_point(samples_[s]), pv) <= sq_size_)
-                near[s] = 1;
-            }
-          }
+    // (Which of a cell's vertices comes first does not matter: any one within ε will do.)
+    std::sort(vertices.begin(), vertices.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> runs;  // (cell key, first position)
+    for (std::uint32_t j = 0; j < vertices.size(); ++j)
+      if (runs.empty() || runs.back().first != vertices[j].first) runs.emplace_back(vertices[j].first, j);
+    near.assign(samples_.size(), 0);
+    const auto within = [&](const Vec3& s, const Vec3& v) {
+      return CGAL::squared_distance(to_point(s), to_point(v)) <= sq_size_;
+    };
+    // The position in `vertices` of a vertex within ε of s, or npos. The three cells of a
+    // column (x, y, z-1..z+1) have consecutive keys, so one bisection finds them; the
+    // sample's own column first.
+    constexpr std::size_t npos = ~std::size_t{0};
+    const auto find_near = [&](const Vec3& s) {
+      const auto c = cell_of(s);
+      for (const auto& [dx, dy] : {std::pair{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1},
+                                  {-1, 1}, {1, -1}, {1, 1}}) {
+        if (c[0] + dx < 0 || c[1] + dy < 0) continue;
+        const std::uint64_t first = key(c[0] + dx, c[1] + dy, std::max<std::int64_t>(c[2] - 1, 0));
+        const std::uint64_t last = key(c[0] + dx, c[1] + dy, c[2] + 1);
+        auto it = std::lower_bound(
+            runs.begin(), runs.end(), first,
+            [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
+        for (; it != runs.end() && it->first <= last; ++it) {
+          const std::size_t end = it + 1 == runs.end() ? vertices.size() : (it + 1)->second;
+          for (std::size_t j = it->second; j < end; ++j)
+            if (within(s, vertices[j].second)) return j;
         }
-    }
+      }
+      return npos;
+    };
+    // Whether a sample is marked depends on it and the vertices only, so chunks of samples
+    // can be done in any order, on any thread. Consecutive samples are close (a mesh
+    // oracle lists them triangle by triangle), so the vertex that covered the last one is
+    // tried first.
+    constexpr std::size_t kChunk = 4096;
+    in_parallel((samples_.size() + kChunk - 1) / kChunk, 1, [&](std::size_t chunk) {
+      std::size_t last = npos;
+      const std::size_t end = std::min(samples_.size(), (chunk + 1) * kChunk);
+      for (std::size_t k = chunk * kChunk; k < end; ++k) {
+        const Vec3& s = samples_[k];
+        if (last != npos && within(s, vertices[last].second)) {
+          near[k] = 1;
+          continue;
+        }
+        const std::size_t j = find_near(s);
+        if (j == npos) continue;
+        near[k] = 1;
+        last = j;
+      }
+    });
     return true;
   }
 
