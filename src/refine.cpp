@@ -37,6 +37,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
 #include "circumcenter.h"
+#include "pass_helper.h"
 #include "refine_probe.h"
 
 namespace rdmesh {
@@ -437,7 +438,10 @@ class Refiner {
     start_ = std::chrono::steady_clock::now();
     const int threads = options_.threads > 0 ? options_.threads
                                              : tbb::this_task_arena::max_concurrency();
-    if (threads > 1) arena_.emplace(threads);
+    if (threads > 1) {
+      arena_.emplace(threads);
+      helper_.emplace();
+    }
     insert_initial_sample();
     timings_.initial_sample_s = elapsed();
     refine();
@@ -700,7 +704,8 @@ class Refiner {
 
   // Examines the unexamined facets of the cells that the insertions since the last call
   // created and that are still alive, each facet once, then stores and queues the results
-  // in a fixed order. The oracle queries of a large batch run in parallel; what is
+  // in a fixed order. The oracle queries run in parallel (on the helper thread for an
+  // insertion's few dozen facets, through TBB for a large batch); what is
   // examined, and the order in which results are recorded, depend only on the insertions,
   // so the output is the same for any number of threads. A facet created and destroyed
   // within the batch is never asked about.
@@ -735,16 +740,16 @@ class Refiner {
           f(c, i);
         }
     };
-    // One thread, or too few facets for a parallel pass: each is examined and recorded in
+    // One thread, or too few facets even for the helper: each is examined and recorded in
     // turn, in the order used below, with the same results (a facet seen again from its
     // other cell was stored already, and skipped as the owner rule skips it below).
-    if (!arena_ || 2 * live_.size() < kParallelFacets) {
+    if (!arena_ || 2 * live_.size() < kHelperFacets) {
       each_unexamined([&](Cell_handle c, int i) { examine_and_queue(c, i); });
       return;
     }
     // Each live cell's circumcentre is written by one task; the old cells next to them are
     // done afterwards, on this thread.
-    in_parallel(live_.size(), 64, [&](std::size_t k) {
+    short_pass(live_.size(), 64, [&](std::size_t k) {
       if (!dt_.is_infinite(live_[k])) circumcenter(live_[k]);
     });
     work_.clear();
@@ -757,7 +762,7 @@ class Refiner {
       work_.push_back({c, i});
     });
     results_.resize(work_.size());
-    in_parallel(work_.size(), 32, [&](std::size_t k) {
+    short_pass(work_.size(), 32, [&](std::size_t k) {
       thread_local std::vector<SurfaceHit> hits;
       const auto [c, i] = work_[k];
       const FacetFrame f = frame(c, i);
@@ -768,6 +773,15 @@ class Refiner {
       stats_.oracle_queries += results_[k].queried;
       record(work_[k].first, work_[k].second, results_[k]);
     }
+  }
+
+  // in_parallel, with the helper thread for passes too short for TBB (pass_helper.h).
+  template <class F>
+  void short_pass(std::size_t n, std::size_t grain, F&& f) {
+    if (helper_ && n < kParallelFacets)
+      helper_->run(n, kHelperChunk, f);
+    else
+      in_parallel(n, grain, f);
   }
 
   // f(0), ..., f(n - 1), on the refiner's threads when there are several; f must not
@@ -1609,6 +1623,13 @@ class Refiner {
   // Fewer new facets than this (about two per new cell) are examined on the calling
   // thread: a parallel pass costs more than it saves below.
   static constexpr std::size_t kParallelFacets = 256;
+  // From this many new facets up (and below kParallelFacets) the helper thread takes part,
+  // kHelperChunk items per claim (a claim moves a cache line between the cores; a facet
+  // costs a few tenths of a microsecond). An insertion makes about 40 new facets; a pass
+  // over fewer than this is left to the calling thread (a chosen value, not tuned: 8 and
+  // 32 facets, or n/4 per claim, were within the noise).
+  static constexpr std::size_t kHelperFacets = 16;
+  static constexpr std::size_t kHelperChunk = 2;
   static constexpr double kUnexamined = -2.0;  // in ball_sq_radius: not asked yet
   std::vector<PendingCell> pending_;
   std::size_t pending_insertions_ = 0;
@@ -1616,6 +1637,7 @@ class Refiner {
   std::vector<std::pair<Cell_handle, int>> work_;
   std::vector<Examined> results_;
   std::optional<tbb::task_arena> arena_;  // set when more than one thread is allowed
+  std::optional<PassHelper> helper_;      // likewise
 
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;

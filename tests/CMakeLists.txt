@@ -19,6 +19,7 @@ target_compile_definitions(rdmesh_test_support PUBLIC
 add_executable(rdmesh_unit_tests
   unit/test_geometry_topology.cpp
   unit/test_circumcenter.cpp
+  unit/test_pass_helper.cpp
   unit/test_io.cpp
   unit/test_oracles.cpp
   unit/test_criteria.cpp

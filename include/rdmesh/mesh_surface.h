@@ -57,9 +57,11 @@ struct Progress {
 struct Options {
   /// Picks the initial sample; the same seed gives the same output, byte for byte.
   std::uint64_t seed = 0;
-  /// Threads for the parallel phases (oracle build; in refinement the manifold check and
-  /// the oracle queries of large batches of insertions; measurements); 0 = all. The output
-  /// does not depend on it.
+  /// Threads for the parallel phases (oracle build; in refinement the manifold check, the
+  /// coverage check and the oracle queries of the new facets; measurements); 0 = all. The
+  /// output does not depend on it. With more than one, the new facets of each insertion are
+  /// shared with one helper thread, which spins between insertions (so a run keeps two
+  /// cores busy while it refines).
   int threads = 0;
   /// Vertex budget; unset = `default_vertex_budget(estimate)`.
   std::optional<std::size_t> max_vertices;

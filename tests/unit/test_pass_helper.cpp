@@ -1,0 +1,86 @@
+// The helper thread for short parallel passes (src/pass_helper.h): every item of every pass
+// runs exactly once, the pass is over when run() returns, and the helper wakes up after
+// sleeping between passes.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <random>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "pass_helper.h"
+
+namespace rdmesh {
+namespace {
+
+// Many passes of random sizes and chunks back to back (the helper never sleeps): each item
+// is run once, by the time run() returns, with results the caller then reads.
+TEST(PassHelper, EveryItemOnceBackToBack) {
+  PassHelper helper;
+  std::mt19937_64 rng(7);
+  std::vector<std::atomic<int>> runs(300);
+  std::vector<std::uint64_t> out(300);
+  for (int pass = 0; pass < 20000; ++pass) {
+    const std::size_t n = rng() % runs.size();
+    const std::size_t chunk = 1 + rng() % 8;
+    for (std::size_t k = 0; k < n; ++k) runs[k].store(0, std::memory_order_relaxed);
+    auto f = [&](std::size_t k) {
+      runs[k].fetch_add(1, std::memory_order_relaxed);
+      out[k] = static_cast<std::uint64_t>(pass) * 1000 + k;
+    };
+    helper.run(n, chunk, f);
+    for (std::size_t k = 0; k < n; ++k) {
+      ASSERT_EQ(runs[k].load(), 1) << "pass " << pass << " item " << k;
+      ASSERT_EQ(out[k], static_cast<std::uint64_t>(pass) * 1000 + k);
+    }
+  }
+}
+
+// The helper does take items (not only the caller), and still answers after sleeping: passes
+// far apart in time (each gap longer than its spinning) complete, with items on both threads.
+TEST(PassHelper, BothThreadsWorkAndTheHelperWakesUp) {
+  PassHelper helper;
+  std::set<std::thread::id> seen;
+  bool helper_seen = false;
+  for (int pass = 0; pass < 40; ++pass) {
+    if (pass % 4 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::vector<std::thread::id> who(64);
+    std::atomic<int> count{0};
+    auto f = [&](std::size_t k) {
+      // Slow enough items that the helper, once awake, gets some of them.
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
+      while (std::chrono::steady_clock::now() < until) {
+      }
+      who[k] = std::this_thread::get_id();
+      count.fetch_add(1, std::memory_order_relaxed);
+    };
+    helper.run(who.size(), 1, f);
+    ASSERT_EQ(count.load(), 64);
+    for (const auto& id : who) {
+      seen.insert(id);
+      helper_seen = helper_seen || id != std::this_thread::get_id();
+    }
+  }
+  EXPECT_TRUE(helper_seen);
+  EXPECT_EQ(seen.size(), 2u);
+}
+
+// Empty passes, and a helper destroyed right after construction or while asleep.
+TEST(PassHelper, EmptyPassesAndShutdown) {
+  { PassHelper helper; }
+  {
+    PassHelper helper;
+    int calls = 0;
+    auto f = [&](std::size_t) { ++calls; };
+    helper.run(0, 4, f);
+    EXPECT_EQ(calls, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+}  // namespace
+}  // namespace rdmesh
