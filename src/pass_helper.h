@@ -18,7 +18,10 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <mutex>
 #include <thread>
+#include <utility>
 
 namespace rdmesh {
 
@@ -53,6 +56,7 @@ class PassHelper {
     if (sleeping_.load(std::memory_order_seq_cst)) state_.notify_one();
     work(s);
     while (done_.load(std::memory_order_acquire) < n) pause();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
   }
 
  private:
@@ -102,10 +106,18 @@ class PassHelper {
     }
   }
 
+  // An exception thrown by an item (on either thread) skips the rest of its chunk, which
+  // still counts as done: the pass completes, so the caller's function outlives every use,
+  // and run() then rethrows the first exception.
   void work(std::uint64_t s) {
     std::size_t begin = 0, end = 0;
     while (claim(s, begin, end)) {
-      call_(context_, begin, end);
+      try {
+        call_(context_, begin, end);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex_);
+        if (!error_) error_ = std::current_exception();
+      }
       done_.fetch_add(end - begin, std::memory_order_release);
     }
   }
@@ -140,6 +152,8 @@ class PassHelper {
   std::atomic<bool> stop_{false};
   void (*call_)(void*, std::size_t, std::size_t) = nullptr;  // set before the pass's word
   void* context_ = nullptr;
+  std::mutex error_mutex_;
+  std::exception_ptr error_;  // the pass's first exception; read by the caller once done
   std::uint64_t pass_ = 0;  // the caller's
   std::thread thread_;      // last: starts once the rest is initialised
 };

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -80,6 +82,25 @@ TEST(PassHelper, EmptyPassesAndShutdown) {
     EXPECT_EQ(calls, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+}
+
+// An item that throws, on whichever thread runs it: run() waits for the whole pass, then
+// rethrows; the helper goes on serving later passes.
+TEST(PassHelper, ExceptionsReachTheCaller) {
+  PassHelper helper;
+  for (int pass = 0; pass < 200; ++pass) {
+    std::atomic<int> count{0};
+    auto f = [&](std::size_t k) {
+      count.fetch_add(1, std::memory_order_relaxed);
+      if (k % 7 == 3) throw std::runtime_error("item " + std::to_string(k));
+    };
+    EXPECT_THROW(helper.run(40, 1, f), std::runtime_error);
+    EXPECT_EQ(count.load(), 40);
+  }
+  int calls = 0;
+  auto g = [&](std::size_t) { ++calls; };
+  helper.run(1, 1, g);
+  EXPECT_EQ(calls, 1);
 }
 
 }  // namespace
