@@ -25,6 +25,60 @@
 
 namespace rdmesh {
 
+// Whether the short passes go to the helper, from measurements. The helper pays off only
+// when the two cores share a cache: each pass moves the triangulation's freshly written
+// cells to the other core and the results back. On this project's 2-vCPU virtual machine
+// the same binary measured -6% wall time with the helper one hour (knot1 at 0.5%, two
+// threads) and +26% the next, as the host placed the virtual CPUs differently; a spinning
+// process on the other core did not slow a one-thread run, so it is the transfers. So the
+// refiner alternates: kProbe passes alone, kProbe with the helper, then kRun passes in the
+// mode that took less time per item (counting everything between passes, not only the
+// passes: the transfers also slow what the caller does next). The choice changes only who
+// computes what, never the results.
+class HelperChoice {
+ public:
+  static constexpr int kProbe = 64;
+  static constexpr int kRun = 1024;
+
+  /// Called before each pass of `items` items at time `now` (seconds, any origin): whether
+  /// this pass uses the helper.
+  bool next(std::size_t items, double now) {
+    if (left_ == 0) {
+      const double per_item = items_ > 0 ? (now - start_) / static_cast<double>(items_) : 0.0;
+      switch (phase_) {
+        case Phase::ProbeAlone:
+          alone_cost_ = per_item;
+          phase_ = Phase::ProbeHelper;
+          left_ = kProbe;
+          break;
+        case Phase::ProbeHelper:
+          use_helper_ = per_item < alone_cost_;
+          phase_ = Phase::Run;
+          left_ = kRun;
+          break;
+        case Phase::Run:
+          phase_ = Phase::ProbeAlone;
+          left_ = kProbe;
+          break;
+      }
+      start_ = now;
+      items_ = 0;
+    }
+    --left_;
+    items_ += items;
+    return phase_ == Phase::ProbeHelper || (phase_ == Phase::Run && use_helper_);
+  }
+
+ private:
+  enum class Phase { ProbeAlone, ProbeHelper, Run };
+  Phase phase_ = Phase::Run;  // over: the first call starts a probe
+  int left_ = 0;
+  std::size_t items_ = 0;
+  double start_ = 0.0;
+  double alone_cost_ = 0.0;
+  bool use_helper_ = false;
+};
+
 class PassHelper {
  public:
   /// Largest number of items in one pass (larger passes belong to TBB).

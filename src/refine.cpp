@@ -743,7 +743,8 @@ class Refiner {
     // One thread, or too few facets even for the helper: each is examined and recorded in
     // turn, in the order used below, with the same results (a facet seen again from its
     // other cell was stored already, and skipped as the owner rule skips it below).
-    if (!arena_ || 2 * live_.size() < kHelperFacets) {
+    if (!arena_ || 2 * live_.size() < kHelperFacets ||
+        (2 * live_.size() < kParallelFacets && !helper_choice_.next(live_.size(), elapsed()))) {
       each_unexamined([&](Cell_handle c, int i) { examine_and_queue(c, i); });
       return;
     }
@@ -1638,6 +1639,7 @@ class Refiner {
   std::vector<Examined> results_;
   std::optional<tbb::task_arena> arena_;  // set when more than one thread is allowed
   std::optional<PassHelper> helper_;      // likewise
+  HelperChoice helper_choice_;            // whether an insertion's facets go to it
 
   // Scratch buffers, kept to avoid allocations in the hot loop.
   std::vector<SurfaceHit> hits_;
@@ -1687,24 +1689,28 @@ Snapshot Refiner::snapshot() {
   // Output vertices: those of restricted facets, numbered by insertion order.
   std::vector<std::uint32_t> out_index(by_id_.size(), UINT32_MAX);
   std::vector<ExtractedFacet> facets;
-  for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it) {
-    const Cell_handle c = it->first;
-    const int i = it->second;
-    if (c->ball_sq_radius[i] < 0.0) continue;
-    // Recomputed from the final triangulation, not read back from the refinement.
-    const FacetFrame f = frame(c, i);
-    const DualResult d = examine(c, i, f);
-    if (!d.restricted) {
-      std::ostringstream msg;
-      msg << "facet " << format_point(f.p[0]) << " " << format_point(f.p[1]) << " "
-          << format_point(f.p[2]) << " was restricted during refinement but its dual no "
-          << "longer meets the surface (seed " << options_.seed << ")";
-      throw InternalError(msg.str());
+  // The restricted facets in the triangulation's order, their circumcentres cached, then
+  // examined again on the refiner's threads (recomputed from the final triangulation, not
+  // read back from the refinement), then assembled in that order.
+  std::vector<std::pair<Cell_handle, int>> restricted;
+  for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it)
+    if (it->first->ball_sq_radius[it->second] >= 0.0) {
+      prepare_dual(it->first, it->second);
+      restricted.push_back(*it);
     }
-    snap.max_sq_radius = std::max(snap.max_sq_radius, d.sq_radius);
-    snap.max_center_distance =
-        std::max(snap.max_center_distance, distance(d.center, f.circumcenter));
-    ExtractedFacet e;
+  // Each task writes its own facet and measures; the maxima are then taken in order.
+  facets.resize(restricted.size());
+  std::vector<std::array<double, 2>> measures(restricted.size());  // sq radius, centre distance
+  std::vector<char> outcome(restricted.size());  // bit 0: queried; bit 1: no longer restricted
+  in_parallel(restricted.size(), 256, [&](std::size_t k) {
+    thread_local std::vector<SurfaceHit> hits;
+    const auto [c, i] = restricted[k];
+    const FacetFrame f = frame(c, i);
+    const DualResult d = examine_prepared(c, i, f, hits);
+    outcome[k] = static_cast<char>((d.queried ? 1 : 0) | (d.restricted ? 0 : 2));
+    if (!d.restricted) return;
+    measures[k] = {d.sq_radius, distance(d.center, f.circumcenter)};
+    ExtractedFacet& e = facets[k];
     e.v = f.ids;
     e.surface_normal = d.normal;
     e.cell = c;
@@ -1713,8 +1719,20 @@ Snapshot Refiner::snapshot() {
     // Orient by the surface normal at the ball centre.
     const Vec3 n = cross(f.p[1] - f.p[0], f.p[2] - f.p[0]);
     if (dot(n, d.normal) < 0.0) std::swap(e.v[1], e.v[2]);
-    facets.push_back(e);
-    for (std::uint32_t id : f.ids) out_index[id] = 0;
+  });
+  for (std::size_t k = 0; k < restricted.size(); ++k) {
+    stats_.oracle_queries += outcome[k] & 1;
+    if (outcome[k] & 2) {
+      const FacetFrame f = frame(restricted[k].first, restricted[k].second);
+      std::ostringstream msg;
+      msg << "facet " << format_point(f.p[0]) << " " << format_point(f.p[1]) << " "
+          << format_point(f.p[2]) << " was restricted during refinement but its dual no "
+          << "longer meets the surface (seed " << options_.seed << ")";
+      throw InternalError(msg.str());
+    }
+    snap.max_sq_radius = std::max(snap.max_sq_radius, measures[k][0]);
+    snap.max_center_distance = std::max(snap.max_center_distance, measures[k][1]);
+    for (std::uint32_t id : facets[k].v) out_index[id] = 0;
   }
   TriangleMesh& mesh = snap.mesh;
   for (std::uint32_t id = 0; id < by_id_.size(); ++id) {

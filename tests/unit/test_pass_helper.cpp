@@ -103,5 +103,46 @@ TEST(PassHelper, ExceptionsReachTheCaller) {
   EXPECT_EQ(calls, 1);
 }
 
+// The choice follows the measured cost per item: a simulated clock advances by each pass's
+// items times the cost of the mode the pass was given; in the long run the cheaper mode
+// gets all but the probes, whichever it is, and the choice follows when costs swap.
+TEST(HelperChoice, PicksTheCheaperModeAndFollowsChanges) {
+  for (const bool helper_cheaper : {false, true}) {
+    HelperChoice choice;
+    double now = 0.0;
+    std::size_t helper_passes = 0;
+    const int cycle = 2 * HelperChoice::kProbe + HelperChoice::kRun;
+    const int passes = 20 * cycle;
+    for (int pass = 0; pass < passes; ++pass) {
+      // The costs swap halfway through.
+      const bool cheaper = pass < passes / 2 ? helper_cheaper : !helper_cheaper;
+      const std::size_t items = 20 + pass % 40;
+      const bool helper = choice.next(items, now);
+      if (pass >= passes / 2 - 10 * cycle && pass < passes / 2) helper_passes += helper;
+      now += static_cast<double>(items) * ((helper == cheaper) ? 1e-6 : 1.5e-6);
+    }
+    // Over the ten cycles before the swap: the probes (a kProbe per cycle with the helper)
+    // and, when the helper is cheaper, every run pass too.
+    const std::size_t probes = 10 * HelperChoice::kProbe;
+    if (helper_cheaper)
+      EXPECT_GE(helper_passes, probes + 9 * HelperChoice::kRun);
+    else
+      EXPECT_LE(helper_passes, probes + HelperChoice::kRun);
+    // After the swap the other mode wins.
+    HelperChoice again = choice;
+    std::size_t later = 0;
+    for (int pass = 0; pass < 5 * cycle; ++pass) {
+      const bool cheaper = !helper_cheaper;
+      const bool helper = again.next(30, now);
+      later += helper;
+      now += 30 * ((helper == cheaper) ? 1e-6 : 1.5e-6);
+    }
+    if (helper_cheaper)
+      EXPECT_LE(later, 5 * HelperChoice::kProbe + HelperChoice::kRun);
+    else
+      EXPECT_GE(later, 5 * HelperChoice::kProbe + 4 * HelperChoice::kRun);
+  }
+}
+
 }  // namespace
 }  // namespace rdmesh
