@@ -1624,8 +1624,8 @@ class Refiner {
   // Fewer new facets than this (about two per new cell) are examined on the calling
   // thread: a parallel pass costs more than it saves below.
   static constexpr std::size_t kParallelFacets = 256;
-  // From this many new facets up (and below kParallelFacets) the helper thread takes part,
-  // kHelperChunk items per claim (a claim moves a cache line between the cores; a facet
+  // From this many new facets up (and below kParallelFacets) the helper thread may take part
+  // (when helper_choice_ has measured it faster), kHelperChunk items per claim (a claim moves a cache line between the cores; a facet
   // costs a few tenths of a microsecond). An insertion makes about 40 new facets; a pass
   // over fewer than this is left to the calling thread (a chosen value, not tuned: 8 and
   // 32 facets, or n/4 per claim, were within the noise).
