@@ -22,10 +22,11 @@ if(TARGET CGAL::TBB_support)
   target_link_libraries(rdmesh_bench_cgal_mesh3 PRIVATE CGAL::TBB_support)
 endif()
 
-add_executable(rdmesh_micro_benchmarks micro_oracles.cpp micro_delaunay_criteria.cpp)
+add_executable(rdmesh_micro_benchmarks micro_oracles.cpp micro_delaunay_criteria.cpp
+               micro_embree_packets.cpp)
 target_link_libraries(rdmesh_micro_benchmarks PRIVATE rdmesh::core rdmesh::oracle_embree
                       rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh_bench_support
-                      benchmark::benchmark)
+                      rdmesh::embree benchmark::benchmark)
 target_compile_definitions(rdmesh_micro_benchmarks PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")
 

@@ -10,7 +10,7 @@
 //    estimate_vertex_count) and the angle measure of a facet (triangle_angles_deg). The
 //    refiner's per-facet badness test is internal to src/refine.cpp and has no public hook.
 // The SurfaceOracle interface has no packet or stream query: every rate here is of single
-// queries, one thread.
+// queries, one thread (micro_embree_packets.cpp measures Embree's packets and streams).
 
 #include <benchmark/benchmark.h>
 
@@ -20,6 +20,7 @@
 
 #include "delaunay_build.h"
 #include "dual_like_segments.h"
+#include "micro_inputs.h"
 #include "rdmesh/certify.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh_oracles.h"
@@ -38,16 +39,10 @@ struct OutputFixture {
   std::vector<Segment3> duals;
 
   OutputFixture() {
-    input = prepare_input(read_polygon_soup(std::string(RDMESH_MESHES_DIR) + "/elephant.off")).mesh;
+    input = micro_input();
     embree = make_embree_oracle(input);
     aabb = make_aabb_oracle(input);
-    const double diag = embree->bounding_box().diagonal();
-    Criteria criteria;
-    criteria.facet_size = 0.005 * diag;
-    criteria.facet_distance = 0.001 * diag;
-    Options options;
-    options.threads = 1;
-    result = mesh_surface(*embree, criteria, options);
+    result = micro_run(*embree);
     duals = dual_like_segments(result.mesh);
   }
 };
