@@ -129,8 +129,13 @@ TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh) {
     }
   r.vertices_shared_by_components =
       static_cast<std::size_t>(std::count(shared.begin(), shared.end(), 1));
-  if (const auto pair = find_intersection_between_groups(mesh, component))
-    r.intersecting_components_pair = std::pair{component[pair->first], component[pair->second]};
+  // Two components meet only where two triangles do, and find_self_intersection above tried
+  // every pair with the same exact test: without a self-intersection there is nothing to
+  // look for (the second pass over all box pairs was over a third of this check's time:
+  // knot1 at 0.5%, 60k facets, 0.30 -> 0.19 s).
+  if (r.intersecting_pair)
+    if (const auto pair = find_intersection_between_groups(mesh, component))
+      r.intersecting_components_pair = std::pair{component[pair->first], component[pair->second]};
   r.components_disjoint = r.vertices_shared_by_components == 0 && !r.intersecting_components_pair;
   return r;
 }
