@@ -1621,14 +1621,15 @@ class Refiner {
   // order of insertions: the outputs differ, and on the shared meshes some hard cases
   // (femur's spike, a solid whose parts touch at an edge) came out worse; not used.
   static constexpr std::size_t kBatch = 1;
-  // Fewer new facets than this (about two per new cell) are examined on the calling
-  // thread: a parallel pass costs more than it saves below.
+  // From this many new facets (about two per new cell) up, a batch's facets are examined
+  // through TBB: a TBB pass over fewer costs more than it saves.
   static constexpr std::size_t kParallelFacets = 256;
-  // From this many new facets up (and below kParallelFacets) the helper thread may take part
-  // (when helper_choice_ has measured it faster), kHelperChunk items per claim (a claim moves a cache line between the cores; a facet
-  // costs a few tenths of a microsecond). An insertion makes about 40 new facets; a pass
-  // over fewer than this is left to the calling thread (a chosen value, not tuned: 8 and
-  // 32 facets, or n/4 per claim, were within the noise).
+  // From this many up (and below kParallelFacets) the helper thread may take part, when
+  // helper_choice_ has measured it faster, kHelperChunk items per claim (a claim moves a
+  // cache line between the cores; a facet costs a few tenths of a microsecond). An
+  // insertion makes about 40 new facets; a pass over fewer than this is left to the calling
+  // thread (a chosen value, not tuned: 8 and 32 facets, or n/4 per claim, were within the
+  // noise).
   static constexpr std::size_t kHelperFacets = 16;
   static constexpr std::size_t kHelperChunk = 2;
   static constexpr double kUnexamined = -2.0;  // in ball_sq_radius: not asked yet
@@ -1689,51 +1690,56 @@ Snapshot Refiner::snapshot() {
   // Output vertices: those of restricted facets, numbered by insertion order.
   std::vector<std::uint32_t> out_index(by_id_.size(), UINT32_MAX);
   std::vector<ExtractedFacet> facets;
-  // The restricted facets in the triangulation's order, their circumcentres cached, then
-  // examined again on the refiner's threads (recomputed from the final triangulation, not
-  // read back from the refinement), then assembled in that order.
-  std::vector<std::pair<Cell_handle, int>> restricted;
+  // The restricted facets in the triangulation's order (their circumcentres cached), then
+  // examined again on the refiner's threads, each task writing its own facet (recomputed
+  // from the final triangulation, not read back from the refinement). Nothing per facet
+  // beyond the output's own record and one byte: this runs when the triangulation is at
+  // its largest. The maxima do not depend on the order in which the threads raise them.
   for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it)
     if (it->first->ball_sq_radius[it->second] >= 0.0) {
       prepare_dual(it->first, it->second);
-      restricted.push_back(*it);
+      ExtractedFacet& e = facets.emplace_back();
+      e.cell = it->first;
+      e.index = it->second;
     }
-  // Each task writes its own facet and measures; the maxima are then taken in order.
-  facets.resize(restricted.size());
-  std::vector<std::array<double, 2>> measures(restricted.size());  // sq radius, centre distance
-  std::vector<char> outcome(restricted.size());  // bit 0: queried; bit 1: no longer restricted
-  in_parallel(restricted.size(), 256, [&](std::size_t k) {
+  std::vector<char> outcome(facets.size());  // bit 0: queried; bit 1: no longer restricted
+  std::atomic<double> max_sq_radius{snap.max_sq_radius};
+  std::atomic<double> max_center_distance{snap.max_center_distance};
+  const auto raise = [](std::atomic<double>& m, double v) {
+    double current = m.load(std::memory_order_relaxed);
+    while (v > current && !m.compare_exchange_weak(current, v, std::memory_order_relaxed)) {
+    }
+  };
+  in_parallel(facets.size(), 256, [&](std::size_t k) {
     thread_local std::vector<SurfaceHit> hits;
-    const auto [c, i] = restricted[k];
-    const FacetFrame f = frame(c, i);
-    const DualResult d = examine_prepared(c, i, f, hits);
+    ExtractedFacet& e = facets[k];
+    const FacetFrame f = frame(e.cell, e.index);
+    const DualResult d = examine_prepared(e.cell, e.index, f, hits);
     outcome[k] = static_cast<char>((d.queried ? 1 : 0) | (d.restricted ? 0 : 2));
     if (!d.restricted) return;
-    measures[k] = {d.sq_radius, distance(d.center, f.circumcenter)};
-    ExtractedFacet& e = facets[k];
+    raise(max_sq_radius, d.sq_radius);
+    raise(max_center_distance, distance(d.center, f.circumcenter));
     e.v = f.ids;
     e.surface_normal = d.normal;
-    e.cell = c;
-    e.index = i;
     e.hits = d.hits;
     // Orient by the surface normal at the ball centre.
     const Vec3 n = cross(f.p[1] - f.p[0], f.p[2] - f.p[0]);
     if (dot(n, d.normal) < 0.0) std::swap(e.v[1], e.v[2]);
   });
-  for (std::size_t k = 0; k < restricted.size(); ++k) {
+  for (std::size_t k = 0; k < facets.size(); ++k) {
     stats_.oracle_queries += outcome[k] & 1;
     if (outcome[k] & 2) {
-      const FacetFrame f = frame(restricted[k].first, restricted[k].second);
+      const FacetFrame f = frame(facets[k].cell, facets[k].index);
       std::ostringstream msg;
       msg << "facet " << format_point(f.p[0]) << " " << format_point(f.p[1]) << " "
           << format_point(f.p[2]) << " was restricted during refinement but its dual no "
           << "longer meets the surface (seed " << options_.seed << ")";
       throw InternalError(msg.str());
     }
-    snap.max_sq_radius = std::max(snap.max_sq_radius, measures[k][0]);
-    snap.max_center_distance = std::max(snap.max_center_distance, measures[k][1]);
     for (std::uint32_t id : facets[k].v) out_index[id] = 0;
   }
+  snap.max_sq_radius = max_sq_radius.load();
+  snap.max_center_distance = max_center_distance.load();
   TriangleMesh& mesh = snap.mesh;
   for (std::uint32_t id = 0; id < by_id_.size(); ++id) {
     if (out_index[id] == UINT32_MAX) continue;
