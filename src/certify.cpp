@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/info.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -22,7 +23,8 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 template <class F>
 auto in_arena(int threads, F&& f) {
   if (threads <= 0) return f();
-  tbb::task_arena arena(threads);
+  // No more than the machine has (more gain nothing, and TBB would print a warning).
+  tbb::task_arena arena(std::min(threads, tbb::info::default_concurrency()));
   return arena.execute(std::forward<F>(f));
 }
 

@@ -14,6 +14,7 @@
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <tbb/blocked_range.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -436,8 +437,11 @@ class Refiner {
 
   void run() {
     start_ = std::chrono::steady_clock::now();
-    const int threads = options_.threads > 0 ? options_.threads
-                                             : tbb::this_task_arena::max_concurrency();
+    // No more than the machine has: more gain nothing (the output does not depend on the
+    // number) and make TBB print a warning of its own.
+    const int threads = std::min(options_.threads > 0 ? options_.threads
+                                                      : tbb::this_task_arena::max_concurrency(),
+                                 tbb::info::default_concurrency());
     if (threads > 1) {
       arena_.emplace(threads);
       helper_.emplace();

@@ -19,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -979,10 +980,13 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   }
 
   if (!dry_run) install_signal_handlers();
+  // More threads than the machine has gain nothing (the output is the same for any number)
+  // and would make TBB print a warning of its own: the limit is the machine's.
   std::unique_ptr<tbb::global_control> limit;
   if (args.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                  static_cast<std::size_t>(args.threads));
+    limit = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism,
+        static_cast<std::size_t>(std::min(args.threads, tbb::info::default_concurrency())));
   try {
     if (mesh->parsed()) return run_mesh(args);
     if (sample->parsed()) {

@@ -312,6 +312,22 @@ TEST(Cli, SameBytesAcrossProcessesAndThreadCounts) {
   }
 }
 
+// More threads than the machine has: the same bytes, and nothing but rdmesh's own words on
+// the terminal (TBB warns when asked for more workers than it has, unless rdmesh asks for
+// no more than the machine's).
+TEST(Cli, MoreThreadsThanCoresAreQuietAndGiveTheSameBytes) {
+  Files f;
+  const std::string in = test::mesh_path("blobby.off");
+  const auto one = run_cli("mesh " + quote(in) + " -o " + quote(f.path("one.off")) +
+                           " --size 0.02 --relative --quiet --threads 1");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const auto many = run_cli("mesh " + quote(in) + " -o " + quote(f.path("many.off")) +
+                            " --size 0.02 --relative --quiet --verify --threads 64");
+  ASSERT_EQ(many.exit_code, 0) << many.output;
+  EXPECT_EQ(many.output.find("TBB"), std::string::npos) << many.output;
+  EXPECT_TRUE(test::read_file(f.path("one.off")) == test::read_file(f.path("many.off")));
+}
+
 // Runs rdmesh in the background, sends it `signal` after `delay_s`, and returns what it
 // printed and its exit status.
 test::CommandResult run_and_signal(const std::string& args, const char* signal, double delay_s) {
