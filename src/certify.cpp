@@ -6,13 +6,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/info.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <queue>
+
+#include "threads.h"
 
 namespace rdmesh {
 namespace {
@@ -23,8 +24,7 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 template <class F>
 auto in_arena(int threads, F&& f) {
   if (threads <= 0) return f();
-  // No more than the machine has (more gain nothing, and TBB would print a warning).
-  tbb::task_arena arena(std::min(threads, tbb::info::default_concurrency()));
+  tbb::task_arena arena(capped_threads(threads));
   return arena.execute(std::forward<F>(f));
 }
 

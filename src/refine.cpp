@@ -14,7 +14,6 @@
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <tbb/blocked_range.h>
-#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -39,6 +38,7 @@
 #include "rdmesh/mesh_surface.h"
 #include "circumcenter.h"
 #include "pass_helper.h"
+#include "threads.h"
 #include "refine_probe.h"
 
 namespace rdmesh {
@@ -437,11 +437,7 @@ class Refiner {
 
   void run() {
     start_ = std::chrono::steady_clock::now();
-    // No more than the machine has: more gain nothing (the output does not depend on the
-    // number) and make TBB print a warning of its own.
-    const int threads = std::min(options_.threads > 0 ? options_.threads
-                                                      : tbb::this_task_arena::max_concurrency(),
-                                 tbb::info::default_concurrency());
+    const int threads = capped_threads(options_.threads);
     if (threads > 1) {
       arena_.emplace(threads);
       helper_.emplace();
@@ -747,14 +743,23 @@ class Refiner {
     // One thread, or too few facets even for the helper: each is examined and recorded in
     // turn, in the order used below, with the same results (a facet seen again from its
     // other cell was stored already, and skipped as the owner rule skips it below).
+    // An insertion's few dozen facets go to the helper thread (when measured faster), a
+    // larger batch's to TBB.
+    const bool short_batch = 2 * live_.size() < kParallelFacets;
     if (!arena_ || 2 * live_.size() < kHelperFacets ||
-        (2 * live_.size() < kParallelFacets && !helper_choice_.next(live_.size(), elapsed()))) {
+        (short_batch && !helper_choice_.next(live_.size(), elapsed()))) {
       each_unexamined([&](Cell_handle c, int i) { examine_and_queue(c, i); });
       return;
     }
+    const auto pass = [&](std::size_t n, std::size_t grain, auto&& f) {
+      if (short_batch)
+        helper_->run(n, kHelperChunk, f);
+      else
+        in_parallel(n, grain, f);
+    };
     // Each live cell's circumcentre is written by one task; the old cells next to them are
     // done afterwards, on this thread.
-    short_pass(live_.size(), 64, [&](std::size_t k) {
+    pass(live_.size(), 64, [&](std::size_t k) {
       if (!dt_.is_infinite(live_[k])) circumcenter(live_[k]);
     });
     work_.clear();
@@ -767,7 +772,7 @@ class Refiner {
       work_.push_back({c, i});
     });
     results_.resize(work_.size());
-    short_pass(work_.size(), 32, [&](std::size_t k) {
+    pass(work_.size(), 32, [&](std::size_t k) {
       thread_local std::vector<SurfaceHit> hits;
       const auto [c, i] = work_[k];
       const FacetFrame f = frame(c, i);
@@ -778,15 +783,6 @@ class Refiner {
       stats_.oracle_queries += results_[k].queried;
       record(work_[k].first, work_[k].second, results_[k]);
     }
-  }
-
-  // in_parallel, with the helper thread for passes too short for TBB (pass_helper.h).
-  template <class F>
-  void short_pass(std::size_t n, std::size_t grain, F&& f) {
-    if (helper_ && n < kParallelFacets)
-      helper_->run(n, kHelperChunk, f);
-    else
-      in_parallel(n, grain, f);
   }
 
   // f(0), ..., f(n - 1), on the refiner's threads when there are several; f must not
@@ -1643,7 +1639,7 @@ class Refiner {
   std::vector<std::pair<Cell_handle, int>> work_;
   std::vector<Examined> results_;
   std::optional<tbb::task_arena> arena_;  // set when more than one thread is allowed
-  std::optional<PassHelper> helper_;      // likewise
+  std::optional<PassHelper> helper_;      // likewise (set exactly when arena_ is)
   HelperChoice helper_choice_;            // whether an insertion's facets go to it
 
   // Scratch buffers, kept to avoid allocations in the hot loop.

@@ -19,7 +19,6 @@
 
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
-#include <tbb/info.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -39,6 +38,7 @@
 #include <thread>
 
 #include "cli/report_json.h"
+#include "threads.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/export.h"
@@ -980,13 +980,11 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   }
 
   if (!dry_run) install_signal_handlers();
-  // More threads than the machine has gain nothing (the output is the same for any number)
-  // and would make TBB print a warning of its own: the limit is the machine's.
   std::unique_ptr<tbb::global_control> limit;
   if (args.threads > 0)
     limit = std::make_unique<tbb::global_control>(
         tbb::global_control::max_allowed_parallelism,
-        static_cast<std::size_t>(std::min(args.threads, tbb::info::default_concurrency())));
+        static_cast<std::size_t>(rdmesh::capped_threads(args.threads)));
   try {
     if (mesh->parsed()) return run_mesh(args);
     if (sample->parsed()) {
