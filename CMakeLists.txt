@@ -65,11 +65,11 @@ add_library(rdmesh_core STATIC
 add_library(rdmesh::core ALIAS rdmesh_core)
 target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb)
-# The self-intersection check runs CGAL's box intersection with Parallel_tag, which CGAL
-# compiles only when told that TBB is linked. Set for that file alone: the refiner's
-# triangulation stays CGAL's sequential one.
-set_source_files_properties(src/exact_checks.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
+target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc)
+# CGAL compiles its Parallel_tag code only when told that TBB is linked: the
+# self-intersection check's box intersection, and the refiner's triangulation data
+# structure (per-thread free lists, from tbbmalloc, for the split's two halves).
+set_source_files_properties(src/exact_checks.cpp src/refine.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
 target_compile_options(rdmesh_core PRIVATE ${RDMESH_WARNINGS})
 if(RDMESH_EXPENSIVE_CHECKS)
   target_compile_definitions(rdmesh_core PRIVATE RDMESH_EXPENSIVE_CHECKS=1)

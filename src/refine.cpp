@@ -24,7 +24,10 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <memory>
+#include <thread>
 #include <functional>
+#include <future>
 #include <numeric>
 #include <optional>
 #include <new>
@@ -52,6 +55,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 struct VertexInfo {
   std::uint32_t id = 0;  // insertion order: the deterministic name of a vertex
   bool dirty = false;    // waiting for a manifold check
+  std::uint8_t region = 0;  // the side of the split its point lies on (see Refiner::split)
+  bool frozen = false;      // set_cell is ignored (the infinite vertex during a split)
 };
 
 // Cell of the refinement triangulation: per facet, the squared radius of its surface
@@ -98,14 +103,50 @@ class RefinementCell : public Cb {
   void reset() {
     ball_sq_radius.fill(-1.0);
     circumcenter_valid = false;
-    static std::atomic<std::uint64_t> next{1};
-    generation = next.fetch_add(1, std::memory_order_relaxed);
+    // Unique, not ordered: each thread draws numbers from its own block (cells are made on
+    // two threads at once during a split, and one shared counter would be a cache line
+    // passed between the cores at every cell).
+    static std::atomic<std::uint64_t> blocks{1};
+    constexpr std::uint64_t kBlock = 1 << 16;
+    thread_local std::uint64_t next = 0, end = 0;
+    if (next == end) {
+      next = blocks.fetch_add(kBlock, std::memory_order_relaxed);
+      end = next + kBlock;
+    }
+    generation = next++;
   }
 };
 
-using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K>;
+// Vertex of the refinement triangulation: CGAL's, except that set_cell does nothing while
+// the vertex is frozen. During a split every insertion that reaches the convex hull points
+// the infinite vertex at one of its new cells, from either thread; it is frozen then, and
+// given a live cell after.
+template <class GT, class Vb0 = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, GT>>
+class RefinementVertex : public Vb0 {
+ public:
+  using Cell_handle = typename Vb0::Cell_handle;
+  using Point = typename Vb0::Point;
+  template <class Tds2>
+  struct Rebind_TDS {
+    using Vb2 = typename Vb0::template Rebind_TDS<Tds2>::Other;
+    using Other = RefinementVertex<GT, Vb2>;
+  };
+  RefinementVertex() = default;
+  explicit RefinementVertex(const Point& p) : Vb0(p) {}
+  RefinementVertex(const Point& p, Cell_handle c) : Vb0(p, c) {}
+  explicit RefinementVertex(Cell_handle c) : Vb0(c) {}
+  void set_cell(Cell_handle c) {
+    if (!this->info().frozen) Vb0::set_cell(c);
+  }
+};
+
+using Vb = RefinementVertex<K>;
 using Cb = RefinementCell<K>;
-using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Sequential_tag>;
+// Parallel_tag: cells and vertices come from per-thread free lists (CGAL's concurrent
+// compact container), so that the two parts of a split can insert at once. Nothing else
+// of CGAL's parallel machinery is used (no locks: the split's ownership rule keeps the
+// threads apart).
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Vertex_handle = Delaunay::Vertex_handle;
 using Cell_handle = Delaunay::Cell_handle;
@@ -417,7 +458,46 @@ class Refiner {
  public:
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
           std::size_t budget)
-      : oracle_(oracle), criteria_(criteria), options_(options), budget_(budget) {
+      : Refiner(oracle, criteria, options, budget, nullptr) {}
+
+  Result extract();
+  Snapshot snapshot();
+
+  // For tests: the duals of all finite facets of the triangulation of `points`.
+  std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
+
+  void run() {
+    start_ = std::chrono::steady_clock::now();
+    const int threads = capped_threads(options_.threads);
+    if (threads > 1) {
+      arena_.emplace(threads);
+      helper_.emplace();
+    }
+    // With a split ahead, the other thread makes the coverage samples while this one
+    // refines the sample up to the split.
+    if (arena_ && split_vertices() != std::numeric_limits<std::size_t>::max())
+      samples_ahead_ = std::async(std::launch::async, [this] {
+        return oracle_.surface_samples(kSampleSpacing * criteria_.facet_size);
+      });
+    insert_initial_sample();
+    timings_.initial_sample_s = elapsed();
+    refine();
+    examine_pending();  // the facets of the last batch, whatever ended the refinement
+    timings_.refinement_s = elapsed() - timings_.initial_sample_s;
+  }
+
+ private:
+  // A part of a split (region 0 or 1) works on its parent's triangulation.
+  Refiner(Refiner& parent, int region)
+      : Refiner(parent.oracle_, parent.criteria_, parent.options_, parent.budget_, &parent.dt_) {
+    region_ = region;
+    start_ = parent.start_;
+  }
+
+  Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
+          std::size_t budget, Delaunay* shared)
+      : oracle_(oracle), criteria_(criteria), options_(options), budget_(budget),
+        own_dt_(shared ? nullptr : std::make_unique<Delaunay>()), dt_(shared ? *shared : *own_dt_) {
     const Box3 box = oracle.bounding_box();
     // S lies in its box; the margin keeps crossings on the box faces inside the clip.
     clip_box_ = box.inflated(0.01 * box.diagonal());
@@ -427,35 +507,14 @@ class Refiner {
     sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
     if (criteria.facet_distance) sq_distance_ = *criteria.facet_distance * *criteria.facet_distance;
     stats_.vertex_budget = budget;
-    deep_repair_allowance_ =
-        std::max<std::size_t>(1000, estimate_vertex_count(oracle.area(), criteria.facet_size) / 2);
+    estimate_ = estimate_vertex_count(oracle.area(), criteria.facet_size);
+    deep_repair_allowance_ = std::max<std::size_t>(1000, estimate_ / 2);
     if (const std::optional<SurfaceTopology> t = oracle.topology()) {
       input_genera_ = t->component_genus;
       std::sort(input_genera_.begin(), input_genera_.end());
     }
   }
 
-  void run() {
-    start_ = std::chrono::steady_clock::now();
-    const int threads = capped_threads(options_.threads);
-    if (threads > 1) {
-      arena_.emplace(threads);
-      helper_.emplace();
-    }
-    insert_initial_sample();
-    timings_.initial_sample_s = elapsed();
-    refine();
-    examine_pending();  // the facets of the last batch, whatever ended the refinement
-    timings_.refinement_s = elapsed() - timings_.initial_sample_s;
-  }
-
-  Result extract();
-  Snapshot snapshot();
-
-  // For tests: the duals of all finite facets of the triangulation of `points`.
-  std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
-
- private:
   // --- geometry of facets and duals --------------------------------------------------
 
   // The circumcentre stored by circumcenter(c), which must have been called.
@@ -688,11 +747,20 @@ class Refiner {
   // circumcentre: a Voronoi edge only shrinks when a site is added, so one that did not meet
   // S before (stored radius < 0) does not now, and is not asked again.
   void on_new_vertex(Vertex_handle v) {
-    v->info().id = static_cast<std::uint32_t>(by_id_.size());
-    by_id_.push_back(v);
+    if (region_ < 0) {
+      v->info().id = static_cast<std::uint32_t>(by_id_.size());
+      by_id_.push_back(v);
+    } else {
+      // A part of a split names its vertices from its own range; the parent renumbers
+      // them after the split, in the same order (see split).
+      v->info().id = id_base_ + static_cast<std::uint32_t>(new_vertices_.size());
+      v->info().region = static_cast<std::uint8_t>(region_);
+      new_vertices_.push_back(v);
+    }
     for (const auto& [outside, j] : hole_) {
       const Cell_handle c = outside->neighbor(j);  // the new cell on this boundary facet
       const int iv = c->index(v);
+      if (region_ >= 0 && dt_.is_infinite(c)) last_infinite_cell_ = c;
       c->ball_sq_radius.fill(kUnexamined);
       const double before = outside->ball_sq_radius[j];
       if (before < 0.0 && before != kUnexamined && !tiny_facet(c, iv))
@@ -855,7 +923,20 @@ class Refiner {
         return false;
       }
     }
-    find_conflicts(point, start);
+    find_conflicts<false>(point, start);
+    fill_hole(point, conflict_cells_, boundary_, why);
+    return true;
+  }
+
+  // insert() in a part of a split: p, the centre of a surface Delaunay ball of facet
+  // (hint, facet), is inserted only when the facet's two cells, the conflict zone and the
+  // cells just outside it all belong to this part (owned); false otherwise, and nothing
+  // changes.
+  bool insert_owned(const Vec3& p, Cell_handle hint, Reason why, int facet) {
+    if (!owned(hint) || !owned(hint->neighbor(facet))) return false;
+    const Point point = to_point(p);
+    const Cell_handle start = conflict_start(point, hint, facet);
+    if (start == Cell_handle() || !find_conflicts<true>(point, start)) return false;
     fill_hole(point, conflict_cells_, boundary_, why);
     return true;
   }
@@ -865,7 +946,12 @@ class Refiner {
   // the same order: a stack from `start`, neighbours 0..3, flags in tds_data, cleared after),
   // with a conflict test that decides from the cached circumcentre when its error bound
   // allows, and asks CGAL's exact predicate otherwise.
-  void find_conflicts(const Point& p, Cell_handle start) {
+  //
+  // kOwnedOnly (a part of a split): the search gives up, clearing its marks and returning
+  // false, at the first neighbour of the zone that this part does not own, before reading
+  // or writing anything else of it; so it marks only cells of its own part.
+  template <bool kOwnedOnly>
+  bool find_conflicts(const Point& p, Cell_handle start) {
     conflict_cells_.clear();
     boundary_.clear();
     stack_.clear();
@@ -877,6 +963,13 @@ class Refiner {
       stack_.pop_back();
       for (int i = 0; i < 4; ++i) {
         const Cell_handle test = c->neighbor(i);
+        if constexpr (kOwnedOnly) {
+          if (!owned(test)) {
+            for (const auto& [b, j] : boundary_) b->neighbor(j)->tds_data().clear();
+            for (const Cell_handle z : conflict_cells_) z->tds_data().clear();
+            return false;
+          }
+        }
         if (test->tds_data().is_in_conflict()) continue;
         if (test->tds_data().is_clear()) {
           if (in_conflict(test, p)) {
@@ -892,6 +985,7 @@ class Refiner {
     } while (!stack_.empty());
     for (const auto& [c, i] : boundary_) c->neighbor(i)->tds_data().clear();
     for (const Cell_handle c : conflict_cells_) c->tds_data().clear();
+    return true;
   }
 
   // Whether p lies strictly inside c's circumsphere, with CGAL's symbolic perturbation for
@@ -951,13 +1045,19 @@ class Refiner {
   // of one side reaches across the wedge to the other. A mirror on top of an existing vertex
   // (p on the crease, or a pair already in place) is skipped.
   void insert_mirror(const Vec3& p, double sq_radius) {
-    const Cell_handle hint = by_id_.back()->cell();  // p's vertex, just inserted
     const std::optional<Vec3> m = oracle_.mirror_across_sharp_crease(p, std::sqrt(sq_radius));
     if (!m || !is_finite(*m)) return;
-    const Vertex_handle near = dt_.nearest_vertex(to_point(*m), hint);
-    if (squared_distance(to_vec(near->point()), *m) < kMirrorGap * kMirrorGap * sq_radius) return;
+    if (region_ >= 0) {  // left to the parent, after the split
+      mirrors_.push_back({*m, sq_radius, new_vertices_.back()});
+      return;
+    }
+    insert_mirror_point(*m, sq_radius, by_id_.back()->cell());  // p's vertex, just inserted
+  }
+  void insert_mirror_point(const Vec3& m, double sq_radius, Cell_handle hint) {
+    const Vertex_handle near = dt_.nearest_vertex(to_point(m), hint);
+    if (squared_distance(to_vec(near->point()), m) < kMirrorGap * kMirrorGap * sq_radius) return;
     if (!budget_left()) return;
-    insert(*m, near->cell(), Reason::Mirror);
+    insert(m, near->cell(), Reason::Mirror);
   }
 
   void insert_initial_sample() {
@@ -988,7 +1088,8 @@ class Refiner {
   // --- the refinement loop -------------------------------------------------------------
 
   bool budget_left() {
-    if (dt_.number_of_vertices() < budget_) return true;
+    if (region_ >= 0) return new_vertices_.size() < part_budget_;
+    if (by_id_.size() < budget_) return true;
     status_ = Status::VertexLimitReached;
     std::ostringstream msg;
     msg << "stopped at the vertex budget of " << budget_ << " with " << queue_.size()
@@ -1002,6 +1103,11 @@ class Refiner {
     for (;;) {
       if ((++steps & 255) == 0 && !poll()) return;
       if (queue_.empty() || pending_insertions_ >= kBatch) examine_pending();
+      if (!split_done_ && by_id_.size() >= split_vertices()) {
+        split_done_ = true;
+        split();
+        if (status_ != Status::Converged) return;
+      }
       if (!queue_.empty()) {
         const QueueEntry e = queue_.pop();
         // An entry whose cell is gone is dropped without looking its facet up (the lookup
@@ -1040,12 +1146,249 @@ class Refiner {
     if (status_ == Status::Converged) reason_ = "every criterion holds";
   }
 
+  // --- the split ------------------------------------------------------------------------
+  //
+  // The loop above inserts one point at a time, and an insertion's own parallel work (its
+  // few dozen new facets) is a few microseconds: too little for a second core. Once the
+  // sample is dense enough, a split divides the vertices by a plane into two parts and
+  // refines both at once on the same triangulation, each part inserting only where all
+  // that the insertion reads or writes is its own: a cell belongs to a part when all its
+  // finite vertices do (insert_owned). A cell with vertices on both sides (mixed) is
+  // written by neither part, so it does not change during the split; a cell of one part
+  // never shares a facet with a cell of the other, so neither part ever reaches the other's
+  // cells. What a part does therefore depends only on its own cells and its queue: the
+  // same with one thread (one part, then the other) as with two, and the output is the
+  // same for any number of threads. What a part cannot do (a facet whose ball centre lies
+  // on the other side, or whose insertion reaches a mixed cell) is left to the refinement
+  // that goes on after the split, with everything that comes after (manifold and topology
+  // repairs, coverage). The next round splits across another axis: what a round leaves lies
+  // near its plane, and the next plane cuts that band in two.
+  //
+  // (Four slabs, or four quadrants, per split with the two threads taking the next free
+  // part did not pay: at the first split the cells are a few ε long, the interior ones
+  // much longer, and the conflict zones of a thin or cornered part reach mixed cells so
+  // often that most of its facets were left over; knot1 at 0.5%: 10k of 30k insertions
+  // were left to the one-at-a-time refinement with quadrants, 700 with halves.)
+
+  static constexpr std::size_t kParts = 2;
+
+  // From how many vertices on a split happens (never in a part, nor for small outputs).
+  std::size_t split_vertices() const {
+    if (region_ >= 0 || estimate_ < options_.split_from_estimate)
+      return std::numeric_limits<std::size_t>::max();
+    return std::max(kSplitMinVertices, estimate_ / kSplitFraction);
+  }
+
+  bool owned(Cell_handle c) const {
+    for (int j = 0; j < 4; ++j) {
+      const Vertex_handle v = c->vertex(j);
+      if (v->info().region != region_ && !dt_.is_infinite(v)) return false;
+    }
+    return true;
+  }
+
+  // The part of p: 1 when its coordinate on the split's axis is at or above the plane's.
+  int side_of(const Vec3& p) const { return p[split_axis_] >= split_at_ ? 1 : 0; }
+
+  // Rounds of splits, across the axes in turn, longest side of the vertices' box first.
+  void split() {
+    Vec3 lo = to_vec(by_id_[0]->point()), hi = lo;
+    for (const Vertex_handle v : by_id_) {
+      const Vec3 p = to_vec(v->point());
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+    }
+    const Vec3 extent = hi - lo;
+    std::array<int, 3> axes{0, 1, 2};
+    std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return extent[a] > extent[b]; });
+    for (int round = 0; round < kSplitRounds && status_ == Status::Converged; ++round) {
+      examine_pending();
+      if (queue_.size() < kSplitMinQueue) return;
+      split_once(axes[static_cast<std::size_t>(round) % 3]);
+    }
+  }
+
+  // One split across `axis`, where the queued facets' balls' areas (at least ε² each: a
+  // ball of radius r becomes about (r/ε)² facets) are half on either side.
+  void split_once(int axis) {
+    std::vector<QueueEntry> entries;
+    while (!queue_.empty()) {
+      const QueueEntry e = queue_.pop();
+      if (dt_.tds().cells().is_used(e.cell) && e.cell->generation == e.generation) entries.push_back(e);
+    }
+    std::vector<std::pair<double, double>> weighted;  // (coordinate, weight)
+    weighted.reserve(entries.size());
+    double total = 0.0;
+    for (const QueueEntry& e : entries) {
+      weighted.emplace_back(by_id_[e.ids[0]]->point()[axis], std::max(e.sq_radius, sq_size_));
+      total += weighted.back().second;
+    }
+    std::sort(weighted.begin(), weighted.end());
+    double at = 0.0, below = 0.0;
+    for (const auto& [x, w] : weighted) {
+      at = x;
+      below += w;
+      if (below >= 0.5 * total) break;
+    }
+    std::array<std::unique_ptr<Refiner>, kParts> part;
+    const std::uint32_t n0 = static_cast<std::uint32_t>(by_id_.size());
+    std::atomic<std::size_t> inserted{0};
+    for (std::size_t r = 0; r < kParts; ++r) {
+      part[r].reset(new Refiner(*this, static_cast<int>(r)));
+      part[r]->split_axis_ = axis;
+      part[r]->split_at_ = at;
+      part[r]->id_base_ = n0 + static_cast<std::uint32_t>(r) * kPartIds;
+      part[r]->part_budget_ = (budget_ - std::min(budget_, by_id_.size())) / kParts;
+      part[r]->progress_base_ = by_id_.size();
+      part[r]->split_inserted_ = &inserted;
+    }
+    for (const Vertex_handle v : by_id_)
+      v->info().region = static_cast<std::uint8_t>(part[0]->side_of(to_vec(v->point())));
+    // Mixed cells never change during the split: their circumcentres are cached now, and
+    // only read by the parts.
+    for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) circumcenter(c);
+    // The queued facets with their three vertices on one side go to that part.
+    for (const QueueEntry& e : entries) {
+      int side = -1;
+      for (int j = 1; j < 4 && side != kMixed; ++j) {
+        const Vertex_handle v = e.cell->vertex((e.index + j) & 3);
+        const int s = dt_.is_infinite(v) ? kMixed : v->info().region;
+        side = side < 0 || side == s ? s : kMixed;
+      }
+      if (side != kMixed)
+        part[static_cast<std::size_t>(side)]->queue_.push(e);
+      else
+        queue_.push(e);
+    }
+
+    // Each thread takes the next part not taken; progress and cancellation are reported
+    // from the calling thread.
+    const Vertex_handle infinite = dt_.infinite_vertex();
+    infinite->info().frozen = true;
+    std::atomic<bool> stop{false};
+    std::atomic<std::size_t> next{0};
+    std::array<std::exception_ptr, 2> failure;
+    const auto work = [&](std::size_t thread) {
+      try {
+        for (std::size_t r = next++; r < kParts && !stop.load(); r = next++) {
+          part[r]->stop_ = &stop;
+          part[r]->polls_ = thread == 0;
+          part[r]->run_part();
+        }
+      } catch (...) {
+        failure[thread] = std::current_exception();
+        stop.store(true);
+      }
+    };
+    if (arena_) {
+      std::thread other(work, 1);
+      work(0);
+      other.join();
+    } else {
+      work(0);
+    }
+    infinite->info().frozen = false;
+    for (const std::exception_ptr& f : failure)
+      if (f) std::rethrow_exception(f);
+    // A part that reached the hull left a live cell of it (see on_new_vertex).
+    for (std::size_t r = kParts; r-- > 0;)
+      if (part[r]->last_infinite_cell_ != Cell_handle()) infinite->set_cell(part[r]->last_infinite_cell_);
+
+    // The parts' vertices join, part 0's first: the order of their provisional names, so no
+    // order among vertices changes.
+    std::array<std::uint32_t, kParts> first{};
+    for (std::size_t r = 0; r < kParts; ++r) {
+      first[r] = static_cast<std::uint32_t>(by_id_.size());
+      for (const Vertex_handle v : part[r]->new_vertices_) {
+        v->info().id = static_cast<std::uint32_t>(by_id_.size());
+        by_id_.push_back(v);
+      }
+    }
+    const auto renamed = [&](std::uint32_t id) {
+      if (id < n0) return id;
+      const std::uint32_t r = (id - n0) / kPartIds;
+      return first[r] + (id - n0 - r * kPartIds);
+    };
+    for (std::size_t r = 0; r < kParts; ++r) {
+      Refiner& h = *part[r];
+      for (; !h.dirty_.empty(); h.dirty_.pop()) dirty_.push(renamed(h.dirty_.top()));
+      for (QueueEntry e : h.deferred_) {
+        for (std::uint32_t& id : e.ids) id = renamed(id);
+        queue_.push(e);
+      }
+      add_stats(h.stats_);
+      failed_insertions_ += h.failed_insertions_;
+      ++stats_.split_parts;
+      stats_.split_insertions += h.new_vertices_.size();
+      if (h.status_ == Status::Cancelled) {
+        status_ = h.status_;
+        reason_ = h.reason_;
+      }
+    }
+    if (status_ != Status::Converged) return;
+    for (std::size_t r = 0; r < kParts; ++r)
+      for (const DeferredMirror& m : part[r]->mirrors_) insert_mirror_point(m.point, m.sq_radius, m.next_to->cell());
+  }
+
+  // The refinement of a part: its queue until empty (or its share of the budget, or a
+  // stop), leaving what it may not do to the parent (deferred_).
+  void run_part() {
+    std::size_t steps = 0, reported = 0;
+    while (!queue_.empty()) {
+      if ((++steps & 255) == 0) {
+        split_inserted_->fetch_add(new_vertices_.size() - reported, std::memory_order_relaxed);
+        reported = new_vertices_.size();
+        if (stop_->load(std::memory_order_relaxed)) break;
+        if (polls_ && !poll()) {
+          stop_->store(true);
+          break;
+        }
+      }
+      const QueueEntry e = queue_.pop();
+      const Cell_handle cell = e.cell;
+      const int index = e.index;
+      if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) continue;
+      if (cell->ball_sq_radius[index] != e.sq_radius) continue;  // re-examined since
+      const FacetFrame f = frame(cell, index);
+      const DualResult d = examine(cell, index, f);
+      const Badness b = badness(d, f);
+      if (!b.bad) continue;
+      if (e.topology || !budget_left() || side_of(d.center) != region_ ||
+          !insert_owned(d.center, cell, b.reason, index)) {
+        deferred_.push_back(e);
+        continue;
+      }
+      insert_mirror(d.center, d.sq_radius);
+      examine_pending();
+    }
+    examine_pending();
+    while (!queue_.empty()) deferred_.push_back(queue_.pop());
+  }
+
+  void add_stats(const RefinementStats& s) {
+    stats_.insertions += s.insertions;
+    stats_.by_size += s.by_size;
+    stats_.by_angle += s.by_angle;
+    stats_.by_distance += s.by_distance;
+    stats_.by_manifold += s.by_manifold;
+    stats_.by_coverage += s.by_coverage;
+    stats_.by_topology += s.by_topology;
+    stats_.by_mirror += s.by_mirror;
+    stats_.manifold_repairs_abandoned += s.manifold_repairs_abandoned;
+    stats_.shadow_repairs += s.shadow_repairs;
+    stats_.oracle_queries += s.oracle_queries;
+  }
+
   // Progress and cancellation, about every 0.1 s. False when cancelled.
   bool poll() {
     const double now = elapsed();
     if (now - last_poll_ < 0.1) return true;
     last_poll_ = now;
-    if (options_.progress) options_.progress({dt_.number_of_vertices(), queue_.size(), now});
+    const std::size_t vertices =
+        region_ < 0 ? by_id_.size() : progress_base_ + split_inserted_->load(std::memory_order_relaxed);
+    if (options_.progress) options_.progress({vertices, queue_.size(), now});
     if (options_.cancel && options_.cancel()) {
       status_ = Status::Cancelled;
       reason_ = "cancelled";
@@ -1430,7 +1773,8 @@ class Refiner {
     // Samples every ε/2: with every sample within ε of a vertex, every point of S is within
     // ε(1 + 1/(2√3)) ≈ 1.29ε of one (a mesh oracle's grid puts each point of S within
     // spacing/√3 of a sample). A finer grid costs more than the meshing on coarse inputs.
-    samples_ = oracle_.surface_samples(0.5 * criteria_.facet_size);
+    samples_ = samples_ahead_.valid() ? samples_ahead_.get()
+                                      : oracle_.surface_samples(kSampleSpacing * criteria_.facet_size);
     all_uncovered_ = true;  // uncovered_ is every sample, not listed (see cover_surface)
   }
 
@@ -1600,12 +1944,14 @@ class Refiner {
   double sq_sin_angle_ = 0.0;
   double sq_distance_ = 0.0;
 
-  Delaunay dt_;
+  std::unique_ptr<Delaunay> own_dt_;  // none in a part of a split
+  Delaunay& dt_;
   std::vector<Vertex_handle> by_id_;
   FacetQueue queue_;
   std::priority_queue<std::uint32_t, std::vector<std::uint32_t>, std::greater<>> dirty_;
   std::priority_queue<QueuedViolation, std::vector<QueuedViolation>, std::greater<>> violations_;
   std::vector<Vec3> samples_;
+  std::future<std::vector<Vec3>> samples_ahead_;  // the samples, being made on another thread
   std::vector<std::uint32_t> uncovered_;  // samples not yet within ε of a vertex (ascending)
   bool all_uncovered_ = false;            // every sample, before the first coverage pass
 
@@ -1675,6 +2021,35 @@ class Refiner {
   // The restricted facets as the last topology check saw them, and when.
   std::optional<Snapshot> final_snapshot_;
   std::size_t final_snapshot_insertions_ = 0;
+
+  // The splits (see split()).
+  std::size_t estimate_ = 0;
+  static constexpr std::size_t kSplitMinVertices = 2000;
+  static constexpr std::size_t kSplitFraction = 8;  // the first split at estimate / kSplitFraction vertices
+  static constexpr double kSampleSpacing = 0.5;     // of the coverage samples, times ε
+  static constexpr int kMixed = 255;                // a facet with vertices on both sides
+  static constexpr std::uint32_t kPartIds = 1u << 30;  // provisional names: part r's from n0 + r·2^30
+  static constexpr int kSplitRounds = 4;
+  static constexpr std::size_t kSplitMinQueue = 256;  // fewer queued facets: no further round
+  bool split_done_ = false;
+  int region_ = -1;  // in a part of a split, its side (0, 1)
+  int split_axis_ = 0;
+  double split_at_ = 0.0;
+  std::uint32_t id_base_ = 0;
+  std::size_t part_budget_ = 0;
+  std::vector<Vertex_handle> new_vertices_;  // a part's insertions, in order
+  std::vector<QueueEntry> deferred_;          // what a part leaves to its parent
+  struct DeferredMirror {
+    Vec3 point;
+    double sq_radius;
+    Vertex_handle next_to;  // the vertex whose insertion asked for the mirror
+  };
+  std::vector<DeferredMirror> mirrors_;
+  Cell_handle last_infinite_cell_;
+  std::atomic<bool>* stop_ = nullptr;
+  bool polls_ = false;
+  std::size_t progress_base_ = 0;
+  std::atomic<std::size_t>* split_inserted_ = nullptr;  // by all parts, as last reported
 
   Status status_ = Status::Converged;
   std::string reason_;

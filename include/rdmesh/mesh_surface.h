@@ -57,16 +57,23 @@ struct Progress {
 struct Options {
   /// Picks the initial sample; the same seed gives the same output, byte for byte.
   std::uint64_t seed = 0;
-  /// Threads for the parallel phases (oracle build; in refinement the manifold check, the
-  /// coverage check and the oracle queries of the new facets; measurements); 0 = all. The
-  /// output does not depend on it. With more than one, the new facets of each insertion are
-  /// shared with one helper thread, which spins between insertions (so a run keeps two
-  /// cores busy while it refines).
+  /// Threads for the parallel phases (oracle build; in refinement the splits (see
+  /// split_from_estimate), the manifold check, the coverage check and the oracle queries of
+  /// the new facets; measurements); 0 = all. The output does not depend on it. With more
+  /// than one, a split's two parts are refined at once, and outside the splits the new
+  /// facets of each insertion may be shared with one helper thread, which spins between
+  /// insertions.
   int threads = 0;
   /// Vertex budget; unset = `default_vertex_budget(estimate)`.
   std::optional<std::size_t> max_vertices;
   /// Allow facet_angle_deg in (30, 60), where termination is not guaranteed.
   bool force = false;
+  /// Outputs estimated at this many vertices or more (estimate_vertex_count) are refined in
+  /// part by splits: the vertices are divided into slabs refined at once, one per thread, in
+  /// rounds across the three axes; what a slab cannot do alone is done after, one point at
+  /// a time. The output does not depend on the number of threads, but it does on this
+  /// value (a split changes the order of insertions).
+  std::size_t split_from_estimate = 8000;
   /// Points per connected component of S in the initial sample.
   std::size_t initial_points_per_component = 12;
   /// Called about every 0.1 s during refinement, from the calling thread.
@@ -95,6 +102,10 @@ struct RefinementStats {
   /// Mirror images inserted across sharp creases (when the oracle offers mirrors): each
   /// insertion near a crease is paired with its mirror on the other side.
   std::size_t by_mirror = 0;
+  /// Parts refined at once by the splits (see Options::split_from_estimate), and the
+  /// insertions they made (the rest are made one at a time).
+  std::size_t split_parts = 0;
+  std::size_t split_insertions = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

@@ -111,6 +111,8 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"manifold_repairs_abandoned", s.manifold_repairs_abandoned},
                      {"shadow_repairs", s.shadow_repairs},
                      {"by_mirror", s.by_mirror},
+                     {"split_parts", s.split_parts},
+                     {"split_insertions", s.split_insertions},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};

@@ -108,6 +108,49 @@ TEST(MeshImplicit, CancelStopsWithStatus) {
   EXPECT_EQ(result.status, Status::Cancelled);
 }
 
+// A budget reached inside a split: each part stops at its share, the refinement after it
+// at the budget; the same on one and two threads.
+TEST(MeshImplicit, BudgetReachedInASplitStopsAtTheBudget) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
+  Criteria c;
+  c.facet_size = 0.05;  // estimate about 2400 vertices; 4167 needed
+  std::optional<Result> first;
+  for (const int threads : {1, 2}) {
+    Options o;
+    o.threads = threads;
+    o.split_from_estimate = 0;
+    o.max_vertices = 2600;  // the first split at 2000 vertices
+    Result r = mesh_surface(*oracle, c, o);
+    EXPECT_EQ(r.status, Status::VertexLimitReached) << r.reason;
+    EXPECT_GT(r.stats.split_insertions, 0u);
+    EXPECT_EQ(r.stats.initial_points + r.stats.insertions, *o.max_vertices);
+    if (!first) {
+      first = std::move(r);
+      continue;
+    }
+    EXPECT_EQ(r.mesh.vertices, first->mesh.vertices);
+    EXPECT_EQ(r.mesh.triangles, first->mesh.triangles);
+  }
+}
+
+// Cancelled during a split (the first poll after the split began): the run stops there.
+TEST(MeshImplicit, CancelInASplitStopsWithStatus) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
+  Criteria c;
+  c.facet_size = 0.01;  // estimate about 60k: the first split at about 7.6k vertices
+  for (const int threads : {1, 2}) {
+    Options o;
+    o.threads = threads;
+    std::size_t vertices = 0;
+    o.progress = [&](const Progress& p) { vertices = p.vertices; };
+    o.cancel = [&] { return vertices > 8000; };
+    const Result r = mesh_surface(*oracle, c, o);
+    EXPECT_EQ(r.status, Status::Cancelled) << r.reason;
+    EXPECT_GT(r.stats.split_insertions, 0u);
+    EXPECT_LT(r.stats.insertions, 30000u);
+  }
+}
+
 TEST(MeshImplicit, SameSeedSameOutputDifferentSeedStillCertified) {
   const auto oracle = make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
   Criteria c;

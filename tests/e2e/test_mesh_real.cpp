@@ -182,6 +182,57 @@ TEST(MeshRealDeterminism, SameOutputOnOneAndThreeThreadsThroughEveryRepair) {
   }
 }
 
+// The splits (Options::split_from_estimate): rounds in which two parts of the triangulation
+// are refined at once, one per thread. Told to split at any size, knot1 and femur at 1%
+// (femur: mirrors across sharp creases, manifold and topology repairs after the splits)
+// are certified, the splits made most of knot1's insertions, and one, two and three
+// threads give the same output and the same counts.
+TEST(MeshRealSplit, SameCertifiedOutputOnOneTwoAndThreeThreads) {
+  for (const char* name : {"knot1.off", "femur.off"}) {
+    const TriangleMesh input = test::load_shared_mesh(name);
+    const std::vector<int> genera = analyze_topology(input).sorted_genera();
+    std::optional<Result> first;
+    for (const int threads : {1, 2, 3}) {
+      EmbreeOracleOptions oo;
+      oo.threads = threads;
+      const auto oracle = make_embree_oracle(input, oo);
+      Criteria c;
+      c.facet_size = 0.01 * oracle->bounding_box().diagonal();
+      Options o;
+      o.threads = threads;
+      o.split_from_estimate = 0;
+      Result r = mesh_surface(*oracle, c, o);
+      ASSERT_EQ(r.status, Status::Converged) << name << ": " << r.reason;
+      EXPECT_GE(r.stats.split_parts, 4u) << name;
+      EXPECT_GT(r.stats.split_insertions, 1000u) << name;
+      if (std::string(name) == "knot1.off")  // femur's repairs come after
+        EXPECT_GT(2 * r.stats.split_insertions, r.stats.insertions) << name;
+      if (!first) {
+        test::expect_certified(name, r.mesh, *make_aabb_oracle(input),
+                               {.size = c.facet_size, .genera = genera});
+        first = std::move(r);
+        continue;
+      }
+      EXPECT_EQ(r.stats.insertions, first->stats.insertions) << name << ", " << threads << " threads";
+      EXPECT_EQ(r.stats.split_insertions, first->stats.split_insertions) << name;
+      EXPECT_EQ(r.stats.oracle_queries, first->stats.oracle_queries) << name;
+      EXPECT_EQ(r.mesh.vertices, first->mesh.vertices) << name << ", " << threads << " threads";
+      EXPECT_EQ(r.mesh.triangles, first->mesh.triangles) << name << ", " << threads << " threads";
+    }
+  }
+}
+
+// By default only outputs estimated at 8000 vertices or more are split: none at 1% of
+// elephant (estimate about 2500), knot1 at 0.5% (estimate about 17k) is.
+TEST(MeshRealSplit, OnlyLargeOutputsAreSplitByDefault) {
+  const auto [small, unused] = mesh_on(test::load_shared_mesh("elephant.off"), 0.01, 2, 1);
+  EXPECT_EQ(small.stats.split_parts, 0u);
+  EXPECT_EQ(small.stats.split_insertions, 0u);
+  const auto large = mesh_on(test::load_shared_mesh("knot1.off"), 0.005, 2, 2).first;
+  EXPECT_GT(large.stats.estimated_vertices, Options{}.split_from_estimate);
+  EXPECT_GT(large.stats.split_parts, 0u);
+}
+
 // sphere966's vertices are cospherical and centrally symmetric: facets come in antipodal
 // pairs with priorities a rounding apart, and anything in the queue's handling that depends
 // on memory layout refines a pair in either order (5 runs in 7 differed from the first in
