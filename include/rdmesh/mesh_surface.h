@@ -73,7 +73,7 @@ struct Options {
   /// rounds across the three axes; what a slab cannot do alone is done after, one point at
   /// a time. The output does not depend on the number of threads, but it does on this
   /// value (a split changes the order of insertions).
-  std::size_t split_from_estimate = 8000;
+  std::size_t split_from_estimate = 2000;
   /// Points per connected component of S in the initial sample.
   std::size_t initial_points_per_component = 12;
   /// Called about every 0.1 s during refinement, from the calling thread.

@@ -222,14 +222,16 @@ TEST(MeshRealSplit, SameCertifiedOutputOnOneTwoAndThreeThreads) {
   }
 }
 
-// By default only outputs estimated at 8000 vertices or more are split: none at 1% of
-// elephant (estimate about 2500), knot1 at 0.5% (estimate about 17k) is.
-TEST(MeshRealSplit, OnlyLargeOutputsAreSplitByDefault) {
-  const auto [small, unused] = mesh_on(test::load_shared_mesh("elephant.off"), 0.01, 2, 1);
+// By default only outputs estimated at 2000 vertices or more are split: none at 2% of
+// elephant (estimate about 640), elephant at 1% (estimate about 2500) is.
+TEST(MeshRealSplit, OnlyLargerOutputsAreSplitByDefault) {
+  const TriangleMesh elephant = test::load_shared_mesh("elephant.off");
+  const auto small = mesh_on(elephant, 0.02, 2, 2).first;
+  EXPECT_LT(small.stats.estimated_vertices, Options{}.split_from_estimate);
   EXPECT_EQ(small.stats.split_parts, 0u);
   EXPECT_EQ(small.stats.split_insertions, 0u);
-  const auto large = mesh_on(test::load_shared_mesh("knot1.off"), 0.005, 2, 2).first;
-  EXPECT_GT(large.stats.estimated_vertices, Options{}.split_from_estimate);
+  const auto large = mesh_on(elephant, 0.01, 2, 2).first;
+  EXPECT_GE(large.stats.estimated_vertices, Options{}.split_from_estimate);
   EXPECT_GT(large.stats.split_parts, 0u);
 }
 
