@@ -69,10 +69,10 @@ struct Options {
   /// Allow facet_angle_deg in (30, 60), where termination is not guaranteed.
   bool force = false;
   /// Outputs estimated at this many vertices or more (estimate_vertex_count) are refined in
-  /// part by splits: the vertices are divided into slabs refined at once, one per thread, in
-  /// rounds across the three axes; what a slab cannot do alone is done after, one point at
-  /// a time. The output does not depend on the number of threads, but it does on this
-  /// value (a split changes the order of insertions).
+  /// part by splits: the vertices are divided by a plane into two parts refined at once,
+  /// one per thread, in rounds across the three axes; what a part cannot do alone is done
+  /// after, one point at a time. The output does not depend on the number of threads, but
+  /// it does on this value (a split changes the order of insertions).
   std::size_t split_from_estimate = 2000;
   /// Points per connected component of S in the initial sample.
   std::size_t initial_points_per_component = 12;
