@@ -770,6 +770,18 @@ class Refiner {
     ++pending_insertions_;
   }
 
+  // Whether the cell a queue entry or a pending cell remembers is still that cell (its slot
+  // in use and carrying the generation it had then).
+  bool alive(Cell_handle c, std::uint64_t generation) const {
+    return dt_.tds().cells().is_used(c) && c->generation == generation;
+  }
+
+  // Whether a queue entry still names its facet as it was queued: the cell alive and the
+  // facet not examined again since.
+  bool current(const QueueEntry& e) const {
+    return alive(e.cell, e.generation) && e.cell->ball_sq_radius[e.index] == e.sq_radius;
+  }
+
   // Examines the unexamined facets of the cells that the insertions since the last call
   // created and that are still alive, each facet once, then stores and queues the results
   // in a fixed order. The oracle queries run in parallel (on the helper thread for an
@@ -782,8 +794,7 @@ class Refiner {
     if (pending_.empty()) return;
     live_.clear();
     for (const PendingCell& p : pending_)
-      if (dt_.tds().cells().is_used(p.cell) && p.cell->generation == p.generation)
-        live_.push_back(p.cell);
+      if (alive(p.cell, p.generation)) live_.push_back(p.cell);
     pending_.clear();
     // A large batch (the repairs' many insertions) does not keep its buffers for the rest
     // of the run.
@@ -1118,10 +1129,9 @@ class Refiner {
         // alone. (Naming the facet by either cell made sphere966 — cospherical, centrally
         // symmetric, with antipodal facets whose priorities are a rounding apart — refine
         // antipodal pairs in either order from one run of a process to the next.)
+        if (!current(e)) continue;
         const Cell_handle cell = e.cell;
         const int index = e.index;
-        if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) continue;
-        if (cell->ball_sq_radius[index] != e.sq_radius) continue;  // re-examined since
         const FacetFrame f = frame(cell, index);
         const DualResult d = examine(cell, index, f);
         const Badness b = e.topology ? Badness{d.restricted, e.priority, Reason::Topology}
@@ -1192,15 +1202,9 @@ class Refiner {
 
   // Rounds of splits, across the axes in turn, longest side of the vertices' box first.
   void split() {
-    Vec3 lo = to_vec(by_id_[0]->point()), hi = lo;
-    for (const Vertex_handle v : by_id_) {
-      const Vec3 p = to_vec(v->point());
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], p[k]);
-        hi[k] = std::max(hi[k], p[k]);
-      }
-    }
-    const Vec3 extent = hi - lo;
+    Box3 box;
+    for (const Vertex_handle v : by_id_) box.extend(to_vec(v->point()));
+    const Vec3 extent = box.max - box.min;
     std::array<int, 3> axes{0, 1, 2};
     std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return extent[a] > extent[b]; });
     for (int round = 0; round < kSplitRounds && status_ == Status::Converged; ++round) {
@@ -1216,7 +1220,7 @@ class Refiner {
     std::vector<QueueEntry> entries;
     while (!queue_.empty()) {
       const QueueEntry e = queue_.pop();
-      if (dt_.tds().cells().is_used(e.cell) && e.cell->generation == e.generation) entries.push_back(e);
+      if (alive(e.cell, e.generation)) entries.push_back(e);
     }
     std::vector<std::pair<double, double>> weighted;  // (coordinate, weight)
     weighted.reserve(entries.size());
@@ -1347,10 +1351,9 @@ class Refiner {
         }
       }
       const QueueEntry e = queue_.pop();
+      if (!current(e)) continue;
       const Cell_handle cell = e.cell;
       const int index = e.index;
-      if (!dt_.tds().cells().is_used(cell) || cell->generation != e.generation) continue;
-      if (cell->ball_sq_radius[index] != e.sq_radius) continue;  // re-examined since
       const FacetFrame f = frame(cell, index);
       const DualResult d = examine(cell, index, f);
       const Badness b = badness(d, f);
