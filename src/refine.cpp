@@ -625,6 +625,11 @@ class Refiner {
     return true;
   }
 
+  bool has_circumcenters(Cell_handle c, int i) const {
+    const Cell_handle n = c->neighbor(i);
+    return (dt_.is_infinite(c) || c->circumcenter_valid) && (dt_.is_infinite(n) || n->circumcenter_valid);
+  }
+
   void prepare_dual(Cell_handle c, int i) {
     if (!dt_.is_infinite(c)) circumcenter(c);
     const Cell_handle n = c->neighbor(i);
@@ -1621,17 +1626,17 @@ class Refiner {
   struct LinkPair {
     std::uint32_t a, b;
   };
-  void collect_links(std::vector<std::uint32_t>& start, std::vector<LinkPair>& edges) const {
-    std::vector<std::array<std::uint32_t, 3>> facets;  // ids, or kNoId for the infinite vertex
-    for (auto c = dt_.tds().cells().begin(); c != dt_.tds().cells().end(); ++c)
-      for (int i = 0; i < 4; ++i) {
-        if (c->ball_sq_radius[i] < 0.0 || !owns_facet(c, i)) continue;
-        std::array<std::uint32_t, 3> ids{};
-        for (int j = 0, k = 0; j < 4; ++j)
-          if (j != i)
-            ids[k++] = dt_.is_infinite(c->vertex(j)) ? kNoId : c->vertex(j)->info().id;
-        facets.push_back(ids);
-      }
+  void collect_links(std::vector<std::uint32_t>& start, std::vector<LinkPair>& edges) {
+    // The facets' vertex ids (kNoId for the infinite vertex), read on the refiner's threads.
+    std::vector<std::pair<Cell_handle, int>> listed;
+    listed.reserve(2 * by_id_.size() + 64);  // about as many on a closed surface
+    for_each_restricted_facet([&](Cell_handle c, int i) { listed.emplace_back(c, i); });
+    std::vector<std::array<std::uint32_t, 3>> facets(listed.size());
+    in_parallel(listed.size(), 1024, [&](std::size_t f) {
+      const auto [c, i] = listed[f];
+      for (int j = 0, k = 0; j < 4; ++j)
+        if (j != i) facets[f][k++] = dt_.is_infinite(c->vertex(j)) ? kNoId : c->vertex(j)->info().id;
+    });
     start.assign(by_id_.size() + 1, 0);
     for (const auto& f : facets)
       for (const std::uint32_t u : f)
@@ -1648,6 +1653,15 @@ class Refiner {
         const std::uint32_t y = f[(j + 2) % 3] == kNoId ? infinite_id() : f[(j + 2) % 3];
         edges[fill[f[j]]++] = {std::min(x, y), std::max(x, y)};
       }
+  }
+  // Calls f(c, i) for each restricted facet once: from the cell below the other in memory
+  // (as finite_facets() lists them; infinite facets are never restricted, so the stored
+  // ball radii alone select them), in the cells' order in memory.
+  template <class F>
+  void for_each_restricted_facet(F&& f) const {
+    for (auto c = dt_.tds().cells().begin(); c != dt_.tds().cells().end(); ++c)
+      for (int i = 0; i < 4; ++i)
+        if (c->ball_sq_radius[i] >= 0.0 && Cell_handle(c->neighbor(i)) > Cell_handle(c)) f(c, i);
   }
   std::uint32_t infinite_id() const { return dt_.infinite_vertex()->info().id; }
   static constexpr std::uint32_t kNoId = std::numeric_limits<std::uint32_t>::max();
@@ -2073,14 +2087,20 @@ Snapshot Refiner::snapshot() {
   // from the final triangulation, not read back from the refinement). Nothing per facet
   // beyond the output's own record and one byte: this runs when the triangulation is at
   // its largest. The maxima do not depend on the order in which the threads raise them.
-  for (auto it = dt_.finite_facets_begin(); it != dt_.finite_facets_end(); ++it)
-    if (it->first->ball_sq_radius[it->second] >= 0.0) {
-      prepare_dual(it->first, it->second);
-      ExtractedFacet& e = facets.emplace_back();
-      e.cell = it->first;
-      e.index = it->second;
-    }
+  facets.reserve(2 * by_id_.size() + 64);  // about as many on a closed surface
+  for_each_restricted_facet([&](Cell_handle c, int i) {
+    ExtractedFacet& e = facets.emplace_back();
+    e.cell = c;
+    e.index = i;
+  });
   std::vector<char> outcome(facets.size());  // bit 0: queried; bit 1: no longer restricted
+  // Every restricted facet was examined during refinement, so its cells' circumcentres are
+  // cached; any that are not are computed here, on one thread (they are written).
+  in_parallel(facets.size(), 1024, [&](std::size_t k) {
+    outcome[k] = !has_circumcenters(facets[k].cell, facets[k].index);
+  });
+  for (std::size_t k = 0; k < facets.size(); ++k)
+    if (outcome[k]) prepare_dual(facets[k].cell, facets[k].index);
   std::atomic<double> max_sq_radius{snap.max_sq_radius};
   std::atomic<double> max_center_distance{snap.max_center_distance};
   const auto raise = [](std::atomic<double>& m, double v) {

@@ -92,8 +92,13 @@ std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t
       std::stable_sort(b, e, by_hi);
       continue;
     }
-    for (EdgeUse* i = b + 1; i < e; ++i)  // insertion sort: stable, fast on a vertex's few edges
-      for (EdgeUse* j = i; j > b && by_hi(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
+    for (EdgeUse* i = b + 1; i < e; ++i) {  // insertion sort: stable, fast on a vertex's few edges
+      if (!by_hi(*i, *(i - 1))) continue;
+      const EdgeUse moving = *i;
+      EdgeUse* j = i;
+      for (; j > b && by_hi(moving, *(j - 1)); --j) *j = *(j - 1);
+      *j = moving;
+    }
   }
   return uses;
 }
