@@ -298,25 +298,16 @@ class BallChecker {
     const AxisLine l = axis_of(a, b, c);
     if (!l.ok) return std::nullopt;
     const double span = std::min(reach, distance(l.center, clip_.center()) + clip_.diagonal());
-    const Segment3 line{l.center - span * l.normal, l.center + span * l.normal};
-    double t0, t1;
-    if (!clip_segment(line, clip_, t0, t1)) return std::nullopt;
-    surface_.all_hits({line.point(t0), line.point(t1)}, hits_);
-    radii_.clear();
-    for (const SurfaceHit& h : hits_)
-      radii_.push_back({std::max({squared_distance(h.point, a), squared_distance(h.point, b),
-                                  squared_distance(h.point, c)}),
-                        h.point});
-    std::sort(radii_.begin(), radii_.end(),
-              [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (const auto& [r2, p] : radii_) {
-      const Point q(p.x, p.y, p.z);
-      const auto v = dt_.nearest_vertex(q, hint_);
-      hint_ = v->cell();
-      const Vec3 w{v->point().x(), v->point().y(), v->point().z()};
-      const double r = std::sqrt(r2);
-      if (squared_distance(w, p) >= r2 * (1 - kBallTolerance) - 2 * r * slack_) return r;
-    }
+    if (const auto r = empty_ball_along(l.center, l.normal, span, a, b, c)) return r;
+    // The axis is computed in floating point. Where the exact axis meets S within rounding
+    // of an edge between two faces (a ball centred on a crease, as at the edges of a box,
+    // where the sample is symmetric), the rounded line can pass just outside the face the
+    // exact one meets, and meet only the other face where no ball is empty. So lines moved
+    // across the axis by the tolerance of the empty-ball test are tried too.
+    const Vec3 helper = std::abs(l.normal.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 u = normalized(cross(l.normal, helper)), v = cross(l.normal, u);
+    for (const Vec3& d : {u, -1.0 * u, v, -1.0 * v})
+      if (const auto r = empty_ball_along(l.center + slack_ * d, l.normal, span, a, b, c)) return r;
     return std::nullopt;
   }
 
@@ -356,22 +347,64 @@ class BallChecker {
     const double span = distance(l.center, clip_.center()) + clip_.diagonal();
     const double s0 = std::max(lo, -span), s1 = std::min(hi, span);
     if (!(s0 < s1)) return std::nullopt;
-    const Segment3 seg{l.center + s0 * l.normal, l.center + s1 * l.normal};
+    // The first meeting point with an empty ball by a clear margin, along the dual edge
+    // moved across itself by `offset`.
+    const auto clear_hit = [&](const Vec3& offset) -> std::optional<std::pair<Vec3, double>> {
+      const Segment3 seg{l.center + offset + s0 * l.normal, l.center + offset + s1 * l.normal};
+      double t0, t1;
+      if (!clip_segment(seg, clip_, t0, t1)) return std::nullopt;
+      surface_.all_hits({seg.point(t0), seg.point(t1)}, hits_);
+      for (const SurfaceHit& h : hits_) {
+        const double s = dot(h.point - l.center, l.normal);
+        const double r2 = l.sq_circumradius + s * s;
+        bool clear = true;
+        for (int k = 0; k < nc; ++k)
+          if (constraints[k].first + constraints[k].second * s <= 1e-6 * r2) clear = false;
+        if (clear) return std::make_pair(h.point, std::sqrt(r2));
+      }
+      return std::nullopt;
+    };
+    const auto hit = clear_hit({});
+    if (!hit) return std::nullopt;
+    // A dual edge that only touches S, within rounding (lying in the plane of a face, or
+    // meeting S on an edge between two faces and going on along one: at the edges of a box,
+    // where the sample is symmetric), meets it or not as its rounded ends fall: the mesh may
+    // leave such a facet out. It is demanded only when the edge moved across itself by the
+    // tolerance of the empty-ball test, every way, still meets S with a clear empty ball.
+    const Vec3 helper = std::abs(l.normal.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 u = normalized(cross(l.normal, helper)), v = cross(l.normal, u);
+    for (const Vec3& d : {u, -1.0 * u, v, -1.0 * v})
+      if (!clear_hit(slack_ * d)) return std::nullopt;
+    return hit;
+  }
+
+ private:
+  // The smallest ball through a, b and c centred where the line centre + s·normal
+  // (|s| ≤ span) meets S and holding no vertex (within the tolerances), if any.
+  std::optional<double> empty_ball_along(const Vec3& center, const Vec3& normal, double span,
+                                         const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Segment3 line{center - span * normal, center + span * normal};
     double t0, t1;
-    if (!clip_segment(seg, clip_, t0, t1)) return std::nullopt;
-    surface_.all_hits({seg.point(t0), seg.point(t1)}, hits_);
-    for (const SurfaceHit& h : hits_) {
-      const double s = dot(h.point - l.center, l.normal);
-      const double r2 = l.sq_circumradius + s * s;
-      bool clear = true;
-      for (int k = 0; k < nc; ++k)
-        if (constraints[k].first + constraints[k].second * s <= 1e-6 * r2) clear = false;
-      if (clear) return std::make_pair(h.point, std::sqrt(r2));
+    if (!clip_segment(line, clip_, t0, t1)) return std::nullopt;
+    surface_.all_hits({line.point(t0), line.point(t1)}, hits_);
+    radii_.clear();
+    for (const SurfaceHit& h : hits_)
+      radii_.push_back({std::max({squared_distance(h.point, a), squared_distance(h.point, b),
+                                  squared_distance(h.point, c)}),
+                        h.point});
+    std::sort(radii_.begin(), radii_.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [r2, p] : radii_) {
+      const Point q(p.x, p.y, p.z);
+      const auto v = dt_.nearest_vertex(q, hint_);
+      hint_ = v->cell();
+      const Vec3 w{v->point().x(), v->point().y(), v->point().z()};
+      const double r = std::sqrt(r2);
+      if (squared_distance(w, p) >= r2 * (1 - kBallTolerance) - 2 * r * slack_) return r;
     }
     return std::nullopt;
   }
 
- private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   const TriangleMesh& m_;
   const SurfaceOracle& surface_;

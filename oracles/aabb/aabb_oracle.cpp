@@ -8,6 +8,8 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "mesh_queries.h"
@@ -99,10 +101,21 @@ class AabbOracle final : public mesh_queries::MeshOracleBase {
       if (!p) continue;
       SurfaceHit hit;
       hit.point = from_cgal(*p);
-      // The projection parameter of the constructed point; it lies on the segment's line up
-      // to rounding.
-      hit.t = std::clamp(dot(hit.point - segment.source, d) / len2, 0.0, 1.0);
       const auto t = static_cast<std::uint32_t>(x.second - triangles_.begin());
+      // A segment lying in the triangle's plane to rounding, that the exact predicates still
+      // find crossing it, gets a constructed point anywhere along it, even far outside the
+      // triangle (a vertical line in the plane of a side of a turned box, through its top
+      // edge: 0.045 above the box). The point is then the nearest one of the triangle.
+      const Triangle& tri = triangles_[t];
+      const Vec3 on_triangle = closest_point_on_triangle(hit.point, from_cgal(tri[0]),
+                                                         from_cgal(tri[1]), from_cgal(tri[2]));
+      const double tolerance =
+          1e-9 * (std::sqrt(len2) + std::max({std::abs(segment.source.x), std::abs(segment.source.y),
+                                              std::abs(segment.source.z)}));
+      if (squared_distance(on_triangle, hit.point) > tolerance * tolerance) hit.point = on_triangle;
+      // The projection parameter of the point; it lies on the segment's line up to rounding
+      // (or to the nearness of a grazing segment).
+      hit.t = std::clamp(dot(hit.point - segment.source, d) / len2, 0.0, 1.0);
       hit.primitive = t;
       hit.normal = normal_of(t);
       hits.push_back(hit);

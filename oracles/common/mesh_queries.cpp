@@ -32,10 +32,29 @@ std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, 
   const Point cp = to_cgal(p);
   const Point cq = to_cgal(q);
   const Point cr = to_cgal(r);
-  const CGAL::Orientation side_a = CGAL::orientation(cp, cq, cr, ca);
-  const CGAL::Orientation side_b = CGAL::orientation(cp, cq, cr, cb);
+  const CGAL::Orientation on_a = CGAL::orientation(cp, cq, cr, ca);
+  const CGAL::Orientation on_b = CGAL::orientation(cp, cq, cr, cb);
   // Both on the plane: the segment lies in it (or the triangle is degenerate): grazing.
-  // Same strict side: no crossing.
+  if (on_a == CGAL::COPLANAR && on_b == CGAL::COPLANAR) return std::nullopt;
+  // An end exactly on the plane is taken to lie on one side of it: the side a fixed
+  // direction points to (an infinitesimal step along it, as in simulation of simplicity).
+  // So a point of S that ends several segments (a Voronoi vertex on S) is on the same side
+  // for all of them, and only those going to the other side cross there; taking every
+  // segment that touches S at an end as crossing it made the Voronoi edges around such a
+  // vertex all restricted, and at the edges of an axis-aligned box (where ball centres fall
+  // exactly on the faces' planes) the restricted facets met three or four to an edge at
+  // every scale.
+  const Vec3 n = cross(q - p, r - p);
+  const auto lean = [&](CGAL::Orientation o) {
+    if (o != CGAL::COPLANAR) return o;
+    const double s = dot(n, Vec3{0.5772156649015329, 0.3183098861837907, 0.7853981633974483});
+    const double s2 = dot(n, Vec3{0.2718281828459045, -0.6931471805599453, 0.1414213562373095});
+    const double pick = s != 0.0 ? s : s2;
+    return pick < 0.0 ? CGAL::NEGATIVE : CGAL::POSITIVE;
+  };
+  const CGAL::Orientation side_a = lean(on_a);
+  const CGAL::Orientation side_b = lean(on_b);
+  // Same side: no crossing.
   if (side_a == side_b) return std::nullopt;
 
   const CGAL::Orientation e0 = CGAL::orientation(ca, cb, cp, cq);
@@ -53,18 +72,17 @@ std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, 
      short part of the segment. */
   Crossing crossing;
   crossing.on_boundary = e0 == CGAL::COPLANAR || e1 == CGAL::COPLANAR || e2 == CGAL::COPLANAR ||
-                         side_a == CGAL::COPLANAR || side_b == CGAL::COPLANAR;
-  if (side_a == CGAL::COPLANAR) {
+                         on_a == CGAL::COPLANAR || on_b == CGAL::COPLANAR;
+  if (on_a == CGAL::COPLANAR) {
     crossing.t = 0.0;
     crossing.point = a;
     return crossing;
   }
-  if (side_b == CGAL::COPLANAR) {
+  if (on_b == CGAL::COPLANAR) {
     crossing.t = 1.0;
     crossing.point = b;
     return crossing;
   }
-  const Vec3 n = cross(q - p, r - p);
   const double va = dot(n, a - p);
   const double vb = dot(n, b - p);
   const double denom = va - vb;
@@ -77,6 +95,19 @@ std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, 
   } else {
     const double s = std::clamp(vb / (vb - va), 0.0, 1.0);
     crossing.point = b + s * (a - b);
+  }
+  // A segment lying in the triangle's plane to rounding (its ends on either side by less
+  // than the error of v_a and v_b: a Voronoi edge in the plane of a face, as when a facet's
+  // circumcentre is on an edge of a box) gives a t that means nothing, and a point along
+  // the segment that can be far outside the triangle. The point is then the nearest one of
+  // the triangle: on S, and on the segment's line where it enters the triangle.
+  // (Only a segment within a microradian of the plane is looked at: elsewhere t is sound.)
+  const double length = norm(b - a);
+  if (std::abs(denom) < 1e-6 * norm(n) * length) {
+    const double tolerance = 1e-9 * (length + std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)}));
+    const Vec3 on_triangle = closest_point_on_triangle(crossing.point, p, q, r);
+    if (squared_distance(on_triangle, crossing.point) > tolerance * tolerance)
+      crossing.point = on_triangle;
   }
   return crossing;
 }

@@ -30,15 +30,19 @@ struct Crossing {
 /// The crossing of segment [a, b] with triangle (p, q, r), if any.
 ///
 /// Classification (exact, CGAL::orientation on Epick): a and b are on opposite sides of
-/// the triangle's plane, or exactly one of them is on it, and the line (a, b) does not
-/// pass strictly outside one edge while strictly inside another, i.e. orient(a,b,p,q),
-/// orient(a,b,q,r), orient(a,b,r,p) are not of strictly mixed signs. Crossings through an
-/// edge or a vertex count (both triangles of an edge report them). A segment in the plane
-/// of the triangle (both ends on it), or a degenerate triangle, gives no crossing (grazing).
+/// the triangle's plane, and the line (a, b) does not pass strictly outside one edge while
+/// strictly inside another, i.e. orient(a,b,p,q), orient(a,b,q,r), orient(a,b,r,p) are not
+/// of strictly mixed signs. An end exactly on the plane counts as lying on the side a fixed
+/// direction points to (so it is on the same side for every segment it ends). Crossings
+/// through an edge or a vertex count (both triangles of an edge report them). A segment in
+/// the plane of the triangle (both ends on it), or a degenerate triangle, gives no crossing
+/// (grazing).
 ///
 /// Construction (double): t = v_a / (v_a − v_b) with v_x the signed volume of (p, q, r, x),
 /// clamped to [0, 1] and exactly 0 or 1 when an end is exactly on the plane; the point
-/// a + t (b − a) lies on the plane to rounding.
+/// a + t (b − a) lies on the plane to rounding, and is replaced by the nearest point of the
+/// triangle when it lies off the triangle by more than rounding (a segment lying in the
+/// plane to rounding, where t means nothing).
 std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, const Vec3& p,
                                                   const Vec3& q, const Vec3& r);
 

@@ -138,6 +138,67 @@ TEST(SharpBladeTooNarrow, StopsInBoundedTimeAndSaysSo) {
   EXPECT_LE(r.quality.max_ball_radius, c.facet_size);
 }
 
+// A box of 12 triangles, the simplest CAD part. Its faces lie in the coordinate planes, and
+// the refinement's ball centres, circumcentres and Voronoi vertices fall exactly on them
+// (the sample at a 90-degree edge is symmetric): a Voronoi vertex on a face ended several
+// dual edges, and taking every one that touched the face as restricted gave edges in three
+// or four facets, repaired down to the floor (the unit cube at 0.5% of its diagonal, and
+// the shifted one at 0.8%, ended "not a closed manifold"). Turned about the z axis, a
+// Voronoi edge or a facet's axis can lie in the plane of a face to rounding: the crossing
+// point the oracles construct along it means nothing and is taken to the nearest point of
+// the face (turned by 0.3 radian, the exact reference put a ball centre 0.045 above the
+// box), and verify tries the axis moved by its tolerance (turned by 0.5, the rounded axis
+// of a facet centred on an edge passed just outside the face it meets).
+struct BoxCase {
+  const char* name;
+  Vec3 lo, hi;
+  double turn;
+  double relative_size;
+};
+
+// `box` meshed at `relative_size` of its diagonal: converged, with no repair abandoned, and
+// certified against the exact reference.
+void expect_box_certified(const TriangleMesh& box, double relative_size) {
+  const auto embree = make_embree_oracle(box);
+  const auto reference = make_aabb_oracle(box);
+  Criteria c;
+  c.facet_size = relative_size * embree->bounding_box().diagonal();
+  const Result r = mesh_surface(*embree, c);
+  ASSERT_EQ(r.status, Status::Converged) << r.reason;
+  EXPECT_EQ(r.stats.manifold_repairs_abandoned, 0u);
+  test::expect_certified("box", r.mesh, *reference, {.size = c.facet_size, .genera = {0}});
+}
+
+class BoxOf12Triangles : public testing::TestWithParam<BoxCase> {};
+
+TEST_P(BoxOf12Triangles, ConvergesAndIsCertified) {
+  const BoxCase& b = GetParam();
+  expect_box_certified(test::box(b.lo, b.hi, b.turn), b.relative_size);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Boxes, BoxOf12Triangles,
+    testing::Values(BoxCase{"UnitCubeAtHalfAPercent", {0, 0, 0}, {1, 1, 1}, 0.0, 0.005},
+                    BoxCase{"ShiftedCubeAt8Permille", {0.3, 0.1, 0}, {1.3, 1.1, 1}, 0.0, 0.008},
+                    BoxCase{"TurnedCubeAtOnePercent", {0, 0, 0}, {1, 1, 1}, 0.5, 0.01},
+                    BoxCase{"CubeTurnedLessAtOnePercent", {0, 0, 0}, {1, 1, 1}, 0.3, 0.01}),
+    [](const testing::TestParamInfo<BoxCase>& info) { return std::string(info.param.name); });
+
+// The turned cube again, its caps split along the other diagonals: a Voronoi edge of the
+// output meets S on the vertical edge at the origin and goes on along a face, to rounding.
+// Whether it crosses is decided by rounding; the mesh leaves the facet out and verify,
+// which moves such an edge across itself by its tolerance, does not demand it.
+TEST(BoxOf12TrianglesOtherDiagonals, ConvergeAndAreCertified) {
+  TriangleMesh input;
+  for (const double z : {0.0, 1.0})
+    for (const auto& [x, y] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}})
+      input.vertices.push_back({std::cos(0.5) * x - std::sin(0.5) * y,
+                                std::sin(0.5) * x + std::cos(0.5) * y, z});
+  input.triangles = {{3, 1, 0}, {7, 4, 5}, {1, 3, 2}, {5, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                     {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  expect_box_certified(input, 0.01);
+}
+
 // `input` meshed at `relative_size` of its diagonal on `a` threads and on `b` threads (the
 // oracle built with as many).
 std::pair<Result, Result> mesh_on(const TriangleMesh& input, double relative_size, int a, int b) {

@@ -6,6 +6,7 @@
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/mesh_oracles.h"
 
+#include <array>
 #include <map>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -108,6 +109,24 @@ TriangleMesh blade_prism(double deg) {
   wedge.triangles = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
                      {1, 2, 5}, {1, 5, 4}, {2, 0, 3}, {2, 3, 5}};
   return wedge;
+}
+
+TriangleMesh box(Vec3 lo, Vec3 hi, double turn) {
+  TriangleMesh m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.push_back({k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z});
+  // Two triangles per face, each face's corners counter-clockwise seen from outside.
+  const std::array<std::array<std::uint32_t, 4>, 6> faces{{{0, 2, 3, 1}, {4, 5, 7, 6},
+                                                           {0, 1, 5, 4}, {2, 6, 7, 3},
+                                                           {0, 4, 6, 2}, {1, 3, 7, 5}}};
+  for (const auto& f : faces) {
+    m.triangles.push_back({f[0], f[1], f[2]});
+    m.triangles.push_back({f[0], f[2], f[3]});
+  }
+  if (turn != 0.0)
+    for (Vec3& v : m.vertices)
+      v = {std::cos(turn) * v.x - std::sin(turn) * v.y, std::sin(turn) * v.x + std::cos(turn) * v.y, v.z};
+  return m;
 }
 
 TriangleMesh flipped(TriangleMesh mesh) {

@@ -38,6 +38,10 @@ TriangleMesh flipped(TriangleMesh mesh);
 /// a = `deg` degrees: a blade along the z axis, outward oriented.
 TriangleMesh blade_prism(double deg);
 
+/// The box [lo, hi] as 12 triangles, outward oriented, turned by `turn` radians about the
+/// z axis through the origin (0: axis-aligned, its vertices exactly the corners given).
+TriangleMesh box(Vec3 lo, Vec3 hi, double turn = 0.0);
+
 /// Both meshes in one (b's indices shifted).
 TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b);
 

@@ -513,9 +513,11 @@ TEST(MeshOracleTest, CrossingThroughSharedEdgeOrVertexReportedOnce) {
 }
 
 // A segment starting exactly at a vertex and leaving through the surface (within 60° of
-// the vertex normal, inward or outward): the crossing is at t = 0, found even though the
-// float ray starts there too. (A segment that only touches S at its start, staying on one
-// side, is grazing and may report nothing.)
+// the vertex normal, inward or outward). The Embree oracle takes a segment's end lying on a
+// triangle's plane to be on one side of it (a fixed direction decides), so of the segment
+// and its opposite (inward and outward) at least one crosses there, at t = 0, found even
+// though the float ray starts there too; the exact reference (which counts touching) finds
+// both.
 TEST(MeshOracleTest, SegmentStartingOnTheSurface) {
   const TriangleMesh mesh = load_off("elephant.off");
   const auto embree = make_embree_oracle(mesh);
@@ -528,10 +530,10 @@ TEST(MeshOracleTest, SegmentStartingOnTheSurface) {
     for (std::uint32_t v : t) vertex_normal[v] = vertex_normal[v] + n;
   }
   Random rnd(7);
-  std::size_t tested = 0;
+  std::size_t tested = 0, both = 0;
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
     const Vec3 n = normalized(vertex_normal[v]);
-    const Vec3 dir = normalized(n + 0.5 * rnd.direction()) * (v % 2 == 0 ? 1.0 : -1.0);
+    const Vec3 dir = normalized(n + 0.5 * rnd.direction());
     const Vec3 p = mesh.vertices[v];
     // Keep the directions that leave the fan through its interior side: every incident
     // triangle's plane is crossed (not just touched) by the line, in the same sense.
@@ -544,16 +546,69 @@ TEST(MeshOracleTest, SegmentStartingOnTheSurface) {
     }
     if (!crosses) continue;
     ++tested;
-    const Segment3 s{p, p + 0.01 * diag * dir};
-    const auto he = embree->first_hit(s);
-    const auto ha = aabb->first_hit(s);
-    ASSERT_TRUE(he.has_value()) << "vertex " << v;
-    ASSERT_TRUE(ha.has_value()) << "vertex " << v;
-    EXPECT_EQ(he->t, 0.0);
-    EXPECT_EQ(he->point, p);
-    EXPECT_LT(distance(ha->point, p), 1e-12 * diag);
+    std::size_t found = 0;
+    for (const double sense : {1.0, -1.0}) {
+      const Segment3 s{p, p + 0.01 * diag * sense * dir};
+      const auto ha = aabb->first_hit(s);
+      ASSERT_TRUE(ha.has_value()) << "vertex " << v;
+      EXPECT_LT(distance(ha->point, p), 1e-12 * diag);
+      // (The segment may cross S again farther on: a thin part.)
+      const auto he = embree->first_hit(s);
+      if (!he || he->t > 0.0) continue;
+      ++found;
+      EXPECT_EQ(he->point, p);
+    }
+    EXPECT_GE(found, 1u) << "vertex " << v;
+    both += found == 2;
   }
   EXPECT_GT(tested, mesh.vertices.size() / 2);
+  RecordProperty("crossing_both_ways", std::to_string(both));
+}
+
+// A segment with an end exactly inside a face of an axis-aligned box (as a Voronoi vertex of
+// a symmetric sample lands there): the end is on one side of the face, the same for every
+// segment through it, so of a segment going out and one going in exactly one crosses; one
+// lying in the face crosses nothing.
+TEST(MeshOracleTest, EndOnAFaceIsOnOneSideOfIt) {
+  const auto embree = make_embree_oracle(test::box({0, 0, 0}, {1, 1, 1}));
+  for (const Vec3 p : {Vec3{0.3, 0.4, 1.0}, Vec3{1.0, 0.25, 0.5}, Vec3{0.5, 0.0, 0.125}}) {
+    const Vec3 n = p.z == 1.0 ? Vec3{0, 0, 1} : p.x == 1.0 ? Vec3{1, 0, 0} : Vec3{0, -1, 0};
+    const bool out = embree->first_hit(Segment3{p, p + 0.25 * n}).has_value();
+    const bool in = embree->first_hit(Segment3{p, p - 0.25 * n}).has_value();
+    EXPECT_NE(out, in) << p.x << " " << p.y << " " << p.z;
+    // Both ends on the face: no crossing, whichever way the segment runs across it.
+    const Vec3 along = p.z == 1.0 ? Vec3{0.1, 0.1, 0} : Vec3{0, 0.1, 0.1};
+    EXPECT_FALSE(embree->first_hit(Segment3{p, p + along}).has_value()) << p.x << " " << p.y << " " << p.z;
+    // And the reversed segments agree with the forward ones (the side is the end's, not
+    // the segment's).
+    EXPECT_EQ(embree->first_hit(Segment3{p + 0.25 * n, p}).has_value(), out) << p.x << " " << p.y << " " << p.z;
+    EXPECT_EQ(embree->first_hit(Segment3{p - 0.25 * n, p}).has_value(), in) << p.x << " " << p.y << " " << p.z;
+  }
+}
+
+// Segments lying in the plane of a face of a turned box to rounding (from outside the box,
+// beyond a vertical edge, into the face): the exact classification of the rounded ends says
+// crossing or not as they fall, and where it says crossing, t from the ends' signed volumes
+// means nothing; the point reported must still be on the face, not anywhere along the
+// segment.
+TEST(MeshOracleTest, SegmentInAFacePlaneGivesAPointOnTheFace) {
+  const TriangleMesh mesh = test::box({0, 0, 0}, {1, 1, 1}, 0.5);
+  const auto embree = make_embree_oracle(mesh);
+  const auto aabb = make_aabb_oracle(mesh);
+  const Vec3 along{std::cos(0.5), std::sin(0.5), 0.0};  // the face y' = 0 of the turned box
+  std::size_t crossings = 0;
+  std::vector<SurfaceHit> hits;
+  for (int k = 0; k < 400; ++k) {
+    const double h = 0.1 + 0.002 * k;
+    const Segment3 s{-(0.3 + 0.001 * k) * along + Vec3{0, 0, h}, (0.2 + 0.0013 * k) * along + Vec3{0, 0, h}};
+    embree->all_hits(s, hits);
+    for (const SurfaceHit& hit : hits) {
+      ++crossings;
+      EXPECT_LT(aabb->closest_point(hit.point).distance, 1e-12) << "segment " << k;
+    }
+  }
+  EXPECT_GT(crossings, 0u);
+  RecordProperty("crossings", std::to_string(crossings));
 }
 
 struct AgreementStats {
