@@ -5,6 +5,8 @@
 #include <CGAL/Mpzf.h>
 
 #include <cmath>
+#include <bit>
+#include <cstdint>
 #include <limits>
 
 namespace rdmesh {
@@ -13,19 +15,46 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// num / den rounded toward zero (as a rational's to_double rounds it), num and den exact.
+// num / den rounded toward zero (as a rational's to_double rounds it), num and den exact:
+// the largest double t ≥ 0 with t·|den| ≤ |num| (products exact), signed. The estimate
+// num.to_double() / den.to_double() is within a few units of the last place unless either
+// conversion leaves the double range: nearly flat cells with coordinates of 1e-109 and
+// 1e-126 (ball centres a rounding off a face at z = 0, on a box scaled by 1e4) gave a
+// numerator that converts to 0, and stepping up from 0 through the subnormals never ended.
+// A few steps from the estimate settle it; otherwise bisection over the doubles' order (their
+// bit patterns, 64 products at most).
 double quotient_toward_zero(const CGAL::Mpzf& num, const CGAL::Mpzf& den) {
   if (CGAL::is_zero(num)) return 0.0;
   const bool negative = (num.sign() == CGAL::NEGATIVE) != (den.sign() == CGAL::NEGATIVE);
   const CGAL::Mpzf n = num.sign() == CGAL::NEGATIVE ? -num : num;
   const CGAL::Mpzf d = den.sign() == CGAL::NEGATIVE ? -den : den;
-  double t = std::abs(num.to_double() / den.to_double());  // within a few units of the last place
-  if (!std::isfinite(t)) return negative ? -t : t;
-  while (t > 0.0 && CGAL::Mpzf(t) * d > n) t = std::nextafter(t, 0.0);
-  for (double up = std::nextafter(t, kInfinity); CGAL::Mpzf(up) * d <= n;
-       up = std::nextafter(t, kInfinity))
-    t = up;
-  return negative ? -t : t;
+  const auto fits = [&](double t) { return CGAL::Mpzf(t) * d <= n; };
+  const auto signed_result = [&](double t) { return negative ? -t : t; };
+  constexpr double kMax = std::numeric_limits<double>::max();
+  if (fits(kMax)) return signed_result(kInfinity);  // beyond the double range
+  double t = std::abs(num.to_double() / den.to_double());
+  if (std::isfinite(t) && t > 0.0) {
+    for (int step = 0; step < 4 && !fits(t); ++step) t = std::nextafter(t, 0.0);
+    if (fits(t)) {
+      int step = 0;
+      for (double up = std::nextafter(t, kInfinity); step < 4 && fits(up);
+           up = std::nextafter(t, kInfinity), ++step)
+        t = up;
+      if (step < 4) return signed_result(t);
+    }
+  }
+  // Bisection on the order of non-negative doubles, which is their bit patterns' order:
+  // fits(lo) holds, fits(hi) does not.
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  std::uint64_t lo = bits(0.0), hi = bits(kMax);
+  while (hi - lo > 1) {
+    const std::uint64_t mid = lo + (hi - lo) / 2;
+    if (fits(std::bit_cast<double>(mid)))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return signed_result(std::bit_cast<double>(lo));
 }
 
 }  // namespace

@@ -109,6 +109,13 @@ std::optional<Crossing> segment_triangle_crossing(const Vec3& a, const Vec3& b, 
     if (squared_distance(on_triangle, crossing.point) > tolerance * tolerance)
       crossing.point = on_triangle;
   }
+  // A triangle in a coordinate plane (a face of an axis-aligned box): the point is put on
+  // it exactly, not a rounding off it. (Left a rounding off, ball centres near z = 0 got
+  // coordinates such as 1e-109, and the exact circumcentres of the flat cells they made
+  // spent their time in numbers spanning 1e4 to 1e-126.)
+  if (p.x == q.x && q.x == r.x) crossing.point.x = p.x;
+  if (p.y == q.y && q.y == r.y) crossing.point.y = p.y;
+  if (p.z == q.z && q.z == r.z) crossing.point.z = p.z;
   return crossing;
 }
 

@@ -102,6 +102,24 @@ TEST(Circumcenter, ErrorBoundHoldsOnEveryShapeAndIsTightOnWellShapedCells) {
   EXPECT_GT(checked, 2000);
 }
 
+// A nearly flat cell from a box scaled by 1e4: two of its points a rounding off the face
+// z = 0 (z = 1e-109 and 6e-126). A numerator of the exact formula converts to 0 in double,
+// and stepping up from that estimate through the subnormals never ended (the run hung).
+// The exact path must still give the circumcentre, each coordinate within an ulp.
+TEST(Circumcenter, NumbersBeyondTheDoubleRangeOfTheEstimate) {
+  const std::array<Vec3, 4> p{Vec3{6875, 6875, 0}, Vec3{7187.5, 6875, 1.0644899600020377e-109},
+                              Vec3{7031.25, 7031.25, 0}, Vec3{7031.25, 6718.75, 5.9091063153828709e-126}};
+  const Vec3 c = exact_circumcenter(p[0], p[1], p[2], p[3]);
+  const EK::Point_3 truth = CGAL::circumcenter(exact(p[0]), exact(p[1]), exact(p[2]), exact(p[3]));
+  const std::array<double, 3> got{c.x, c.y, c.z};
+  for (int k = 0; k < 3; ++k) {
+    const double want = CGAL::to_double(truth[k]);
+    ASSERT_TRUE(std::isfinite(got[k])) << "coordinate " << k;
+    EXPECT_LE(std::abs(got[k] - want), 2.0 * std::abs(std::nextafter(want, 0.0) - want) + 1e-300)
+        << "coordinate " << k << ": " << got[k] << " against " << want;
+  }
+}
+
 TEST(Circumcenter, InsideSphereAgreesWithTheExactPredicateWhenItDecides) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -586,6 +586,23 @@ TEST(MeshOracleTest, EndOnAFaceIsOnOneSideOfIt) {
   }
 }
 
+// Crossings of a face lying in a coordinate plane (a box's) are on it exactly: z = 0 on the
+// bottom face, not a rounding off it (left a rounding off, ball centres got coordinates such
+// as 1e-109, and exact computations on the flat cells near them spanned 1e4 to 1e-126).
+TEST(MeshOracleTest, CrossingsOfAFaceInACoordinatePlaneLieOnIt) {
+  const auto embree = make_embree_oracle(test::box({0, 0, 0}, {1e4, 1e4, 1e4}));
+  Random rnd(11);
+  std::size_t exact = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 a{1e4 * rnd.uniform(0.1, 0.9), 1e4 * rnd.uniform(0.1, 0.9), 1e4 * rnd.uniform(0.01, 0.3)};
+    const Vec3 b{1e4 * rnd.uniform(0.1, 0.9), 1e4 * rnd.uniform(0.1, 0.9), -1e4 * rnd.uniform(1e-9, 0.3)};
+    const auto hit = embree->first_hit(Segment3{a, b});
+    ASSERT_TRUE(hit.has_value()) << "segment " << k;
+    exact += hit->point.z == 0.0;
+  }
+  EXPECT_EQ(exact, 200u);
+}
+
 // Segments lying in the plane of a face of a turned box to rounding (from outside the box,
 // beyond a vertical edge, into the face): the exact classification of the rounded ends says
 // crossing or not as they fall, and where it says crossing, t from the ends' signed volumes
