@@ -30,19 +30,19 @@ double quotient_toward_zero(const CGAL::Mpzf& num, const CGAL::Mpzf& den) {
   const CGAL::Mpzf d = den.sign() == CGAL::NEGATIVE ? -den : den;
   const auto fits = [&](double t) { return CGAL::Mpzf(t) * d <= n; };
   const auto signed_result = [&](double t) { return negative ? -t : t; };
-  constexpr double kMax = std::numeric_limits<double>::max();
-  if (fits(kMax)) return signed_result(kInfinity);  // beyond the double range
   double t = std::abs(num.to_double() / den.to_double());
   if (std::isfinite(t) && t > 0.0) {
     for (int step = 0; step < 4 && !fits(t); ++step) t = std::nextafter(t, 0.0);
     if (fits(t)) {
       int step = 0;
-      for (double up = std::nextafter(t, kInfinity); step < 4 && fits(up);
+      for (double up = std::nextafter(t, kInfinity); step < 4 && std::isfinite(up) && fits(up);
            up = std::nextafter(t, kInfinity), ++step)
         t = up;
       if (step < 4) return signed_result(t);
     }
   }
+  constexpr double kMax = std::numeric_limits<double>::max();
+  if (fits(kMax)) return signed_result(kInfinity);  // beyond the double range
   // Bisection on the order of non-negative doubles, which is their bit patterns' order:
   // fits(lo) holds, fits(hi) does not.
   const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
