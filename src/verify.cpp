@@ -304,9 +304,7 @@ class BallChecker {
     // where the sample is symmetric), the rounded line can pass just outside the face the
     // exact one meets, and meet only the other face where no ball is empty. So lines moved
     // across the axis by the tolerance of the empty-ball test are tried too.
-    const Vec3 helper = std::abs(l.normal.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-    const Vec3 u = normalized(cross(l.normal, helper)), v = cross(l.normal, u);
-    for (const Vec3& d : {u, -1.0 * u, v, -1.0 * v})
+    for (const Vec3& d : across(l.normal))
       if (const auto r = empty_ball_along(l.center + slack_ * d, l.normal, span, a, b, c)) return r;
     return std::nullopt;
   }
@@ -371,14 +369,19 @@ class BallChecker {
     // where the sample is symmetric), meets it or not as its rounded ends fall: the mesh may
     // leave such a facet out. It is demanded only when the edge moved across itself by the
     // tolerance of the empty-ball test, every way, still meets S with a clear empty ball.
-    const Vec3 helper = std::abs(l.normal.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-    const Vec3 u = normalized(cross(l.normal, helper)), v = cross(l.normal, u);
-    for (const Vec3& d : {u, -1.0 * u, v, -1.0 * v})
+    for (const Vec3& d : across(l.normal))
       if (!clear_hit(slack_ * d)) return std::nullopt;
     return hit;
   }
 
  private:
+  // Four unit directions across a line of direction `normal` (unit), two by two opposite.
+  static std::array<Vec3, 4> across(const Vec3& normal) {
+    const Vec3 helper = std::abs(normal.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 u = normalized(cross(normal, helper)), v = cross(normal, u);
+    return {u, -1.0 * u, v, -1.0 * v};
+  }
+
   // The smallest ball through a, b and c centred where the line centre + s·normal
   // (|s| ≤ span) meets S and holding no vertex (within the tolerances), if any.
   std::optional<double> empty_ball_along(const Vec3& center, const Vec3& normal, double span,
