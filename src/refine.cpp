@@ -1629,7 +1629,7 @@ class Refiner {
   void collect_links(std::vector<std::uint32_t>& start, std::vector<LinkPair>& edges) {
     // The facets' vertex ids (kNoId for the infinite vertex), read on the refiner's threads.
     std::vector<std::pair<Cell_handle, int>> listed;
-    listed.reserve(2 * by_id_.size() + 64);  // about as many on a closed surface
+    listed.reserve(restricted_facets_estimate());
     for_each_restricted_facet([&](Cell_handle c, int i) { listed.emplace_back(c, i); });
     std::vector<std::array<std::uint32_t, 3>> facets(listed.size());
     in_parallel(listed.size(), 1024, [&](std::size_t f) {
@@ -1657,6 +1657,9 @@ class Refiner {
   // Calls f(c, i) for each restricted facet once: from the cell below the other in memory
   // (as finite_facets() lists them; infinite facets are never restricted, so the stored
   // ball radii alone select them), in the cells' order in memory.
+  // About as many restricted facets as that, on a closed surface (F = 2V + 4(g − 1)): what
+  // the lists of them reserve (growing them copied and faulted in tens of MB at 200k vertices).
+  std::size_t restricted_facets_estimate() const { return 2 * by_id_.size() + 64; }
   template <class F>
   void for_each_restricted_facet(F&& f) const {
     for (auto c = dt_.tds().cells().begin(); c != dt_.tds().cells().end(); ++c)
@@ -2087,7 +2090,7 @@ Snapshot Refiner::snapshot() {
   // from the final triangulation, not read back from the refinement). Nothing per facet
   // beyond the output's own record and one byte: this runs when the triangulation is at
   // its largest. The maxima do not depend on the order in which the threads raise them.
-  facets.reserve(2 * by_id_.size() + 64);  // about as many on a closed surface
+  facets.reserve(restricted_facets_estimate());
   for_each_restricted_facet([&](Cell_handle c, int i) {
     ExtractedFacet& e = facets.emplace_back();
     e.cell = c;
