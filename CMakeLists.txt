@@ -49,6 +49,7 @@ set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # rdmesh::core — the engine. CGAL-heavy code is kept to refine.cpp and io.cpp.
 add_library(rdmesh_core STATIC
   src/circumcenter.cpp
+  src/page_arena.cpp
   src/geometry.cpp
   src/topology.cpp
   src/prepare_input.cpp
@@ -68,7 +69,8 @@ target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 # CGAL compiles its Parallel_tag code only when told that TBB is linked: the
 # self-intersection check's box intersection, and the refiner's triangulation data
-# structure (per-thread free lists, from tbbmalloc, for the split's two halves).
+# structure (per-thread free lists, for the split's two halves; their blocks come from
+# src/page_arena.cpp).
 set_source_files_properties(src/exact_checks.cpp src/refine.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
 target_compile_options(rdmesh_core PRIVATE ${RDMESH_WARNINGS})
 if(RDMESH_EXPENSIVE_CHECKS)

@@ -14,6 +14,7 @@
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <tbb/blocked_range.h>
+#include <tbb/scalable_allocator.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -40,6 +41,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
 #include "circumcenter.h"
+#include "page_arena.h"
 #include "pass_helper.h"
 #include "threads.h"
 #include "refine_probe.h"
@@ -140,13 +142,44 @@ class RefinementVertex : public Vb0 {
   }
 };
 
+}  // namespace
+}  // namespace rdmesh
+
+// The triangulation data structure takes its cells and vertices from tbb::scalable_allocator
+// (Parallel_tag); for the refiner's own cell and vertex types that allocator is the page
+// arena's (page_arena.h: huge pages, a fault per 2 MiB). TBB's other uses are unchanged.
+template <class GT, class Cb>
+class tbb::detail::d1::scalable_allocator<rdmesh::RefinementCell<GT, Cb>>
+    : public rdmesh::PageArenaAllocator<rdmesh::RefinementCell<GT, Cb>> {
+ public:
+  scalable_allocator() noexcept = default;
+  template <class U>
+  scalable_allocator(const scalable_allocator<U>&) noexcept {}
+};
+template <class GT, class Vb0>
+class tbb::detail::d1::scalable_allocator<rdmesh::RefinementVertex<GT, Vb0>>
+    : public rdmesh::PageArenaAllocator<rdmesh::RefinementVertex<GT, Vb0>> {
+ public:
+  scalable_allocator() noexcept = default;
+  template <class U>
+  scalable_allocator(const scalable_allocator<U>&) noexcept {}
+};
+
+namespace rdmesh {
+namespace {
+
 using Vb = RefinementVertex<K>;
 using Cb = RefinementCell<K>;
 // Parallel_tag: cells and vertices come from per-thread free lists (CGAL's concurrent
 // compact container), so that the two parts of a split can insert at once. Nothing else
 // of CGAL's parallel machinery is used (no locks: the split's ownership rule keeps the
-// threads apart).
+// threads apart). The container's blocks come from the page arena (the specialisations
+// above).
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
+static_assert(std::is_base_of_v<PageArenaAllocator<Tds::Cell>, Tds::Cell_range::allocator_type> &&
+                  std::is_base_of_v<PageArenaAllocator<Tds::Vertex>,
+                                    Tds::Vertex_range::allocator_type>,
+              "cells and vertices come from the page arena");
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Vertex_handle = Delaunay::Vertex_handle;
 using Cell_handle = Delaunay::Cell_handle;

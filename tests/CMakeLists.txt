@@ -26,6 +26,7 @@ add_executable(rdmesh_unit_tests
   unit/test_fuzz_regression.cpp
   fuzz/fuzz_targets.cpp
   unit/test_export.cpp
+  unit/test_page_arena.cpp
 )
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib GTest::gtest_main TBB::tbb)
 target_compile_definitions(rdmesh_unit_tests PRIVATE
