@@ -1142,7 +1142,19 @@ class Refiner {
     status_ = Status::VertexLimitReached;
     std::ostringstream msg;
     msg << "stopped at the vertex budget of " << budget_ << " with " << queue_.size()
-        << " facets still queued; raise --max-vertices or the size";
+        << " facets still queued; ";
+    const std::size_t repairs = stats_.by_manifold + stats_.by_topology + stats_.by_mirror;
+    if (2 * repairs >= stats_.insertions)
+      // A thin wall or a narrow gap: the restricted facets become a manifold only once the
+      // sample is finer than the gap, whatever the size (a plate 0.2ε thick needs balls of
+      // 0.4ε), so the size is not what to change.
+      msg << repairs << " of the " << stats_.insertions
+          << " insertions repaired the manifold or the topology, where parts of the surface "
+             "are nearer each other than the size (a thin wall or a narrow gap) and need a "
+             "finer sample there than the size asks for: raise --max-vertices (a larger size "
+             "does not help there)";
+    else
+      msg << "raise --max-vertices or the size";
     reason_ = msg.str();
     return false;
   }

@@ -642,11 +642,16 @@ void write_or_fail(const std::function<void()>& write) {
   }
 }
 
-// Writes the report (if asked) and the summary line (unless quiet); returns the exit code.
+// Writes the report (if asked) and the summary line, with the reason when the run did not
+// converge (unless quiet); returns the exit code.
 int finish(const MeshArgs& args, const nlohmann::json& report, const std::string& summary_tail,
            int code) {
   if (!write_report(args.report, report)) return kExitWriteFailed;
-  if (!args.quiet) std::cerr << rdmesh::summary_line(report) << summary_tail << "\n";
+  if (!args.quiet) {
+    std::cerr << rdmesh::summary_line(report) << summary_tail << "\n";
+    if (const std::string why = rdmesh::why_not_converged(report); !why.empty())
+      std::cerr << why << "\n";
+  }
   return code;
 }
 

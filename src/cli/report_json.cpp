@@ -295,4 +295,9 @@ std::string summary_line(const nlohmann::json& r) {
   return line;
 }
 
+std::string why_not_converged(const nlohmann::json& r) {
+  const std::string reason = r.value("reason", std::string());
+  return r.value("converged", true) || reason.empty() ? std::string() : "rdmesh: " + reason;
+}
+
 }  // namespace rdmesh

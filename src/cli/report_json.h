@@ -75,4 +75,8 @@ nlohmann::json tetgen_report(const TetgenRun& run);
 /// "rdmesh: converged: 18234 vertices, ..." from a report made by make_report.
 std::string summary_line(const nlohmann::json& report);
 
+/// "rdmesh: <reason>" when the run did not converge (what stopped it and what to change),
+/// else empty.
+std::string why_not_converged(const nlohmann::json& report);
+
 }  // namespace rdmesh

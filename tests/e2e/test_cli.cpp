@@ -287,7 +287,33 @@ TEST(Cli, BudgetReachedWritesMeshSoFarAndSaysWhy) {
   EXPECT_EQ(j["status"], "vertex limit reached");
   EXPECT_FALSE(j["converged"].get<bool>());
   EXPECT_NE(j["reason"].get<std::string>().find("budget"), std::string::npos);
+  // Most of the insertions met the size criterion: a larger size is a way out.
+  EXPECT_NE(j["reason"].get<std::string>().find("raise --max-vertices or the size"),
+            std::string::npos)
+      << j["reason"];
   EXPECT_TRUE(fs::exists(out));
+}
+
+// A plate thinner than the size: the budget goes to manifold repairs between its two faces,
+// and the message, on standard error as in the report, says that a larger size does not
+// help there.
+TEST(Cli, BudgetSpentOnAThinWallSaysTheSizeIsNotTheWayOut) {
+  Files f;
+  const std::string in = f.path("plate.off");
+  rdmesh::write_mesh(in, test::box({0, 0, 0}, {1, 1, 0.003}));
+  const std::string report = f.path("plate.json");
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.01 --relative --max-vertices 20000 "
+                         "--report " + quote(report) + " -o " + quote(f.path("plate-out.off")));
+  EXPECT_EQ(r.exit_code, 5) << r.output;
+  const auto j = nlohmann::json::parse(test::read_file(report));
+  const std::string reason = j["reason"].get<std::string>();
+  EXPECT_NE(reason.find("thin wall"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("does not help"), std::string::npos) << reason;
+  EXPECT_EQ(reason.find("or the size"), std::string::npos) << reason;
+  EXPECT_NE(r.output.find("rdmesh: " + reason), std::string::npos) << r.output;
+  const auto& by = j["refinement"];
+  EXPECT_GT(by["by_manifold"].get<std::size_t>() + by["by_topology"].get<std::size_t>(),
+            by["by_size"].get<std::size_t>());
 }
 
 // Separate processes (so different heap layouts under address randomisation) and both
