@@ -425,6 +425,7 @@ struct Snapshot {
   std::vector<ExtractedFacet> facets;  // parallel to mesh.triangles
   double max_sq_radius = 0.0;
   double max_center_distance = 0.0;
+  std::size_t lone = 0;  // sample points in no restricted facet (not output vertices)
 };
 
 // Makes the orientation of each edge-connected component consistent by propagation, then
@@ -2188,7 +2189,10 @@ Snapshot Refiner::snapshot() {
   snap.max_center_distance = max_center_distance.load();
   TriangleMesh& mesh = snap.mesh;
   for (std::uint32_t id = 0; id < by_id_.size(); ++id) {
-    if (out_index[id] == UINT32_MAX) continue;
+    if (out_index[id] == UINT32_MAX) {
+      ++snap.lone;
+      continue;
+    }
     out_index[id] = static_cast<std::uint32_t>(mesh.vertices.size());
     mesh.vertices.push_back(to_vec(by_id_[id]->point()));
   }
@@ -2217,6 +2221,7 @@ Result Refiner::extract() {
                       ? std::move(*final_snapshot_)
                       : snapshot();
   result.mesh = std::move(snap.mesh);
+  stats_.lone_points = snap.lone;
   const double max_sq_radius = snap.max_sq_radius;
   const double max_center_distance = snap.max_center_distance;
 
@@ -2226,10 +2231,20 @@ Result Refiner::extract() {
   result.timings = timings_;
   result.timings.extraction_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (failed_insertions_ > 0 && result.status == Status::Converged) {
+  if (result.status == Status::Converged && (failed_insertions_ > 0 || snap.lone > 0)) {
     std::ostringstream msg;
-    msg << "every criterion holds; " << failed_insertions_
-        << " insertions found their point already in the sample";
+    msg << "every criterion holds";
+    if (failed_insertions_ > 0)
+      msg << "; " << failed_insertions_ << " insertions found their point already in the sample";
+    // Where S has detail far finer than the sample that no criterion saw (a spike, a
+    // crumpled patch of a scan), a sample point can end with its region of S bounded by
+    // Voronoi facets alone: in no restricted facet, so not an output vertex. The output is
+    // then the restricted Delaunay triangulation of a sample that includes those points,
+    // and may differ from that of its own vertices next to them (verify's `complete`).
+    if (snap.lone > 0)
+      msg << "; " << snap.lone
+          << " sample points are in no restricted facet (detail of the surface finer than "
+             "the sample) and are not output vertices";
     result.reason = msg.str();
   }
   return result;

@@ -106,6 +106,11 @@ struct RefinementStats {
   /// insertions they made (the rest are made one at a time).
   std::size_t split_parts = 0;
   std::size_t split_insertions = 0;
+  /// Sample points in no restricted facet at the end, so not output vertices (where S has
+  /// detail far finer than the sample: a spike, a crumpled patch of a scan). Next to them
+  /// the output is the restricted Delaunay triangulation of a sample that includes them,
+  /// and may differ from that of its own vertices (`verify`'s `complete` can fail there).
+  std::size_t lone_points = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

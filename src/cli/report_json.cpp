@@ -113,6 +113,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"by_mirror", s.by_mirror},
                      {"split_parts", s.split_parts},
                      {"split_insertions", s.split_insertions},
+                     {"lone_points", s.lone_points},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};

@@ -63,6 +63,11 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
   const std::size_t samples = result.stats.initial_points + result.stats.insertions;
   EXPECT_LE(result.mesh.vertices.size(), samples);
   EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 999);
+  // They are counted, and the reason says so.
+  EXPECT_EQ(result.mesh.vertices.size() + result.stats.lone_points, samples);
+  EXPECT_EQ(result.reason.find("in no restricted facet") != std::string::npos,
+            result.stats.lone_points > 0)
+      << result.reason;
   test::expect_certified(rc.file, result.mesh, *reference, {.size = c.facet_size, .genera = genera});
 }
 
