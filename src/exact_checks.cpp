@@ -100,15 +100,35 @@ bool pierces(const Point& p, const Point& q, const Point& a, const Point& b, con
 // answer: the orientation of a point on the plane is exactly zero, which the floating-point
 // filter cannot certify, and neighbours in a mesh share corners, so without the skip most
 // candidate pairs went to exact arithmetic.
+// How deep segment pq, which pierces triangle abc, crosses it: the least of the distances
+// from p and q to the triangle's plane and from the crossing point to the triangle's edges
+// (in double precision: it is compared with tolerances far above rounding).
+double piercing_depth(const Point& p, const Point& q, const Point& a, const Point& b,
+                      const Point& c) {
+  const Vec3 va{a.x(), a.y(), a.z()}, vb{b.x(), b.y(), b.z()}, vc{c.x(), c.y(), c.z()};
+  const Vec3 vp{p.x(), p.y(), p.z()}, vq{q.x(), q.y(), q.z()};
+  const Vec3 n = normalized(cross(vb - va, vc - va));
+  const double dp = std::abs(dot(vp - va, n)), dq = std::abs(dot(vq - va, n));
+  const Vec3 x = vp + (dp / (dp + dq)) * (vq - vp);
+  const auto to_edge = [&](const Vec3& s, const Vec3& t) {
+    const Vec3 st = t - s;
+    const double u = std::clamp(dot(x - s, st) / squared_norm(st), 0.0, 1.0);
+    return distance(x, s + u * st);
+  };
+  return std::min({dp, dq, to_edge(va, vb), to_edge(vb, vc), to_edge(vc, va)});
+}
+
 bool triangles_cross(const std::array<std::uint32_t, 3>& a, const std::array<std::uint32_t, 3>& b,
-                     const std::vector<Point>& p) {
+                     const std::vector<Point>& p, double shallow = 0.0) {
   auto corner_of = [](const std::array<std::uint32_t, 3>& t, std::uint32_t v) {
     return t[0] == v || t[1] == v || t[2] == v;
   };
   auto edge_pierces = [&](const std::array<std::uint32_t, 3>& s, int k,
                           const std::array<std::uint32_t, 3>& t) {
     const std::uint32_t u = s[k], w = s[(k + 1) % 3];
-    return !corner_of(t, u) && !corner_of(t, w) && pierces(p[u], p[w], p[t[0]], p[t[1]], p[t[2]]);
+    return !corner_of(t, u) && !corner_of(t, w) &&
+           pierces(p[u], p[w], p[t[0]], p[t[1]], p[t[2]]) &&
+           (shallow <= 0.0 || piercing_depth(p[u], p[w], p[t[0]], p[t[1]], p[t[2]]) > shallow);
   };
   for (int k = 0; k < 3; ++k)
     if (edge_pierces(a, k, b) || edge_pierces(b, k, a)) return true;
@@ -249,13 +269,13 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between
 }
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(
-    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group, double shallow) {
   check_groups(mesh, group, "find_crossing_or_contact_between_groups");
   return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
     const auto& a = mesh.triangles[p.first];
     const auto& b = mesh.triangles[p.second];
     return group[p.first] != group[p.second] ? triangles_intersect(a, b, points)
-                                             : triangles_cross(a, b, points);
+                                             : triangles_cross(a, b, points, shallow);
   });
 }
 

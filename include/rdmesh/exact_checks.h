@@ -44,10 +44,15 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between
 
 /// The smallest pair of triangles that cross (as `find_crossing`) within a group, or meet
 /// at all (as `find_intersection_between_groups`) across two groups: one pass for both.
+/// With `shallow` > 0, a crossing within a group counts only when it is deeper than
+/// `shallow`: the piercing edge's ends are both farther than that from the other
+/// triangle's plane, and the crossing point farther than that from its edges (crossings
+/// that move of less than `shallow` would undo, as the rounding of a zero-area seam
+/// triangle's corner leaves). Contacts across groups always count.
 /// \pre `group.size() == mesh.triangles.size()`.
 /// \throws InvalidInputError as find_intersection_between_groups.
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(
-    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group, double shallow = 0.0);
 
 /// Every pair of groups (g, h), g < h, that have triangles meeting each other (the contacts
 /// `find_intersection_between_groups` counts), sorted. Degenerate triangles are ignored.

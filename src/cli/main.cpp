@@ -281,25 +281,51 @@ int check_criteria_only(const MeshArgs& args) {
   return kExitOk;
 }
 
+// Self-crossings of a component shallower than this fraction of the size are meshed through.
+constexpr double kShallowCrossing = 1e-3;
+
 // A surface that crosses itself has no manifold to recover where its sheets cross; nor do
 // two components that meet (even only along shared edges or faces, as copies shifted along
 // an axis do, where no edge passes through another triangle's interior). Touching contacts
-// within one component, as zero-area seam triangles leave, are tolerated.
-void refuse_self_intersection(const rdmesh::TriangleMesh& mesh) {
+// within one component, as zero-area seam triangles leave, are tolerated, and so are
+// crossings within a component shallower than a thousandth of the size everywhere (the
+// corner of a zero-area seam triangle rounded off its line makes its neighbours cross by
+// 1e-17): far below what the mesh resolves, they are meshed as a surface, with a warning
+// (returned).
+std::optional<std::string> refuse_self_intersection(const rdmesh::TriangleMesh& mesh,
+                                                    double size) {
   const std::vector<std::uint32_t> component = rdmesh::component_ids(mesh);
-  const auto pair = rdmesh::find_crossing_or_contact_between_groups(mesh, component);
-  if (!pair) return;
+  const auto any = rdmesh::find_crossing_or_contact_between_groups(mesh, component);
+  if (!any) return std::nullopt;
+  const double shallow = kShallowCrossing * size;
+  const auto pair = component[any->first] != component[any->second]
+                        ? any
+                        : rdmesh::find_crossing_or_contact_between_groups(mesh, component, shallow);
+  const auto near = [&](std::uint32_t t) {
+    const auto& tri = mesh.triangles[t];
+    const rdmesh::Vec3 at =
+        (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+    std::ostringstream s;
+    s << "(" << at.x << ", " << at.y << ", " << at.z << ")";
+    return s.str();
+  };
+  if (!pair) {
+    std::ostringstream w;
+    w << "the input surface crosses itself (triangles " << any->first << " and " << any->second
+      << " near " << near(any->first) << ", after merging duplicate points), but nowhere by "
+      << "more than " << shallow << " (" << kShallowCrossing
+      << " of the size): meshed as a surface; --solid meshes the boundary of the solid it "
+         "encloses";
+    return w.str();
+  }
   const char* how = component[pair->first] == component[pair->second]
                         ? "cross"
                         : "of two different components meet";
-  const auto& tri = mesh.triangles[pair->first];
-  const rdmesh::Vec3 at =
-      (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
   std::ostringstream msg;
   msg << "the input surface intersects itself: triangles " << pair->first << " and "
-      << pair->second << " (after merging duplicate points) " << how << " near (" << at.x
-      << ", " << at.y << ", " << at.z
-      << "); to mesh the boundary of the solid it encloses (the union of the overlapping "
+      << pair->second << " (after merging duplicate points) " << how << " near "
+      << near(pair->first)
+      << "; to mesh the boundary of the solid it encloses (the union of the overlapping "
          "parts), run again with --solid";
   throw rdmesh::InvalidInputError(msg.str());
 }
@@ -317,7 +343,15 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     rdmesh::PrepareOptions po;
     po.solid = args.solid;
     rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input), po);
-    if (!args.solid) refuse_self_intersection(prepared.mesh);
+    if (!args.solid) {
+      // The size, as the criteria below will set it, from the input's own box.
+      rdmesh::Box3 box;
+      for (const rdmesh::Vec3& v : prepared.mesh.vertices) box.extend(v);
+      const double size = args.size ? *args.size * (args.relative ? box.diagonal() : 1.0)
+                                    : 0.01 * box.diagonal();
+      if (auto warning = refuse_self_intersection(prepared.mesh, size))
+        run.warnings.push_back(std::move(*warning));
+    }
     stage.load_s = seconds_since(t);
     info.source = args.input;
     info.mesh_topology = rdmesh::analyze_topology(prepared.mesh);

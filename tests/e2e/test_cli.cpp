@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 
+#include "rdmesh/exact_checks.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
 #include "test_support.h"
@@ -292,6 +293,65 @@ TEST(Cli, BudgetReachedWritesMeshSoFarAndSaysWhy) {
             std::string::npos)
       << j["reason"];
   EXPECT_TRUE(fs::exists(out));
+}
+
+// A unit cube whose edge between triangles (a, b, c) and (b, a, d) is zipped by a zero-area
+// seam triangle (a, m, b), with (b, a, d) split at m — as an exporter mends a T-junction —
+// but m moved off the edge by `off`: outward across the plane of (a, b, c) and inward along
+// it, so that the edge from m to d of (b, m, d) passes through (a, b, c) within about
+// `off` of the edge.
+TriangleMesh cube_with_seam_off_by(double off) {
+  TriangleMesh cube = test::box({0, 0, 0}, {1, 1, 1});
+  const std::size_t n = cube.triangles.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < n; ++k)
+      for (int e = 0; e < 3; ++e)
+        for (int f = 0; f < 3; ++f) {
+          const auto& ti = cube.triangles[i];
+          const auto& tk = cube.triangles[k];
+          const std::uint32_t a = ti[e], b = ti[(e + 1) % 3], c = ti[(e + 2) % 3];
+          if (tk[f] != b || tk[(f + 1) % 3] != a) continue;
+          const std::uint32_t d = tk[(f + 2) % 3];
+          const Vec3 pa = cube.vertices[a], pb = cube.vertices[b], pc = cube.vertices[c];
+          const Vec3 pd = cube.vertices[d];
+          if (std::abs(dot(normalized(cross(pb - pa, pc - pa)),
+                           normalized(cross(pa - pb, pd - pb)))) > 0.5)
+            continue;  // the diagonal of a face: look for a cube edge
+          const Vec3 normal = normalized(cross(pb - pa, pc - pa));
+          const Vec3 mid = 0.5 * (pa + pb);
+          const Vec3 into = normalized(pc - (mid + dot(pc - mid, normalized(pb - pa)) * normalized(pb - pa)));
+          const Vec3 m = mid + off * (normal + into);
+          const auto mi = static_cast<std::uint32_t>(cube.vertices.size());
+          cube.vertices.push_back(m);
+          cube.triangles[k] = {b, mi, d};
+          cube.triangles.push_back({mi, a, d});
+          cube.triangles.push_back({a, mi, b});
+          return cube;
+        }
+  ADD_FAILURE() << "no cube edge found";
+  return cube;
+}
+
+// A crossing that shallow is below anything the mesh resolves: the plain mode meshes it
+// (and the mesh passes --verify) with a warning; a deeper one is refused with the usual
+// advice to use --solid.
+TEST(Cli, MeshesThroughAShallowSelfCrossingAndRefusesADeepOne) {
+  Files f;
+  const TriangleMesh shallow = cube_with_seam_off_by(1e-9);
+  ASSERT_TRUE(find_crossing(shallow).has_value()) << "the seam does not cross: no test";
+  const std::string in = f.path("seam.off");
+  write_mesh(in, shallow);
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.05 --relative --verify -o " +
+                         quote(f.path("seam-out.off")));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("crosses itself"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("meshed as a surface"), std::string::npos) << r.output;
+  // 1e-3 of the diagonal: deeper than a thousandth of a size of 5% of it.
+  const TriangleMesh deep = cube_with_seam_off_by(1e-3);
+  ASSERT_TRUE(find_crossing(deep).has_value());
+  const std::string in_deep = f.path("deep.off");
+  write_mesh(in_deep, deep);
+  expect_refused(in_deep, "--size 0.05 --relative", 3, "intersects itself");
 }
 
 // A plate thinner than the size: the budget goes to manifold repairs between its two faces,

@@ -1027,6 +1027,26 @@ TEST(ExactCrossing, ShiftedCopiesMeetBetweenComponentsWithoutCrossing) {
   EXPECT_THROW(find_crossing_or_contact_between_groups(t, {0}), InvalidInputError);
 }
 
+// A crossing within a group counts under a depth tolerance only when it is deeper: here an
+// edge from 1e-6 below a triangle to far above it, through its interior (0.3 from its
+// edges), crosses it by 1e-6. Across groups a contact counts whatever the tolerance.
+TEST(ExactCrossing, AShallowCrossingCountsOnlyBelowItsDepth) {
+  constexpr double depth = 1e-6;
+  TriangleMesh t;
+  t.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, -depth}, {0.3, 0.3, 1}, {2, 2, 1}};
+  t.triangles = {{0, 1, 2}, {3, 4, 5}};
+  EXPECT_TRUE(find_crossing_or_contact_between_groups(t, {0, 0}).has_value());
+  EXPECT_TRUE(find_crossing_or_contact_between_groups(t, {0, 0}, 0.1 * depth).has_value());
+  EXPECT_FALSE(find_crossing_or_contact_between_groups(t, {0, 0}, 10 * depth).has_value());
+  EXPECT_TRUE(find_crossing_or_contact_between_groups(t, {0, 1}, 10 * depth).has_value());
+  // Deep below the plane but 1e-6 inside an edge of the triangle: shallow too.
+  t.vertices[3] = {0.3, depth, -1};
+  t.vertices[4] = {0.3, depth, 1};
+  t.vertices[5] = {0.3, -2, 1};
+  EXPECT_TRUE(find_crossing_or_contact_between_groups(t, {0, 0}, 0.1 * depth).has_value());
+  EXPECT_FALSE(find_crossing_or_contact_between_groups(t, {0, 0}, 10 * depth).has_value());
+}
+
 TEST(ExactSelfIntersection, OverlappingTetrahedraCross) {
   const TriangleMesh m = concatenate(tetrahedron(), tetrahedron({0.25, 0.25, 0.25}));
   const auto pair = find_self_intersection(m);
