@@ -403,17 +403,22 @@ MeshOracleBase::MeshOracleBase(TriangleMesh mesh, const std::string& who)
 }
 
 void MeshOracleBase::find_sharp_creases() {
-  // Edges of exactly two triangles whose normals are more than 90 degrees apart.
+  // Edges of exactly two triangles whose normals are more than 90 degrees apart. Where the
+  // two run along the edge the same way (one of them faces against the other: an input
+  // oriented inconsistently), the second's normal is turned first: the surface has no
+  // crease there, and a turned triangle in a smooth part would otherwise look like a blade
+  // of 0° (one such triangle in elephant drew 24 mirrors and 118 angle repairs).
   const std::vector<EdgeUse> halves = sorted_edge_uses(mesh_.triangles);
   for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
     const EdgeUse& x = halves[i];
     const EdgeUse& y = halves[i + 1];
     if (x.lo != y.lo || x.hi != y.hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi) continue;
-    if (dot(normals_[x.triangle], normals_[y.triangle]) >= 0.0) continue;
+    const Vec3 ny = x.forward != y.forward ? normals_[y.triangle] : -1.0 * normals_[y.triangle];
+    if (dot(normals_[x.triangle], ny) >= 0.0) continue;
     const Vec3& a = mesh_.vertices[x.lo];
     const Vec3& b = mesh_.vertices[x.hi];
-    creases_.add(a, b, normals_[x.triangle], normals_[y.triangle]);
+    creases_.add(a, b, normals_[x.triangle], ny);
   }
   creases_.build(box_.min, 1e-9 * box_.diagonal());
 }

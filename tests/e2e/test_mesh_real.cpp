@@ -226,6 +226,26 @@ TEST(MeshRealDeterminism, SameOutputForAnyThreadCount) {
   EXPECT_EQ(r1.mesh.triangles, r2.mesh.triangles);
 }
 
+// Triangles turned against their neighbours (an inconsistently oriented input) are no
+// crease: elephant with every seventh triangle turned meshes to the same output as elephant
+// (with them taken for 0° blades it drew mirrors and angle repairs there).
+TEST(MeshRealOrientation, TurnedTrianglesChangeNothing) {
+  const TriangleMesh elephant = test::load_shared_mesh("elephant.off");
+  TriangleMesh turned = elephant;
+  for (std::size_t t = 0; t < turned.triangles.size(); t += 7)
+    std::swap(turned.triangles[t][1], turned.triangles[t][2]);
+  Criteria c;
+  const auto plain = make_embree_oracle(elephant);
+  c.facet_size = 0.01 * plain->bounding_box().diagonal();
+  const Result a = mesh_surface(*plain, c);
+  const Result b = mesh_surface(*make_embree_oracle(turned), c);
+  ASSERT_EQ(a.status, Status::Converged) << a.reason;
+  ASSERT_EQ(b.status, Status::Converged) << b.reason;
+  EXPECT_EQ(b.stats.by_mirror, 0u);
+  EXPECT_EQ(a.mesh.vertices, b.mesh.vertices);
+  EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+}
+
 // The refinement classifies vertices for the manifold and coverage checks, and examines the
 // new facets of large batches of insertions (the coverage and topology repairs), on several
 // threads. femur at 1% goes through every repair (manifold, mirror across a sharp crease,
