@@ -535,8 +535,9 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
     k = end;
   }
 
-  if (options.solid)
-    repairs.border_points_welded = weld_border_points(soup.points, triangles, representative);
+  // Both modes: only border points move, so a closed input is untouched, and an open one
+  // that the weld does not close is refused below as before.
+  repairs.border_points_welded = weld_border_points(soup.points, triangles, representative);
 
   // 3. Drop triangles that collapse once their corners are merged.
   std::vector<std::array<std::uint32_t, 3>> merged;
@@ -647,7 +648,8 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
     throw InvalidInputError(
         "the surface is open: " + plural(topology.border_edges, "border edge", "border edges") +
             " (for example the edge between vertices " + std::to_string(original_of[e.a]) +
-            " and " + std::to_string(original_of[e.b]) + "); rdmesh meshes closed surfaces",
+            " and " + std::to_string(original_of[e.b]) +
+            "); rdmesh meshes closed surfaces (--solid closes holes by cones)",
         as_id(mesh_source[e.triangle]), original_of[e.a]);
   }
   if (topology.non_manifold_edges > 0) {

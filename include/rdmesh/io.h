@@ -39,9 +39,9 @@ struct InputRepairs {
   /// With PrepareOptions::solid: pairs of triangles on the same three vertices facing
   /// opposite ways, removed both (a wall between two parts, inside the solid on both sides).
   std::size_t opposite_triangle_pairs_removed = 0;
-  /// With PrepareOptions::solid: points on border edges moved onto another border point
-  /// within 1e-6 × the diagonal (a crack between patches whose copies of the shared points
-  /// differ by rounding).
+  /// Points on border edges moved onto another border point within 1e-6 × the diagonal (a
+  /// crack between patches whose copies of the shared points differ by rounding), in both
+  /// modes.
   std::size_t border_points_welded = 0;
   /// With PrepareOptions::solid: copies made of pinched vertices (where fans of triangles
   /// share only a point, each fan after the first gets its own copy).

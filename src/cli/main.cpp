@@ -361,6 +361,10 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     t = Clock::now();
     rdmesh::EmbreeOracleOptions eo;
     eo.threads = args.threads;
+    if (prepared.repairs.border_points_welded > 0)
+      run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
+                             " points on border edges were welded to a border point within "
+                             "1e-6 of the diagonal (a crack closed)");
     if (args.solid) {
       const double input_area = rdmesh::surface_area(prepared.mesh);
       rdmesh::SolidOrientation oriented = rdmesh::orient_for_solid(std::move(prepared.mesh));
@@ -375,10 +379,6 @@ SurfaceRun mesh_input(const MeshArgs& args) {
           << "% of the input's): the surface meshed there is the cone, not the input";
         run.warnings.push_back(w.str());
       }
-      if (prepared.repairs.border_points_welded > 0)
-        run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
-                               " points on border edges were welded to a border point within "
-                               "1e-6 of the diagonal (a crack closed)");
       if (prepared.repairs.pinched_vertices_split > 0)
         run.warnings.push_back(std::to_string(prepared.repairs.pinched_vertices_split) +
                                " copies made of pinched vertices (fans of triangles that share "

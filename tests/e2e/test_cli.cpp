@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <filesystem>
 
 #include "rdmesh/exact_checks.h"
@@ -352,6 +354,36 @@ TEST(Cli, MeshesThroughAShallowSelfCrossingAndRefusesADeepOne) {
   const std::string in_deep = f.path("deep.off");
   write_mesh(in_deep, deep);
   expect_refused(in_deep, "--size 0.05 --relative", 3, "intersects itself");
+}
+
+// A crack: the fan of one vertex written as its own patch, with copies of its points that
+// differ from the rest by rounding (2e-8). The plain mode welds them (border points within
+// 1e-6 of the diagonal), says so, and meshes the closed sphere; the mesh passes --verify.
+TEST(Cli, WeldsACrackOfUnweldedCopiesAndMeshesIt) {
+  TriangleMesh sphere = test::icosphere(3);
+  std::map<std::uint32_t, std::uint32_t> copy;
+  for (auto& t : sphere.triangles) {
+    if (std::find(t.begin(), t.end(), 0u) == t.end()) continue;
+    for (std::uint32_t& v : t) {
+      if (!copy.count(v)) {
+        copy[v] = static_cast<std::uint32_t>(sphere.vertices.size());
+        sphere.vertices.push_back(sphere.vertices[v] + Vec3{2e-8, 1e-8, -1.5e-8});
+      }
+      v = copy[v];
+    }
+  }
+  ASSERT_GT(analyze_topology(sphere).border_edges, 0u) << "no crack: no test";
+  Files f;
+  const std::string in = f.path("cracked.off");
+  write_mesh(in, sphere);
+  const std::string report = f.path("cracked.json");
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.05 --relative --verify --report " +
+                         quote(report) + " -o " + quote(f.path("cracked-out.off")));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("welded"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(test::read_file(report));
+  EXPECT_EQ(j["input"]["repairs"]["border_points_welded"].get<std::size_t>(), copy.size() - 1);
+  EXPECT_EQ(j["quality"]["genus"].get<int>(), 0);
 }
 
 // A plate thinner than the size: the budget goes to manifold repairs between its two faces,
