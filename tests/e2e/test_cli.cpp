@@ -4,10 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <map>
 #include <filesystem>
 
 #include "rdmesh/exact_checks.h"
@@ -361,17 +359,7 @@ TEST(Cli, MeshesThroughAShallowSelfCrossingAndRefusesADeepOne) {
 // 1e-6 of the diagonal), says so, and meshes the closed sphere; the mesh passes --verify.
 TEST(Cli, WeldsACrackOfUnweldedCopiesAndMeshesIt) {
   TriangleMesh sphere = test::icosphere(3);
-  std::map<std::uint32_t, std::uint32_t> copy;
-  for (auto& t : sphere.triangles) {
-    if (std::find(t.begin(), t.end(), 0u) == t.end()) continue;
-    for (std::uint32_t& v : t) {
-      if (!copy.count(v)) {
-        copy[v] = static_cast<std::uint32_t>(sphere.vertices.size());
-        sphere.vertices.push_back(sphere.vertices[v] + Vec3{2e-8, 1e-8, -1.5e-8});
-      }
-      v = copy[v];
-    }
-  }
+  const std::size_t copies = test::crack_around_vertex(sphere, 0, Vec3{2e-8, 1e-8, -1.5e-8});
   ASSERT_GT(analyze_topology(sphere).border_edges, 0u) << "no crack: no test";
   Files f;
   const std::string in = f.path("cracked.off");
@@ -382,7 +370,7 @@ TEST(Cli, WeldsACrackOfUnweldedCopiesAndMeshesIt) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("welded"), std::string::npos) << r.output;
   const auto j = nlohmann::json::parse(test::read_file(report));
-  EXPECT_EQ(j["input"]["repairs"]["border_points_welded"].get<std::size_t>(), copy.size() - 1);
+  EXPECT_EQ(j["input"]["repairs"]["border_points_welded"].get<std::size_t>(), copies - 1);
   EXPECT_EQ(j["quality"]["genus"].get<int>(), 0);
 }
 

@@ -326,19 +326,9 @@ TEST(SolidMode, SmallHolesAreClosedAcross) {
 // winding number against the other.
 TEST(SolidMode, CrackOfUnweldedCopiesIsWelded) {
   TriangleMesh sphere = test::icosphere(3);
-  std::map<std::uint32_t, std::uint32_t> copy;
-  for (auto& t : sphere.triangles) {
-    if (std::find(t.begin(), t.end(), 0u) == t.end()) continue;
-    for (std::uint32_t& v : t) {
-      if (!copy.count(v)) {
-        copy[v] = static_cast<std::uint32_t>(sphere.vertices.size());
-        sphere.vertices.push_back(sphere.vertices[v] + 2e-8 * kSlant);
-      }
-      v = copy[v];
-    }
-  }
+  const std::size_t copies = test::crack_around_vertex(sphere, 0, 2e-8 * kSlant);
   const SolidRun run = mesh_solid(sphere, 0.05);
-  EXPECT_EQ(run.repairs.border_points_welded, copy.size() - 1) << "the rim of the fan";
+  EXPECT_EQ(run.repairs.border_points_welded, copies - 1) << "the rim of the fan";
   EXPECT_EQ(run.oriented.holes_closed, 0u);
   expect_verified("sphere with a crack", run, 0.05, {0});
 }

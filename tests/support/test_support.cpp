@@ -111,6 +111,21 @@ TriangleMesh blade_prism(double deg) {
   return wedge;
 }
 
+std::size_t crack_around_vertex(TriangleMesh& mesh, std::uint32_t v, const Vec3& offset) {
+  std::map<std::uint32_t, std::uint32_t> copy;
+  for (auto& t : mesh.triangles) {
+    if (std::find(t.begin(), t.end(), v) == t.end()) continue;
+    for (std::uint32_t& u : t) {
+      if (!copy.count(u)) {
+        copy[u] = static_cast<std::uint32_t>(mesh.vertices.size());
+        mesh.vertices.push_back(mesh.vertices[u] + offset);
+      }
+      u = copy[u];
+    }
+  }
+  return copy.size();
+}
+
 TriangleMesh box(Vec3 lo, Vec3 hi, double turn) {
   TriangleMesh m;
   for (int k = 0; k < 8; ++k)

@@ -42,6 +42,11 @@ TriangleMesh blade_prism(double deg);
 /// z axis through the origin (0: axis-aligned, its vertices exactly the corners given).
 TriangleMesh box(Vec3 lo, Vec3 hi, double turn = 0.0);
 
+/// A crack: the triangles around vertex `v` take copies of their corners moved by `offset`
+/// (a fan exported as its own patch whose shared points differ by rounding). Returns the
+/// number of copies made (the fan's corners: v and its ring).
+std::size_t crack_around_vertex(TriangleMesh& mesh, std::uint32_t v, const Vec3& offset);
+
 /// Both meshes in one (b's indices shifted).
 TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b);
 
