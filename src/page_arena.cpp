@@ -15,6 +15,9 @@ constexpr std::size_t kAlign = 64;
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
 
+// What allocate(bytes) takes from a chunk.
+std::size_t block_bytes(std::size_t bytes) { return round_up(bytes == 0 ? 1 : bytes, kAlign); }
+
 }  // namespace
 
 PageArena& PageArena::shared() {
@@ -29,7 +32,7 @@ PageArena::~PageArena() {
 
 void* PageArena::allocate(std::size_t bytes) {
   if (bytes > (std::size_t{1} << 46)) throw std::bad_alloc();
-  bytes = round_up(bytes == 0 ? 1 : bytes, kAlign);
+  bytes = block_bytes(bytes);
   const std::lock_guard<std::mutex> lock(mutex_);
   if (chunks_.empty() || chunks_.back().used + bytes > chunks_.back().bytes) {
     const std::size_t usable = std::max(kChunkBytes, round_up(bytes, kHugePage));
@@ -55,7 +58,7 @@ void* PageArena::allocate(std::size_t bytes) {
 
 void PageArena::deallocate(void* p, std::size_t bytes) noexcept {
   if (p == nullptr) return;
-  bytes = round_up(bytes == 0 ? 1 : bytes, kAlign);
+  bytes = block_bytes(bytes);
   const std::lock_guard<std::mutex> lock(mutex_);
   const char* at = static_cast<const char*>(p);
   for (std::size_t i = chunks_.size(); i-- > 0;) {

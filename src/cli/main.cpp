@@ -281,6 +281,13 @@ int check_criteria_only(const MeshArgs& args) {
   return kExitOk;
 }
 
+// The size ε that --size (and --relative) ask for on a surface of this bounding-box
+// diagonal: without --size, 1% of the diagonal, a size at which most shapes keep their
+// topology.
+double requested_size(const std::optional<double>& size, bool relative, double diagonal) {
+  return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;
+}
+
 // Self-crossings of a component shallower than this fraction of the size are meshed through.
 constexpr double kShallowCrossing = 1e-3;
 
@@ -345,10 +352,8 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input), po);
     if (!args.solid) {
       // The size, as the criteria below will set it, from the input's own box.
-      rdmesh::Box3 box;
-      for (const rdmesh::Vec3& v : prepared.mesh.vertices) box.extend(v);
-      const double size = args.size ? *args.size * (args.relative ? box.diagonal() : 1.0)
-                                    : 0.01 * box.diagonal();
+      const double size = requested_size(args.size, args.relative,
+                                         rdmesh::bounding_box(prepared.mesh).diagonal());
       if (auto warning = refuse_self_intersection(prepared.mesh, size))
         run.warnings.push_back(std::move(*warning));
     }
@@ -462,8 +467,7 @@ SurfaceRun mesh_input(const MeshArgs& args) {
   // --- criteria -------------------------------------------------------------------------
   rdmesh::Criteria criteria;
   const double unit = args.relative ? info.bbox_diagonal : 1.0;
-  // Without --size: 1% of the diagonal, a size at which most shapes keep their topology.
-  criteria.facet_size = args.size ? *args.size * unit : 0.01 * info.bbox_diagonal;
+  criteria.facet_size = requested_size(args.size, args.relative, info.bbox_diagonal);
   criteria.facet_angle_deg = args.angle;
   if (args.distance) criteria.facet_distance = *args.distance * unit;
   rdmesh::validate_criteria(criteria, args.force);
@@ -626,7 +630,7 @@ int run_verify(const VerifyArgs& args) {
   }
   const double diag = reference->bounding_box().diagonal();
   rdmesh::VerifyOptions vo;
-  vo.size = args.size ? *args.size * (args.relative ? diag : 1.0) : 0.01 * diag;
+  vo.size = requested_size(args.size, args.relative, diag);
   vo.angle_deg = args.angle;
   vo.hausdorff = !args.no_hausdorff;
   if (args.max_hausdorff) vo.max_hausdorff = *args.max_hausdorff * (args.relative ? diag : 1.0);
