@@ -57,6 +57,7 @@ add_library(rdmesh_core STATIC
   src/certify.cpp
   src/criteria.cpp
   src/refine.cpp
+  src/crease_protection.cpp
   src/io.cpp
   src/exact_checks.cpp
   src/export.cpp

@@ -41,6 +41,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
 #include "circumcenter.h"
+#include "crease_protection.h"
 #include "page_arena.h"
 #include "pass_helper.h"
 #include "threads.h"
@@ -239,9 +240,10 @@ struct DualResult {
   Vec3 normal;         // surface normal at `center`
   std::size_t hits = 0;
   bool queried = false;  // the dual met the box and the oracle was asked
+  bool even = false;     // it met S an even number of times (not restricted by parity)
 };
 
-enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Mirror };
+enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Mirror, Crease };
 
 struct Badness {
   bool bad = false;
@@ -514,6 +516,7 @@ class Refiner {
         return oracle_.surface_samples(kSampleSpacing * criteria_.facet_size);
       });
     insert_initial_sample();
+    insert_crease_samples();
     timings_.initial_sample_s = elapsed();
     refine();
     examine_pending();  // the facets of the last batch, whatever ended the refinement
@@ -526,6 +529,8 @@ class Refiner {
       : Refiner(parent.oracle_, parent.criteria_, parent.options_, parent.budget_, &parent.dt_) {
     region_ = region;
     start_ = parent.start_;
+    protection_ = parent.protection_;
+    parity_ = parent.parity_;
   }
 
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
@@ -543,6 +548,16 @@ class Refiner {
     stats_.vertex_budget = budget;
     estimate_ = estimate_vertex_count(oracle.area(), criteria.facet_size);
     deep_repair_allowance_ = std::max<std::size_t>(1000, estimate_ / 2);
+    if (!shared) {
+      std::vector<std::vector<Vec3>> creases = oracle.protected_creases();
+      if (!creases.empty()) {
+        own_protection_.emplace(std::move(creases), kCreaseSpacing * criteria.facet_size,
+                                kProtectionRatio);
+        protection_ = &*own_protection_;
+        parity_ = true;
+        crease_initial_ = own_protection_->initial_points();
+      }
+    }
     if (const std::optional<SurfaceTopology> t = oracle.topology()) {
       input_genera_ = t->component_genus;
       std::sort(input_genera_.begin(), input_genera_.end());
@@ -686,6 +701,10 @@ class Refiner {
     oracle_.all_hits(seg, hits);
     r.queried = true;
     if (hits.empty()) return r;
+    if (parity_ && hits.size() % 2 == 0) {
+      r.even = true;
+      return r;
+    }
     r.restricted = true;
     r.hits = hits.size();
     for (const SurfaceHit& h : hits) {
@@ -753,7 +772,7 @@ class Refiner {
     bool queried = false;
   };
   static Examined examined(const FacetFrame& f, const DualResult& d, const Badness& b) {
-    return {f.v, f.ids, d.restricted ? d.sq_radius : -1.0, b, d.queried};
+    return {f.v, f.ids, d.restricted ? d.sq_radius : (d.even ? kEvenCrossings : -1.0), b, d.queried};
   }
 
   // Stores what the dual of facet (c, i) meets and queues the facet when it is bad.
@@ -784,7 +803,8 @@ class Refiner {
   // the oracle about them, a batch at a time). Those through v are new. Those opposite v
   // were facets of the hole's boundary, whose dual lost the end that was a dead cell's
   // circumcentre: a Voronoi edge only shrinks when a site is added, so one that did not meet
-  // S before (stored radius < 0) does not now, and is not asked again.
+  // S before (stored radius -1) does not now, and is not asked again. (One that met S an
+  // even number of times, under parity_, may meet it once now.)
   void on_new_vertex(Vertex_handle v) {
     if (region_ < 0) {
       v->info().id = static_cast<std::uint32_t>(by_id_.size());
@@ -802,7 +822,7 @@ class Refiner {
       if (region_ >= 0 && dt_.is_infinite(c)) last_infinite_cell_ = c;
       c->ball_sq_radius.fill(kUnexamined);
       const double before = outside->ball_sq_radius[j];
-      if (before < 0.0 && before != kUnexamined && !tiny_facet(c, iv))
+      if (before == -1.0 && !tiny_facet(c, iv))
         c->ball_sq_radius[iv] = -1.0;
       pending_.push_back({c, c->generation});
     }
@@ -961,7 +981,18 @@ class Refiner {
   // cells (along the dual, the spheres through the facet's circle grow away from its plane,
   // and the cell whose circumcentre is beyond p on p's side of the plane contains p in its
   // sphere), and any cell in conflict starts the search of the zone.
+  //
+  // A point in a protecting ball of a crease is not inserted: the crease is split next to it
+  // (split_instead_), and insert() returns false, or true for a coverage or topology repair
+  // (their loops go on while something changes; a split crease's balls shrink). Where the
+  // crease is split down to its floor already, the point is inserted after all.
   bool insert(const Vec3& p, Cell_handle hint, Reason why, int facet = -1) {
+    split_instead_ = false;
+    if (region_ < 0 && protected_point(p)) {
+      split_instead_ = split_crease_near(p, hint);
+      if (split_instead_) return why == Reason::Coverage || why == Reason::Topology;
+      ++stats_.protected_points_inserted;  // the crease is split as finely as it goes
+    }
     const Point point = to_point(p);
     Cell_handle start = facet >= 0 ? conflict_start(point, hint, facet) : Cell_handle();
     if (start == Cell_handle()) {
@@ -984,6 +1015,7 @@ class Refiner {
   // changes.
   bool insert_owned(const Vec3& p, Cell_handle hint, Reason why, int facet) {
     if (!owned(hint) || !owned(hint->neighbor(facet))) return false;
+    if (protected_point(p)) return false;
     const Point point = to_point(p);
     const Cell_handle start = conflict_start(point, hint, facet);
     if (start == Cell_handle() || !find_conflicts<true>(point, start)) return false;
@@ -1085,6 +1117,7 @@ class Refiner {
       case Reason::Coverage: ++stats_.by_coverage; break;
       case Reason::Topology: ++stats_.by_topology; break;
       case Reason::Mirror: ++stats_.by_mirror; break;
+      case Reason::Crease: ++stats_.crease_vertices; break;
     }
     on_new_vertex(v);
   }
@@ -1110,11 +1143,50 @@ class Refiner {
     insert(m, near->cell(), Reason::Mirror);
   }
 
+  bool protected_point(const Vec3& p) const {
+    return protection_ && protection_->protecting(p) >= 0;
+  }
+
+  // Inserts a crease vertex (no protection applies to it; none where a vertex is already).
+  void insert_crease_point(const Vec3& p, Cell_handle hint) {
+    const Point point = to_point(p);
+    Delaunay::Locate_type lt;
+    int li, lj;
+    const Cell_handle start = dt_.locate(point, lt, li, lj, hint);
+    if (lt == Delaunay::VERTEX) return;
+    find_conflicts<false>(point, start);
+    fill_hole(point, conflict_cells_, boundary_, Reason::Crease);
+  }
+
+  void insert_crease_samples() {
+    if (!protection_) return;
+    Cell_handle hint = by_id_.back()->cell();
+    for (const Vec3& p : crease_initial_) {
+      insert_crease_point(p, hint);
+      hint = by_id_.back()->cell();
+    }
+  }
+
+  // p lies in a protecting ball: the crease next to it is split instead. False when the
+  // crease there is split as finely as it goes.
+  bool split_crease_near(const Vec3& p, Cell_handle hint) {
+    const std::int64_t k = protection_->protecting(p);
+    const std::vector<Vec3> points = own_protection_->split_around(p, k, kCreaseFloor * criteria_.facet_size);
+    for (const Vec3& q : points) {
+      if (!budget_left()) return true;
+      insert_crease_point(q, hint);
+      hint = by_id_.back()->cell();
+      ++stats_.crease_splits;
+    }
+    return !points.empty();
+  }
+
   void insert_initial_sample() {
     const std::vector<Vec3> points =
         oracle_.initial_points(options_.initial_points_per_component, options_.seed);
     Cell_handle hint;
     for (const Vec3& p : points) {
+      if (protected_point(p)) continue;
       const std::size_t before = dt_.number_of_vertices();
       const Vertex_handle v = dt_.insert(to_point(p), hint);
       if (dt_.number_of_vertices() == before) continue;
@@ -1190,6 +1262,7 @@ class Refiner {
         if (!b.bad) continue;
         if (!budget_left()) return;
         if (insert(d.center, cell, b.reason, index)) insert_mirror(d.center, d.sq_radius);
+        else if (split_instead_ && current(e)) queue_.push(e);
         continue;
       }
       if (criteria_.manifold && fix_one_manifold_violation()) {
@@ -1528,8 +1601,8 @@ class Refiner {
       const DualResult d = examine(worst.cell, worst.index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
       if (!budget_left()) return true;
-      mark_dirty(v);  // re-check after the repair
       const Vec3 point = repair_point(v, worst, d);
+      mark_dirty(v);  // re-check after the repair
       if (deep) ++deep_repairs_;
       if (insert(point, worst.cell, Reason::Manifold)) insert_mirror(point, worst.sq_radius);
       return true;
@@ -2003,6 +2076,13 @@ class Refiner {
   const Criteria criteria_;
   const Options& options_;
   const std::size_t budget_;
+  // Crease protection (SurfaceOracle::protected_creases): the refinement's own, or its
+  // parent's in a part of a split (read only there: a part never splits a crease).
+  std::optional<CreaseProtection> own_protection_;
+  const CreaseProtection* protection_ = nullptr;
+  bool parity_ = false;          // a facet is restricted when its dual meets S an odd number of times
+  bool split_instead_ = false;   // the last insert() split a crease instead
+  std::vector<Vec3> crease_initial_;
   Box3 clip_box_;
   static constexpr double kTinyEdge = 1e-5;
   double sq_tiny_edge_ = 0.0;
@@ -2045,6 +2125,9 @@ class Refiner {
   static constexpr std::size_t kHelperFacets = 16;
   static constexpr std::size_t kHelperChunk = 2;
   static constexpr double kUnexamined = -2.0;  // in ball_sq_radius: not asked yet
+  // In ball_sq_radius: the dual meets S an even number of times (with parity_), so the facet
+  // is not restricted, though a shorter dual may be.
+  static constexpr double kEvenCrossings = -3.0;
   std::vector<PendingCell> pending_;
   std::size_t pending_insertions_ = 0;
   std::vector<Cell_handle> live_;
@@ -2082,6 +2165,15 @@ class Refiner {
   static constexpr int kMaxTopologyRounds = 8;
   // A mirror is not inserted when an existing vertex is within this many ball radii of it.
   static constexpr double kMirrorGap = 0.25;
+  // Crease protection. The first sample of a crease is at most kCreaseSpacing × ε apart along
+  // it; a crease vertex's protecting ball has kProtectionRatio times the distance to the
+  // nearest other crease vertex for radius (more than half, so that the balls along a crease
+  // overlap and cover it); splits stop at intervals of kCreaseFloor × ε.
+  // Measured on two copies of a shared mesh turned 17° and on bones: 0.5 and 0.7 gave the
+  // fewest vertices among 0.35–1.0 and 0.6–0.9, with the same runs converging.
+  static constexpr double kCreaseSpacing = 0.5;
+  static constexpr double kProtectionRatio = 0.7;
+  static constexpr double kCreaseFloor = 1e-4;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
   // The restricted facets as the last topology check saw them, and when.
@@ -2341,7 +2433,11 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
            "meet at less than 90 degrees, make them repeat at every scale): the output has "
         << topo.border_edges << " border and " << topo.non_manifold_edges
         << " non-manifold edges, " << topo.non_manifold_vertices
-        << " non-manifold vertices; sharp-feature protection is not implemented yet";
+        << " non-manifold vertices; "
+        << (result.stats.crease_vertices > 0
+                ? "the narrow grooves are protected, and repairs still failed next to them "
+                  "(where sheets barely overlap, a groove is nearly tangential)"
+                : "an input's own sharp creases are not protected");
     result.reason = msg.str();
   }
   result.timings.measurement_s =

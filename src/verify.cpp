@@ -311,7 +311,10 @@ class BallChecker {
 
   // For a facet of the triangulation: the centre of an empty ball on S by a clear margin
   // (the facet is restricted), if its dual Voronoi edge meets S.
-  std::optional<std::pair<Vec3, double>> restricted_dual_hit(Delaunay::Cell_handle cell, int i) {
+  // With `odd_only` (the boundary of a solid), only a dual edge that meets S an odd number
+  // of times counts: one between a Voronoi vertex inside the solid and one outside.
+  std::optional<std::pair<Vec3, double>> restricted_dual_hit(Delaunay::Cell_handle cell, int i,
+                                                             bool odd_only) {
     std::array<Vec3, 3> p;
     for (int k = 0; k < 3; ++k) {
       const Point& q = cell->vertex((i + 1 + k) & 3)->point();
@@ -352,6 +355,7 @@ class BallChecker {
       double t0, t1;
       if (!clip_segment(seg, clip_, t0, t1)) return std::nullopt;
       surface_.all_hits({seg.point(t0), seg.point(t1)}, hits_);
+      if (odd_only && hits_.size() % 2 == 0) return std::nullopt;
       for (const SurfaceHit& h : hits_) {
         const double s = dot(h.point - l.center, l.normal);
         const double r2 = l.sq_circumradius + s * s;
@@ -581,7 +585,7 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
           ++report.restricted_facets;
           continue;
         }
-        if (const auto hit = balls.restricted_dual_hit(cell, i)) {
+        if (const auto hit = balls.restricted_dual_hit(cell, i, options.solid)) {
           ++report.restricted_facets;
           ++report.missing_restricted_facets;
           std::ostringstream s;

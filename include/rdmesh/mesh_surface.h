@@ -111,6 +111,15 @@ struct RefinementStats {
   /// the output is the restricted Delaunay triangulation of a sample that includes them,
   /// and may differ from that of its own vertices (`verify`'s `complete` can fail there).
   std::size_t lone_points = 0;
+  /// Vertices on the protected creases (SurfaceOracle::protected_creases): those of the
+  /// first sample of the creases, and those that split a crease where a point the refiner
+  /// meant to insert fell in a protecting ball.
+  std::size_t crease_vertices = 0;
+  std::size_t crease_splits = 0;
+  /// Points inserted inside a protecting ball, where the crease was split as finely as it
+  /// goes (intervals of size/10^4) and points still fell in its balls: protection gives up
+  /// there, at that scale.
+  std::size_t protected_points_inserted = 0;
   std::size_t oracle_queries = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;

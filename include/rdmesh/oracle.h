@@ -111,6 +111,16 @@ class SurfaceOracle {
     return std::nullopt;
   }
 
+  /// Curves of S where it turns sharply and that the refiner protects, as polylines on S
+  /// (a closed one ends at its first point). When there are any, S is taken to bound a
+  /// solid, and the refiner meshes that solid's boundary: a facet is restricted when its
+  /// dual meets S an odd number of times (between a Voronoi vertex inside and one outside),
+  /// so that a facet reaching across a narrow groove, whose dual meets S twice, is not part
+  /// of the surface; and the creases are sampled first, each crease vertex with a
+  /// protecting ball in which no other point is inserted (the crease is split there
+  /// instead). Default: none.
+  virtual std::vector<std::vector<Vec3>> protected_creases() const { return {}; }
+
   /// The triangles S is made of, when S is a triangle mesh the oracle answers for exactly
   /// (so that measurements can bound distances over them instead of sampling S). Default:
   /// none (analytic surfaces, or a surface derived from the triangles).

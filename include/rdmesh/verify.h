@@ -28,6 +28,10 @@ struct VerifyOptions {
   double surface_tolerance = 1e-9;
   /// Compare components and genera with the reference's (when it knows them).
   bool topology = true;
+  /// The reference bounds a solid (`--solid`): `complete` demands the facets whose dual
+  /// meets it an odd number of times, between a Voronoi vertex inside and one outside (the
+  /// mesher leaves out those across a narrow groove, whose duals meet it twice).
+  bool solid = false;
   /// The exact self-intersection test (O(n log n), the slowest check after Hausdorff).
   bool self_intersection = true;
   /// Two-sided Hausdorff distance, an upper bound within `hausdorff_spacing` of the true

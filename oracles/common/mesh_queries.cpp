@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <limits>
 #include <random>
 #include <tuple>
@@ -475,6 +476,55 @@ void CreaseIndex::build(const Vec3& origin, double min_cell) {
   }
 }
 
+std::vector<std::vector<Vec3>> CreaseIndex::polylines() const {
+  std::vector<std::vector<Vec3>> out;
+  if (segments_.empty()) return out;
+  // Endpoints are welded when they round to the same point (the crossing of one edge with
+  // one triangle, computed for the two triangle pairs it ends).
+  const double tol = 1e-9 * cell_;
+  std::map<std::array<long long, 3>, std::uint32_t> ids;
+  std::vector<Vec3> nodes;
+  auto node = [&](const Vec3& p) {
+    const std::array<long long, 3> k = {std::llround(p.x / tol), std::llround(p.y / tol),
+                                        std::llround(p.z / tol)};
+    auto [it, fresh] = ids.emplace(k, static_cast<std::uint32_t>(nodes.size()));
+    if (fresh) nodes.push_back(p);
+    return it->second;
+  };
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  for (const auto& seg : segments_) {
+    const std::uint32_t a = node(seg[0]), b = node(seg[1]);
+    if (a != b) edges.push_back({a, b});
+  }
+  std::vector<std::vector<std::uint32_t>> adj(nodes.size());
+  for (std::uint32_t e = 0; e < edges.size(); ++e) {
+    adj[edges[e][0]].push_back(e);
+    adj[edges[e][1]].push_back(e);
+  }
+  std::vector<char> used(edges.size(), 0);
+  auto walk = [&](std::uint32_t start, std::uint32_t e) {
+    std::vector<Vec3> line{nodes[start]};
+    std::uint32_t at = start;
+    for (;;) {
+      used[e] = 1;
+      at = edges[e][0] == at ? edges[e][1] : edges[e][0];
+      line.push_back(nodes[at]);
+      if (adj[at].size() != 2) break;
+      const std::uint32_t next = adj[at][0] == e ? adj[at][1] : adj[at][0];
+      if (used[next]) break;
+      e = next;
+    }
+    out.push_back(std::move(line));
+  };
+  for (std::uint32_t v = 0; v < nodes.size(); ++v)
+    if (adj[v].size() != 2)
+      for (std::uint32_t e : adj[v])
+        if (!used[e]) walk(v, e);
+  for (std::uint32_t e = 0; e < edges.size(); ++e)
+    if (!used[e]) walk(edges[e][0], e);  // closed loops
+  return out;
+}
+
 std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double radius) const {
   if (segments_.empty() || !(radius > 0.0)) return std::nullopt;
   std::optional<Nearest> best;
@@ -507,11 +557,12 @@ std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double r
 }
 
 std::optional<Vec3> CreaseIndex::mirror(const SurfaceOracle& closest, const Vec3& p,
-                                        double scale, double min_wedge_deg) const {
+                                        double scale, double min_wedge_deg,
+                                        double max_wedge_deg) const {
   const auto g = nearest(p, 8.0 * scale);
   if (!g) return std::nullopt;
   const double wedge = wedge_deg_[g->crease];
-  if (wedge > kMirrorMaxWedgeDeg || wedge < min_wedge_deg) return std::nullopt;
+  if (wedge > max_wedge_deg || wedge < min_wedge_deg) return std::nullopt;
   constexpr double kRadiansPerDegree = 0.017453292519943295;
   const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
   const double from_crease = std::sqrt(squared_distance(p, g->point));

@@ -108,6 +108,8 @@ class CreaseIndex {
   /// segment, at least `min_cell`, counted from `origin`.
   void build(const Vec3& origin, double min_cell);
   std::size_t size() const { return segments_.size(); }
+  /// The creases chained into polylines (a closed one ends where it starts).
+  std::vector<std::vector<Vec3>> polylines() const;
   /// The crease nearest to p within `radius` and its point nearest to p (ties: lowest id).
   std::optional<Nearest> nearest(const Vec3& p, double radius) const;
   /// `p` mirrored across a crease narrower than kMirrorMaxWedgeDeg near it, brought onto
@@ -116,9 +118,10 @@ class CreaseIndex {
   /// within kMirrorReach × scale / sin(wedge) of it (where the other sheet is nearer than a
   /// ball radius); none when the surface point is more than kMirrorOffSurface × p's
   /// distance to the crease from the reflection (the sheets curve away there).
-  /// Creases narrower than `min_wedge_deg` are left alone.
+  /// Creases narrower than `min_wedge_deg`, or wider than `max_wedge_deg`, are left alone.
   std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale,
-                             double min_wedge_deg = 0.0) const;
+                             double min_wedge_deg = 0.0,
+                             double max_wedge_deg = kMirrorMaxWedgeDeg) const;
 
   static constexpr double kMirrorMaxWedgeDeg = 40.0;
   /// Input creases narrower than this are not mirrored across (MeshOracleBase): in a

@@ -45,6 +45,11 @@ constexpr double kProbeHalfLength = 1e-5;
 // mesh oracles' merge distance, far above the rounding of one crossing recomputed on two
 // triangles, far below any feature.
 constexpr double kMergeDistance = 1e-10;
+// A point this near a crossing segment (× diagonal) is on it: far above the rounding of a
+// point interpolated along one, far below any feature.
+constexpr double kOnCrossing = 1e-12;
+// Grooves up to this wedge angle are mirrored across (see mirror_across_sharp_crease).
+constexpr double kGrooveMirrorMaxWedgeDeg = 90.0;
 // After an ambiguous crossing the winding number is counted again, in a gap at least
 // kRecountGap × diagonal long (shorter gaps are too near the sheets for the rays).
 constexpr double kRecountGap = 1e-7;
@@ -154,6 +159,9 @@ class SolidOracle final : public SolidSurfaceOracle {
   ClosestPoint closest_point(const Vec3& p) const override {
     const ClosestPoint near = base_->closest_point(p);
     if (near.primitive >= 0 && on_boundary_in(near.point, near.primitive)) return near;
+    // On a crossing curve of the boundary (a crease vertex): there the probes of
+    // on_boundary_in run into the other sheet, or along it.
+    if (near.primitive >= 0 && crossings_.nearest(near.point, kOnCrossing * diagonal_)) return near;
     // The input point nearest to p is buried: the nearest boundary sample, then the point
     // of its triangle nearest to p when that one is on the boundary.
     const Sample* best = nearest_boundary_sample(p);
@@ -215,12 +223,34 @@ class SolidOracle final : public SolidSurfaceOracle {
     return best;
   }
 
-  // Across a narrow groove (CreaseIndex::mirror). Measured on two unit spheres overlapping
-  // at distance 1.95 (wedge 26 degrees): without mirrors the manifold repairs are abandoned
-  // by the thousand, with them the run converges; wider wedges (52 degrees at distance 1.8)
-  // converge without and are left alone, as mirroring them there broke convergence.
+  // The crossing curves that are narrow grooves somewhere, whole: protecting only their
+  // sharp parts left the ends of those parts, where a groove widens past 90 degrees,
+  // unprotected, and the refinement crowded there (bones: crease vertices 1e-5 apart).
+  std::vector<std::vector<Vec3>> protected_creases() const override {
+    std::vector<std::vector<Vec3>> out;
+    for (std::vector<Vec3>& line : crossings_.polylines()) {
+      bool sharp = false;
+      for (std::size_t k = 1; k < line.size() && !sharp; ++k)
+        sharp = grooves_.nearest(0.5 * (line[k - 1] + line[k]), kOnCrossing * diagonal_).has_value();
+      if (sharp) out.push_back(std::move(line));
+    }
+    return out;
+  }
+
+  // Across a groove (CreaseIndex::mirror), up to 90 degrees: every groove is protected
+  // (protected_creases), and a symmetric sample keeps the cells across a groove's bottom
+  // on its bisector, in the air, so that the groove is not filled there and its crease
+  // vertices stay output vertices. Measured on two copies of knot1, fandisk and hand turned
+  // 17° and on knot1, blobby, elephant and handle with turned copies: with mirrors up to 40
+  // degrees (as for an input's own creases, where the refiner protects nothing) 4 of 10 runs
+  // left crease vertices out of the output (verify's `complete` failed); up to 90, 9 of 10
+  // pass verify (elephant's reaches the vertex budget either way), with 10–40% more
+  // vertices.
+  // (Before the creases were protected: two unit spheres 1.95 apart, a 26-degree wedge,
+  // abandoned manifold repairs by the thousand without mirrors, and wider wedges did not
+  // converge with them.)
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
-    return grooves_.mirror(*this, p, scale);
+    return grooves_.mirror(*this, p, scale, 0.0, kGrooveMirrorMaxWedgeDeg);
   }
 
   double area() const override { return info_.boundary_area; }
@@ -491,15 +521,16 @@ class SolidOracle final : public SolidSurfaceOracle {
     for (const CrossingSegment& s : crossing_segments(mesh_)) {
       const Vec3 na = normal_of(s.first);
       const Vec3 nb = normal_of(s.second);
-      if (!(dot(na, nb) < 0.0)) continue;
       // The air wedge lies along na + nb; a crease buried in a third body has none.
       const Vec3 mid = 0.5 * (s.a + s.b);
       const Vec3 out = na + nb;
       const double len = norm(out);
       if (len > 1e-6 && winding(mid + (10.0 * probe_ / len) * out) != 0) continue;
-      grooves_.add(s.a, s.b, na, nb);
+      crossings_.add(s.a, s.b, na, nb);
+      if (dot(na, nb) < 0.0) grooves_.add(s.a, s.b, na, nb);
     }
     grooves_.build(box_.min, kClassificationSpacing * diagonal_);
+    crossings_.build(box_.min, kClassificationSpacing * diagonal_);
     info_.groove_segments = grooves_.size();
   }
 
@@ -559,6 +590,7 @@ class SolidOracle final : public SolidSurfaceOracle {
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
   mesh_queries::CreaseIndex grooves_;
+  mesh_queries::CreaseIndex crossings_;  // every crossing curve on the boundary
   static thread_local std::vector<int> gap_winding_;  // scratch of all_hits
 };
 

@@ -633,6 +633,7 @@ int run_verify(const VerifyArgs& args) {
   vo.size = requested_size(args.size, args.relative, diag);
   vo.angle_deg = args.angle;
   vo.hausdorff = !args.no_hausdorff;
+  vo.solid = args.solid;
   if (args.max_hausdorff) vo.max_hausdorff = *args.max_hausdorff * (args.relative ? diag : 1.0);
   const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(mesh, *reference, vo);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
@@ -746,6 +747,7 @@ int run_mesh(const MeshArgs& args) {
     rdmesh::VerifyOptions vo;
     vo.size = run.criteria.facet_size;
     vo.angle_deg = run.criteria.facet_angle_deg;
+    vo.solid = args.solid;
     const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(run.result.mesh, *reference, vo);
     report["verify"] = rdmesh::verify_json(verdict);
     report["timings_s"]["verify"] = seconds_since(t_verify);

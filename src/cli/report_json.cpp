@@ -114,6 +114,9 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"split_parts", s.split_parts},
                      {"split_insertions", s.split_insertions},
                      {"lone_points", s.lone_points},
+                     {"crease_vertices", s.crease_vertices},
+                     {"crease_splits", s.crease_splits},
+                     {"protected_points_inserted", s.protected_points_inserted},
                      {"oracle_queries", s.oracle_queries},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};

@@ -75,6 +75,7 @@ void expect_verified(const std::string& what, const SolidRun& run, double size,
   test::Expectations e;
   e.size = size;
   e.genera = genera;
+  e.solid = true;
   test::expect_certified(what, run.result.mesh, *reference, e);
   for (const auto& c : topo.components) EXPECT_GT(c.signed_volume, 0.0) << what << ": normals out";
   // The mesher's own measurement (through the solid oracle's closest point) agrees.
@@ -105,6 +106,49 @@ TEST(SolidMode, NarrowGrooveConvergesWithMirroredSamples) {
   const SolidRun run = mesh_solid(input, 0.05);
   EXPECT_GT(run.result.stats.by_mirror, 0u) << "the groove is narrow enough for mirrors";
   expect_verified("spheres meeting in a narrow groove", run, 0.05, {0});
+}
+
+// Unit spheres 1.99 apart: 169 degrees between their normals at the crossing circle, an
+// 11-degree groove. Without protection the facets across the groove's bottom are not a
+// manifold at any scale (the run reached the vertex budget, 77k vertices, genus 436); the
+// crossing circle is now sampled first and protected, a facet counts when its dual meets
+// the boundary an odd number of times, and the run converges.
+TEST(SolidMode, ShallowGrooveIsProtectedAndConverges) {
+  const TriangleMesh input =
+      test::concatenate(test::icosphere(4), test::icosphere(4, 1.99 * kSlant));
+  const SolidRun run = mesh_solid(input, 0.05);
+  EXPECT_GT(run.result.stats.crease_vertices, 10u) << "the crossing circle is sampled";
+  EXPECT_LT(run.result.mesh.vertices.size(), 20000u);
+  expect_verified("spheres meeting in an 11-degree groove", run, 0.05, {0});
+}
+
+// A real mesh and a copy of itself turned 17 degrees and moved 10% of the diagonal: the two
+// surfaces cross at every angle down to a few degrees. Before the crossing curves were
+// protected this ran to the vertex budget (104k vertices, genus 287).
+TEST(SolidMode, TurnedCopyOfARealMeshConverges) {
+  const TriangleMesh knot = test::load_shared_mesh("knot1.off");
+  Box3 box;
+  Vec3 centre{0, 0, 0};
+  for (const Vec3& v : knot.vertices) {
+    box.extend(v);
+    centre = centre + v;
+  }
+  centre = centre / static_cast<double>(knot.vertices.size());
+  const double angle = 17.0 * 3.14159265358979323846 / 180.0, d = box.diagonal();
+  TriangleMesh turned = knot;
+  for (Vec3& v : turned.vertices) {
+    const Vec3 r = v - centre;
+    v = centre + Vec3{std::cos(angle) * r.x - std::sin(angle) * r.y,
+                      std::sin(angle) * r.x + std::cos(angle) * r.y, r.z} +
+        Vec3{0.1 * d, 0.03 * d, 0.01 * d};
+  }
+  const TriangleMesh input = test::concatenate(knot, turned);
+  Box3 both;
+  for (const Vec3& v : input.vertices) both.extend(v);
+  const double size = 0.01 * both.diagonal();
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_GT(run.result.stats.crease_vertices, 100u);
+  expect_verified("knot1 and a turned copy", run, size, {8});
 }
 
 TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
@@ -560,10 +604,16 @@ TEST(SolidReal, BonesFacetsAreRestrictedDelaunayFacetsOfTheUnion) {
                                      quote(dir + "/v.json") + " -q");
   const auto v = nlohmann::json::parse(test::read_file(dir + "/v.json"))["verify"]["checks"];
   const auto vertices = nlohmann::json::parse(test::read_file(dir + "/r.json"))["output"]["vertices"].get<double>();
+  // A sample point in no restricted facet (a crease vertex under the fill at the bottom of a
+  // groove not resolved yet, where the run stopped) is not an output vertex, and next to it
+  // verify's triangulation of the output's vertices differs from the mesher's: `complete`
+  // may miss a facet there.
+  const auto lone = report["refinement"]["lone_points"].get<double>();
   for (const auto& [name, check] : v.items()) {
     if (name == "closed_oriented_manifold" || name == "topology") continue;
     if (name == "on_surface" || name == "complete") {
-      EXPECT_LE(check.value("failures", 0), 0.001 * vertices) << name << ": " << check.dump();
+      const double allowed = 0.001 * vertices + (name == "complete" ? lone : 0.0);
+      EXPECT_LE(check.value("failures", 0), allowed) << name << ": " << check.dump();
       continue;
     }
     EXPECT_TRUE(check["passed"].get<bool>()) << name << ": " << check.dump();

@@ -319,6 +319,7 @@ void expect_certified(const std::string& what, const TriangleMesh& mesh,
   o.size = expected.size;
   o.angle_deg = expected.angle_deg;
   o.self_intersection = expected.check_self_intersection;
+  o.solid = expected.solid;
   o.topology = false;  // against the expectation below, which may differ from the oracle's
   o.hausdorff_spacing = 0.1 * expected.size;
   const VerifyReport r = verify_mesh(mesh, reference, o);

@@ -88,6 +88,7 @@ struct Expectations {
   std::vector<int> genera;   ///< sorted genus per component
   double hausdorff_over_size = 2.0;
   bool check_self_intersection = true;
+  bool solid = false;        ///< the reference bounds a solid (VerifyOptions::solid)
 };
 
 /// Checks a mesh against the expectations with `verify_mesh` (every check, against the
