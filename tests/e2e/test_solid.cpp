@@ -49,7 +49,7 @@ SolidOrientation prepared_for_solid(const TriangleMesh& input, InputRepairs* rep
   return orient_for_solid(std::move(prepared.mesh));
 }
 
-SolidRun mesh_solid(const TriangleMesh& input, double size) {
+SolidRun mesh_solid(const TriangleMesh& input, double size, int threads = 0) {
   SolidRun run;
   run.oriented = prepared_for_solid(input, &run.repairs);
   const TriangleMesh reference = solid_boundary_reference(run.oriented.mesh);
@@ -61,7 +61,9 @@ SolidRun mesh_solid(const TriangleMesh& input, double size) {
   run.info = oracle->solid_info();
   Criteria criteria;
   criteria.facet_size = size;
-  run.result = mesh_surface(*oracle, criteria);
+  Options o;
+  o.threads = threads;
+  run.result = mesh_surface(*oracle, criteria, o);
   return run;
 }
 
@@ -146,9 +148,15 @@ TEST(SolidMode, TurnedCopyOfARealMeshConverges) {
   Box3 both;
   for (const Vec3& v : input.vertices) both.extend(v);
   const double size = 0.01 * both.diagonal();
-  const SolidRun run = mesh_solid(input, size);
+  const SolidRun run = mesh_solid(input, size, 1);
   EXPECT_GT(run.result.stats.crease_vertices, 100u);
+  EXPECT_GT(run.result.stats.crease_splits, 0u);
   expect_verified("knot1 and a turned copy", run, size, {8});
+  // The creases are split by the refinement itself, never in a part of a split: the same
+  // output on three threads.
+  const SolidRun three = mesh_solid(input, size, 3);
+  EXPECT_EQ(run.result.mesh.vertices, three.result.mesh.vertices);
+  EXPECT_EQ(run.result.mesh.triangles, three.result.mesh.triangles);
 }
 
 TEST(SolidMode, TorusThroughASphereKeepsItsHandle) {
