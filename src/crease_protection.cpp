@@ -128,10 +128,19 @@ std::vector<Vec3> CreaseProtection::split_around(const Vec3& p, std::int64_t k, 
   }
   if (closed && best_s < s0) best_s += length;
   if (closed && best_s > s1) best_s -= length;
-  const auto wrap = [&](double s) { return closed ? s - length * std::floor(s / length) : s; };
+  // Arclengths around a closed chain are taken into [0, length); a point on top of a crease
+  // vertex (an arclength that rounds to one already there) is not added.
   const auto place = [&](double s) {
-    s = wrap(s);
+    if (closed) {
+      s -= length * std::floor(s / length);
+      if (s >= length) s = 0.0;
+    }
+    const auto at = c.vertices.lower_bound(s);
+    if ((at != c.vertices.end() && at->first - s <= 0.5 * min_length) ||
+        (at != c.vertices.begin() && s - std::prev(at)->first <= 0.5 * min_length))
+      return;
     const Vec3 q = point_at(c, s);
+    if (closed && (q == c.points.front()) && c.vertices.count(0.0)) return;
     add(q, v.chain, s);
     out.push_back(q);
   };
