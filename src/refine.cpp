@@ -2170,10 +2170,14 @@ class Refiner {
   // nearest other crease vertex for radius (more than half, so that the balls along a crease
   // overlap and cover it); splits stop at intervals of kCreaseFloor × ε.
   // Measured on two copies of a shared mesh turned 17° and on bones: 0.5 and 0.7 gave the
-  // fewest vertices among 0.35–1.0 and 0.6–0.9, with the same runs converging.
+  // fewest vertices among 0.35–1.0 and 0.6–0.9, with the same runs converging. The floor:
+  // at ε/10^4 bones crowded at sharp corners of its smallest crossing loops (0.02–0.09
+  // long, turning by 130–160°) and abandoned 22 manifold repairs there; at ε/10^3 it
+  // converges with --max-vertices 400000 (363k vertices). The other solid inputs measured
+  // converge alike with either.
   static constexpr double kCreaseSpacing = 0.5;
   static constexpr double kProtectionRatio = 0.7;
-  static constexpr double kCreaseFloor = 1e-4;
+  static constexpr double kCreaseFloor = 1e-3;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
   // The restricted facets as the last topology check saw them, and when.

@@ -117,7 +117,7 @@ struct RefinementStats {
   std::size_t crease_vertices = 0;
   std::size_t crease_splits = 0;
   /// Points inserted inside a protecting ball, where the crease was split as finely as it
-  /// goes (intervals of size/10^4) and points still fell in its balls: protection gives up
+  /// goes (intervals of size/10^3) and points still fell in its balls: protection gives up
   /// there, at that scale.
   std::size_t protected_points_inserted = 0;
   std::size_t oracle_queries = 0;
