@@ -2398,7 +2398,9 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
     throw InvalidInputError("the surface has an empty or degenerate bounding box");
   const double area = oracle.area();
   const std::size_t estimate = estimate_vertex_count(area, criteria.facet_size);
-  const std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
+  std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
+  if (!options.max_vertices && !oracle.protected_creases().empty())
+    budget = std::min(std::max(budget, kMinProtectedBudget), kMaxDefaultVertices);
   if (estimate > budget) {
     std::ostringstream msg;
     msg << "a facet size of " << criteria.facet_size << " needs at least about " << estimate

@@ -187,6 +187,12 @@ std::size_t default_vertex_budget(std::size_t estimate);
 /// Ceiling of the default budget: about 20 GB of triangulation at ~1.3 kB per vertex.
 inline constexpr std::size_t kMaxDefaultVertices = 15'000'000;
 
+/// The default budget's floor for a surface with protected creases (the boundary of a solid
+/// with narrow grooves, SurfaceOracle::protected_creases): the sheets that cross there are
+/// resolved far below the size where they barely overlap (bones at 1% of the diagonal:
+/// 363k vertices for an estimate of 2.5k).
+inline constexpr std::size_t kMinProtectedBudget = 500'000;
+
 /// Throws CriteriaError when `criteria` is out of range (see Criteria). Called by
 /// mesh_surface; exposed so a front end can validate before loading anything.
 void validate_criteria(const Criteria& criteria, bool force);

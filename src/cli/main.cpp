@@ -39,6 +39,7 @@
 
 #include "cli/report_json.h"
 #include "threads.h"
+#include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/export.h"
@@ -512,6 +513,13 @@ SurfaceRun mesh_input(const MeshArgs& args) {
                         " vertices; no output written"};
   }
   run.criteria = criteria;
+  // In --solid mode the vertices' distance to the solid's boundary is measured against the
+  // exact reference boundary (as verify's on_surface) when there is one: the solid oracle's
+  // closest point judges buried or not with probes 1e-5 of the diagonal long, and took two
+  // of bones' vertices, on the boundary, for buried.
+  if (args.solid && run.reference && !run.result.mesh.vertices.empty())
+    run.result.quality.max_vertex_distance = rdmesh::max_vertex_distance(
+        run.result.mesh, *rdmesh::make_aabb_oracle(*run.reference), args.threads);
 
   run.settings.relative = args.relative || !args.size;
   run.settings.seed = args.seed;
@@ -876,7 +884,8 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                 "Allow an angle above 30 degrees, and an output path equal to the input.");
   cmd->add_option("--max-vertices", args.max_vertices,
                   "Vertex budget: stop there and write the mesh so far (exit 5). Default: 20 "
-                  "times the estimate area / (2.6 size^2), at least 50000, at most 15 million. "
+                  "times the estimate area / (2.6 size^2), at least 50000 (500000 for --solid "
+                  "on an input whose sheets cross in narrow grooves), at most 15 million. "
                   "A size whose estimate exceeds the budget is refused before starting.");
   cmd->add_option("--max-memory", args.max_memory_mib,
                   "Memory budget, MiB of resident memory: above it the run stops, writes "

@@ -588,9 +588,9 @@ TEST(SolidCli, SolidNeedsAFile) {
 
 // bones: 26 overlapping bones, whose union (9 components, genera 0,...,0,1,2) has narrow
 // grooves where bones cross at shallow angles, and crossing loops far smaller than the size
-// where bones barely overlap. With the grooves protected the run converges, given room
-// (363k vertices at 1%; the estimate from the area is 2.5k, and the default budget of 20
-// times that is reached): a closed oriented manifold with the solid's components and genera,
+// where bones barely overlap. With the grooves protected the run converges (363k vertices
+// at 1%, within the default budget for protected creases; the estimate from the area is
+// 2.5k): a closed oriented manifold with the solid's components and genera,
 // every angle >= 30 and every ball <= size as measured on the output, which Debian's
 // `tetgen -pYQ` accepts (it refuses self-intersecting facets). (The independent `verify
 // --solid` of this output, about 90 s: every check passes but `complete`, 46 facets missing
@@ -598,7 +598,7 @@ TEST(SolidCli, SolidNeedsAFile) {
 TEST(SolidReal, BonesMeshesToAClosedManifoldThatTetGenAccepts) {
   const std::string dir = test::temp_dir();
   const auto run = test::run_cli("mesh " + quote(test::mesh_path("bones.off")) +
-                                 " --solid --max-vertices 400000 -o " + quote(dir + "/bones.poly") +
+                                 " --solid -o " + quote(dir + "/bones.poly") +
                                  " --report " + quote(dir + "/r.json") + " -q");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto report = nlohmann::json::parse(test::read_file(dir + "/r.json"));
@@ -613,6 +613,9 @@ TEST(SolidReal, BonesMeshesToAClosedManifoldThatTetGenAccepts) {
   const auto& g = report["guarantees"];
   EXPECT_TRUE(g["facet_angle"]["holds"].get<bool>()) << g.dump();
   EXPECT_TRUE(g["facet_size"]["holds"].get<bool>()) << g.dump();
+  // Measured against the exact reference boundary (the solid oracle's probes took two
+  // vertices on it for buried).
+  EXPECT_TRUE(g["vertices_on_surface"]["holds"].get<bool>()) << g.dump();
   EXPECT_GT(report["refinement"]["crease_vertices"].get<int>(), 200);
   const auto tet = test::run_command("tetgen -pYQ " + quote(dir + "/bones.poly"));
   EXPECT_EQ(tet.exit_code, 0) << tet.output;
