@@ -1601,8 +1601,8 @@ class Refiner {
       const DualResult d = examine(worst.cell, worst.index, f);
       if (!d.restricted) continue;  // cannot happen: the stored state says restricted
       if (!budget_left()) return true;
-      const Vec3 point = repair_point(v, worst, d);
       mark_dirty(v);  // re-check after the repair
+      const Vec3 point = repair_point(v, worst, d);
       if (deep) ++deep_repairs_;
       if (insert(point, worst.cell, Reason::Manifold)) insert_mirror(point, worst.sq_radius);
       return true;
@@ -2169,11 +2169,12 @@ class Refiner {
   // it; a crease vertex's protecting ball has kProtectionRatio times the distance to the
   // nearest other crease vertex for radius (more than half, so that the balls along a crease
   // overlap and cover it); splits stop at intervals of kCreaseFloor × ε.
-  // Measured on two copies of a shared mesh turned 17° and on bones: 0.5 and 0.7 gave the
-  // fewest vertices among 0.35–1.0 and 0.6–0.9, with the same runs converging. The floor:
-  // at ε/10^4 bones crowded at sharp corners of its smallest crossing loops (0.02–0.09
-  // long, turning by 130–160°) and abandoned 22 manifold repairs there; at ε/10^3 it
-  // converges with --max-vertices 400000 (363k vertices). The other solid inputs measured
+  // Measured: on shared meshes with turned copies of themselves, a spacing of 0.5 gave 5–25%
+  // fewer vertices than 0.35, the same runs converging; the ratio was picked on bones among
+  // 0.6–0.9 (0.7: the fewest non-manifold edges left, before the floor below was raised).
+  // The floor: at ε/10^4 bones crowded at sharp corners of its smallest crossing loops
+  // (0.02–0.09 long, the polyline turning by 130–160° there) and abandoned 22 manifold
+  // repairs; at ε/10^3 it converges (363k vertices). The other solid inputs measured
   // converge alike with either.
   static constexpr double kCreaseSpacing = 0.5;
   static constexpr double kProtectionRatio = 0.7;

@@ -244,11 +244,11 @@ class SolidOracle final : public SolidSurfaceOracle {
   // 17° and on knot1, blobby, elephant and handle with turned copies: with mirrors up to 40
   // degrees (as for an input's own creases, where the refiner protects nothing) 4 of 10 runs
   // left crease vertices out of the output (verify's `complete` failed); up to 90, 9 of 10
-  // pass verify (elephant's reaches the vertex budget either way), with 10–40% more
-  // vertices.
+  // pass verify, with 10–40% more vertices (elephant's fails either way: at 400k vertices it
+  // converges with another genus than the solid's).
   // (Before the creases were protected: two unit spheres 1.95 apart, a 26-degree wedge,
-  // abandoned manifold repairs by the thousand without mirrors, and wider wedges did not
-  // converge with them.)
+  // abandoned manifold repairs by the thousand without mirrors, and mirroring a wider wedge,
+  // 52 degrees at distance 1.8, broke convergence.)
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
     return grooves_.mirror(*this, p, scale, 0.0, kGrooveMirrorMaxWedgeDeg);
   }
