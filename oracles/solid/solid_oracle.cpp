@@ -245,7 +245,7 @@ class SolidOracle final : public SolidSurfaceOracle {
   // degrees (as for an input's own creases, where the refiner protects nothing) 4 of 10 runs
   // left crease vertices out of the output (verify's `complete` failed); up to 90, 9 of 10
   // pass verify, with 10–40% more vertices (elephant's fails either way: at 400k vertices it
-  // converges with another genus than the solid's).
+  // converges without one of the solid's two components).
   // (Before the creases were protected: two unit spheres 1.95 apart, a 26-degree wedge,
   // abandoned manifold repairs by the thousand without mirrors, and mirroring a wider wedge,
   // 52 degrees at distance 1.8, broke convergence.)
