@@ -1,5 +1,9 @@
 #pragma once
-// Protection of sharp creases by balls centred on crease vertices.
+// Protection of sharp creases (SurfaceOracle::protected_creases) by balls centred on crease
+// vertices: the creases as polylines, the vertices placed on them, each vertex's ball of
+// radius `ratio` × the distance to its nearest other crease vertex (at most ratio ×
+// spacing), and the splits that shrink the balls where the refiner meets one. No CGAL:
+// the refiner inserts the points into its triangulation itself.
 
 #include <cstdint>
 #include <map>
@@ -25,8 +29,11 @@ class CreaseProtection {
   /// The crease vertex whose protecting ball holds p strictly (the nearest such), or -1.
   std::int64_t protecting(const Vec3& p) const;
 
-  /// Splits the crease next to vertex k: the midpoints of the intervals of its chain on
-  /// either side of it, those longer than `min_length`; registered, returned.
+  /// Splits the crease next to vertex k, whose ball holds p: at p's projection onto k's
+  /// chain when it lies in an interval next to k, more than a quarter of that interval from
+  /// both ends; else at the midpoints of the intervals on either side of k (around a closed
+  /// chain's start too), those longer than `min_length`. Registered, returned (empty when
+  /// the crease is split as finely as it goes there).
   std::vector<Vec3> split_around(const Vec3& p, std::int64_t k, double min_length);
 
  private:
