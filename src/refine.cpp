@@ -492,9 +492,16 @@ void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedF
 
 class Refiner {
  public:
+  // `creases`: the oracle's protected_creases(), which the caller has asked for already.
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
-          std::size_t budget)
-      : Refiner(oracle, criteria, options, budget, nullptr) {}
+          std::size_t budget, std::vector<std::vector<Vec3>> creases)
+      : Refiner(oracle, criteria, options, budget, nullptr) {
+    if (!creases.empty()) {
+      own_protection_.emplace(std::move(creases), kCreaseSpacing * criteria.facet_size,
+                              kProtectionRatio);
+      protection_ = &*own_protection_;
+    }
+  }
 
   Result extract();
   Snapshot snapshot();
@@ -515,8 +522,12 @@ class Refiner {
       samples_ahead_ = std::async(std::launch::async, [this] {
         return oracle_.surface_samples(kSampleSpacing * criteria_.facet_size);
       });
+    // The creases' first vertices are registered (their balls keep the initial sample away)
+    // before that sample is inserted, and inserted after it.
+    const std::vector<Vec3> crease_points =
+        own_protection_ ? own_protection_->initial_points() : std::vector<Vec3>();
     insert_initial_sample();
-    insert_crease_samples();
+    insert_crease_samples(crease_points);
     timings_.initial_sample_s = elapsed();
     refine();
     examine_pending();  // the facets of the last batch, whatever ended the refinement
@@ -530,7 +541,6 @@ class Refiner {
     region_ = region;
     start_ = parent.start_;
     protection_ = parent.protection_;
-    parity_ = parent.parity_;
   }
 
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
@@ -548,16 +558,6 @@ class Refiner {
     stats_.vertex_budget = budget;
     estimate_ = estimate_vertex_count(oracle.area(), criteria.facet_size);
     deep_repair_allowance_ = std::max<std::size_t>(1000, estimate_ / 2);
-    if (!shared) {
-      std::vector<std::vector<Vec3>> creases = oracle.protected_creases();
-      if (!creases.empty()) {
-        own_protection_.emplace(std::move(creases), kCreaseSpacing * criteria.facet_size,
-                                kProtectionRatio);
-        protection_ = &*own_protection_;
-        parity_ = true;
-        crease_initial_ = own_protection_->initial_points();
-      }
-    }
     if (const std::optional<SurfaceTopology> t = oracle.topology()) {
       input_genera_ = t->component_genus;
       std::sort(input_genera_.begin(), input_genera_.end());
@@ -701,7 +701,7 @@ class Refiner {
     oracle_.all_hits(seg, hits);
     r.queried = true;
     if (hits.empty()) return r;
-    if (parity_ && hits.size() % 2 == 0) {
+    if (parity() && hits.size() % 2 == 0) {
       r.even = true;
       return r;
     }
@@ -804,7 +804,7 @@ class Refiner {
   // were facets of the hole's boundary, whose dual lost the end that was a dead cell's
   // circumcentre: a Voronoi edge only shrinks when a site is added, so one that did not meet
   // S before (stored radius -1) does not now, and is not asked again. (One that met S an
-  // even number of times, under parity_, may meet it once now.)
+  // even number of times, under parity(), may meet it once now.)
   void on_new_vertex(Vertex_handle v) {
     if (region_ < 0) {
       v->info().id = static_cast<std::uint32_t>(by_id_.size());
@@ -988,8 +988,8 @@ class Refiner {
   // crease is split down to its floor already, the point is inserted after all.
   bool insert(const Vec3& p, Cell_handle hint, Reason why, int facet = -1) {
     split_instead_ = false;
-    if (region_ < 0 && protected_point(p)) {
-      split_instead_ = split_crease_near(p, hint);
+    if (const std::int64_t k = region_ < 0 ? protecting(p) : -1; k >= 0) {
+      split_instead_ = split_crease_near(p, k, hint);
       if (split_instead_) return why == Reason::Coverage || why == Reason::Topology;
       ++stats_.protected_points_inserted;  // the crease is split as finely as it goes
     }
@@ -1015,7 +1015,7 @@ class Refiner {
   // changes.
   bool insert_owned(const Vec3& p, Cell_handle hint, Reason why, int facet) {
     if (!owned(hint) || !owned(hint->neighbor(facet))) return false;
-    if (protected_point(p)) return false;
+    if (protecting(p) >= 0) return false;
     const Point point = to_point(p);
     const Cell_handle start = conflict_start(point, hint, facet);
     if (start == Cell_handle() || !find_conflicts<true>(point, start)) return false;
@@ -1143,9 +1143,12 @@ class Refiner {
     insert(m, near->cell(), Reason::Mirror);
   }
 
-  bool protected_point(const Vec3& p) const {
-    return protection_ && protection_->protecting(p) >= 0;
-  }
+  // The crease vertex whose protecting ball holds p, or -1 (none, or no protection).
+  std::int64_t protecting(const Vec3& p) const { return protection_ ? protection_->protecting(p) : -1; }
+
+  // A facet is restricted when its dual meets S an odd number of times: wherever creases
+  // are protected (SurfaceOracle::protected_creases).
+  bool parity() const { return protection_ != nullptr; }
 
   // Inserts a crease vertex (no protection applies to it; none where a vertex is already).
   void insert_crease_point(const Vec3& p, Cell_handle hint) {
@@ -1158,19 +1161,18 @@ class Refiner {
     fill_hole(point, conflict_cells_, boundary_, Reason::Crease);
   }
 
-  void insert_crease_samples() {
-    if (!protection_) return;
+  void insert_crease_samples(const std::vector<Vec3>& points) {
+    if (points.empty()) return;
     Cell_handle hint = by_id_.back()->cell();
-    for (const Vec3& p : crease_initial_) {
+    for (const Vec3& p : points) {
       insert_crease_point(p, hint);
       hint = by_id_.back()->cell();
     }
   }
 
-  // p lies in a protecting ball: the crease next to it is split instead. False when the
-  // crease there is split as finely as it goes.
-  bool split_crease_near(const Vec3& p, Cell_handle hint) {
-    const std::int64_t k = protection_->protecting(p);
+  // p lies in crease vertex k's protecting ball: the crease next to it is split instead.
+  // False when the crease there is split as finely as it goes.
+  bool split_crease_near(const Vec3& p, std::int64_t k, Cell_handle hint) {
     const std::vector<Vec3> points = own_protection_->split_around(p, k, kCreaseFloor * criteria_.facet_size);
     for (const Vec3& q : points) {
       if (!budget_left()) return true;
@@ -1186,7 +1188,7 @@ class Refiner {
         oracle_.initial_points(options_.initial_points_per_component, options_.seed);
     Cell_handle hint;
     for (const Vec3& p : points) {
-      if (protected_point(p)) continue;
+      if (protecting(p) >= 0) continue;
       const std::size_t before = dt_.number_of_vertices();
       const Vertex_handle v = dt_.insert(to_point(p), hint);
       if (dt_.number_of_vertices() == before) continue;
@@ -2080,9 +2082,7 @@ class Refiner {
   // parent's in a part of a split (read only there: a part never splits a crease).
   std::optional<CreaseProtection> own_protection_;
   const CreaseProtection* protection_ = nullptr;
-  bool parity_ = false;          // a facet is restricted when its dual meets S an odd number of times
   bool split_instead_ = false;   // the last insert() split a crease instead
-  std::vector<Vec3> crease_initial_;
   Box3 clip_box_;
   static constexpr double kTinyEdge = 1e-5;
   double sq_tiny_edge_ = 0.0;
@@ -2125,7 +2125,7 @@ class Refiner {
   static constexpr std::size_t kHelperFacets = 16;
   static constexpr std::size_t kHelperChunk = 2;
   static constexpr double kUnexamined = -2.0;  // in ball_sq_radius: not asked yet
-  // In ball_sq_radius: the dual meets S an even number of times (with parity_), so the facet
+  // In ball_sq_radius: the dual meets S an even number of times (with parity()), so the facet
   // is not restricted, though a shorter dual may be.
   static constexpr double kEvenCrossings = -3.0;
   std::vector<PendingCell> pending_;
@@ -2387,7 +2387,7 @@ std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>
   Criteria criteria;
   criteria.facet_size = oracle.bounding_box().diagonal();
   const Options options;
-  Refiner refiner(oracle, criteria, options, points.size());
+  Refiner refiner(oracle, criteria, options, points.size(), oracle.protected_creases());
   return refiner.probe(points);
 }
 
@@ -2400,7 +2400,8 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
   const double area = oracle.area();
   const std::size_t estimate = estimate_vertex_count(area, criteria.facet_size);
   std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
-  if (!options.max_vertices && !oracle.protected_creases().empty())
+  std::vector<std::vector<Vec3>> creases = oracle.protected_creases();
+  if (!options.max_vertices && !creases.empty())
     budget = std::min(std::max(budget, kMinProtectedBudget), kMaxDefaultVertices);
   if (estimate > budget) {
     std::ostringstream msg;
@@ -2410,7 +2411,7 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
     throw CriteriaError(msg.str());
   }
 
-  Refiner refiner(oracle, criteria, options, budget);
+  Refiner refiner(oracle, criteria, options, budget, std::move(creases));
   refiner.run();
   Result result = refiner.extract();
   result.stats.estimated_vertices = estimate;

@@ -476,7 +476,7 @@ void CreaseIndex::build(const Vec3& origin, double min_cell) {
   }
 }
 
-std::vector<std::vector<Vec3>> CreaseIndex::polylines() const {
+std::vector<std::vector<Vec3>> CreaseIndex::polylines(double narrower_than_deg) const {
   std::vector<std::vector<Vec3>> out;
   if (segments_.empty()) return out;
   // Endpoints are welded when they round to the same point (the crossing of one edge with
@@ -492,9 +492,12 @@ std::vector<std::vector<Vec3>> CreaseIndex::polylines() const {
     return it->second;
   };
   std::vector<std::array<std::uint32_t, 2>> edges;
-  for (const auto& seg : segments_) {
-    const std::uint32_t a = node(seg[0]), b = node(seg[1]);
-    if (a != b) edges.push_back({a, b});
+  std::vector<char> narrow;  // per edge: its crease narrower than narrower_than_deg
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    const std::uint32_t a = node(segments_[k][0]), b = node(segments_[k][1]);
+    if (a == b) continue;
+    edges.push_back({a, b});
+    narrow.push_back(wedge_deg_[k] < narrower_than_deg);
   }
   std::vector<std::vector<std::uint32_t>> adj(nodes.size());
   for (std::uint32_t e = 0; e < edges.size(); ++e) {
@@ -505,8 +508,10 @@ std::vector<std::vector<Vec3>> CreaseIndex::polylines() const {
   auto walk = [&](std::uint32_t start, std::uint32_t e) {
     std::vector<Vec3> line{nodes[start]};
     std::uint32_t at = start;
+    bool keep = false;
     for (;;) {
       used[e] = 1;
+      keep = keep || narrow[e];
       at = edges[e][0] == at ? edges[e][1] : edges[e][0];
       line.push_back(nodes[at]);
       if (adj[at].size() != 2) break;
@@ -514,7 +519,7 @@ std::vector<std::vector<Vec3>> CreaseIndex::polylines() const {
       if (used[next]) break;
       e = next;
     }
-    out.push_back(std::move(line));
+    if (keep) out.push_back(std::move(line));
   };
   for (std::uint32_t v = 0; v < nodes.size(); ++v)
     if (adj[v].size() != 2)

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <array>
+#include <limits>
 #include <optional>
 #include <unordered_map>
 #include <string>
@@ -108,8 +109,10 @@ class CreaseIndex {
   /// segment, at least `min_cell`, counted from `origin`.
   void build(const Vec3& origin, double min_cell);
   std::size_t size() const { return segments_.size(); }
-  /// The creases chained into polylines (a closed one ends where it starts).
-  std::vector<std::vector<Vec3>> polylines() const;
+  /// The creases chained into polylines (a closed one ends where it starts), those with a
+  /// segment narrower than `narrower_than_deg` (all by default).
+  std::vector<std::vector<Vec3>> polylines(
+      double narrower_than_deg = std::numeric_limits<double>::infinity()) const;
   /// The crease nearest to p within `radius` and its point nearest to p (ties: lowest id).
   std::optional<Nearest> nearest(const Vec3& p, double radius) const;
   /// `p` mirrored across a crease narrower than kMirrorMaxWedgeDeg near it, brought onto

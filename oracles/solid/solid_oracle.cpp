@@ -226,15 +226,9 @@ class SolidOracle final : public SolidSurfaceOracle {
   // The crossing curves that are narrow grooves somewhere, whole: protecting only their
   // sharp parts left the ends of those parts, where a groove widens past 90 degrees,
   // unprotected, and the refinement crowded there (bones: crease vertices 1e-5 apart).
+  // (A groove is a crossing whose wedge is narrower than 90 degrees: find_grooves.)
   std::vector<std::vector<Vec3>> protected_creases() const override {
-    std::vector<std::vector<Vec3>> out;
-    for (std::vector<Vec3>& line : crossings_.polylines()) {
-      bool sharp = false;
-      for (std::size_t k = 1; k < line.size() && !sharp; ++k)
-        sharp = grooves_.nearest(0.5 * (line[k - 1] + line[k]), kOnCrossing * diagonal_).has_value();
-      if (sharp) out.push_back(std::move(line));
-    }
-    return out;
+    return crossings_.polylines(90.0);
   }
 
   // Across a groove (CreaseIndex::mirror), up to 90 degrees: every groove is protected

@@ -129,14 +129,10 @@ TEST(SolidMode, ShallowGrooveIsProtectedAndConverges) {
 // protected this ran to the vertex budget (104k vertices, genus 287).
 TEST(SolidMode, TurnedCopyOfARealMeshConverges) {
   const TriangleMesh knot = test::load_shared_mesh("knot1.off");
-  Box3 box;
   Vec3 centre{0, 0, 0};
-  for (const Vec3& v : knot.vertices) {
-    box.extend(v);
-    centre = centre + v;
-  }
+  for (const Vec3& v : knot.vertices) centre = centre + v;
   centre = centre / static_cast<double>(knot.vertices.size());
-  const double angle = 17.0 * 3.14159265358979323846 / 180.0, d = box.diagonal();
+  const double angle = 17.0 * 3.14159265358979323846 / 180.0, d = bounding_box(knot).diagonal();
   TriangleMesh turned = knot;
   for (Vec3& v : turned.vertices) {
     const Vec3 r = v - centre;
@@ -145,9 +141,7 @@ TEST(SolidMode, TurnedCopyOfARealMeshConverges) {
         Vec3{0.1 * d, 0.03 * d, 0.01 * d};
   }
   const TriangleMesh input = test::concatenate(knot, turned);
-  Box3 both;
-  for (const Vec3& v : input.vertices) both.extend(v);
-  const double size = 0.01 * both.diagonal();
+  const double size = 0.01 * bounding_box(input).diagonal();
   const SolidRun run = mesh_solid(input, size, 1);
   EXPECT_GT(run.result.stats.crease_vertices, 100u);
   EXPECT_GT(run.result.stats.crease_splits, 0u);

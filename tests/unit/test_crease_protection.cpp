@@ -122,6 +122,23 @@ TEST(CreaseIndex, ChainsShuffledSegmentsIntoLoopsAndLines) {
   EXPECT_EQ(lines[1].front(), lines[1].back());
   for (std::size_t k = 1; k < lines[1].size(); ++k)
     EXPECT_DOUBLE_EQ(distance(lines[1][k - 1], lines[1][k]), 1.0);
+  // Every segment here is a 90-degree wedge: none is narrower than 90.
+  EXPECT_TRUE(index.polylines(90.0).empty());
+}
+
+TEST(CreaseIndex, KeepsTheChainsWithANarrowSegmentWhole) {
+  mesh_queries::CreaseIndex index;
+  const Vec3 up{0, 0, 1}, side{0, 1, 0};
+  const Vec3 almost_down = normalized(Vec3{0, 0.2, -1});  // an 11-degree wedge with `up`
+  index.add({0, 0, 0}, {1, 0, 0}, up, side);  // a line of three, one of them narrow
+  index.add({1, 0, 0}, {2, 0, 0}, up, almost_down);
+  index.add({2, 0, 0}, {3, 0, 0}, up, side);
+  index.add({5, 0, 0}, {6, 0, 0}, up, side);  // a separate wide one
+  index.build({0, 0, 0}, 0.1);
+  const std::vector<std::vector<Vec3>> lines = index.polylines(90.0);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].size(), 4u);
+  EXPECT_EQ(index.polylines().size(), 2u);
 }
 
 }  // namespace
