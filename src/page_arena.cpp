@@ -73,6 +73,31 @@ void PageArena::deallocate(void* p, std::size_t bytes) noexcept {
   }
 }
 
+void* map_huge(std::size_t bytes) {
+  if (bytes > (std::size_t{1} << 46)) throw std::bad_alloc();
+  const std::size_t usable = round_up(bytes == 0 ? 1 : bytes, PageArena::kHugePage);
+  // One huge page more than needed, then the unaligned head and tail given back: what is
+  // left is exactly [begin, begin + usable), so release_huge needs nothing but the size.
+  const std::size_t mapping_bytes = usable + PageArena::kHugePage;
+  void* mapping = mmap(nullptr, mapping_bytes, PROT_READ | PROT_WRITE,
+                       MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (mapping == MAP_FAILED) throw std::bad_alloc();
+  char* const first = static_cast<char*>(mapping);
+  char* const begin = reinterpret_cast<char*>(
+      round_up(reinterpret_cast<std::uintptr_t>(mapping), PageArena::kHugePage));
+  if (begin > first) munmap(first, static_cast<std::size_t>(begin - first));
+  char* const end = begin + usable;
+  if (first + mapping_bytes > end) munmap(end, static_cast<std::size_t>(first + mapping_bytes - end));
+#ifdef MADV_HUGEPAGE
+  madvise(begin, usable, MADV_HUGEPAGE);  // advice only: its failure changes nothing
+#endif
+  return begin;
+}
+
+void release_huge(void* p, std::size_t bytes) noexcept {
+  if (p != nullptr) munmap(p, round_up(bytes == 0 ? 1 : bytes, PageArena::kHugePage));
+}
+
 std::size_t PageArena::mapped_bytes() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   std::size_t total = 0;

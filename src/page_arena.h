@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <new>
 #include <type_traits>
@@ -82,5 +83,48 @@ class PageArenaAllocator {
   friend bool operator==(const PageArenaAllocator&, const PageArenaAllocator&) { return true; }
   friend bool operator!=(const PageArenaAllocator&, const PageArenaAllocator&) { return false; }
 };
+
+/// Memory of its own on transparent huge pages for one large temporary buffer: `bytes`
+/// rounded up to 2 MiB, 2 MiB-aligned, zero-filled on first touch, given back with
+/// release_huge(p, bytes). Throws std::bad_alloc when the system refuses the mapping.
+void* map_huge(std::size_t bytes);
+void release_huge(void* p, std::size_t bytes) noexcept;
+
+/// A standard allocator for the large buffers a run makes and drops again (the coverage
+/// samples, the extraction's records, the edge lists of the topology checks): an allocation
+/// of kHugeFrom bytes or more is a mapping of its own on huge pages (map_huge), one page
+/// fault per 2 MiB instead of one per 4 KiB; a smaller one comes from operator new.
+template <class T>
+class HugePageAllocator {
+ public:
+  using value_type = T;
+  using is_always_equal = std::true_type;
+  static constexpr std::size_t kHugeFrom = std::size_t{1} << 20;
+
+  HugePageAllocator() noexcept = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) noexcept {}
+
+  T* allocate(std::size_t n) {
+    static_assert(alignof(T) <= alignof(std::max_align_t), "over-aligned types are not supported");
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHugeFrom) return static_cast<T*>(::operator new(bytes));
+    return static_cast<T*>(map_huge(bytes));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHugeFrom)
+      ::operator delete(p);
+    else
+      release_huge(p, bytes);
+  }
+  friend bool operator==(const HugePageAllocator&, const HugePageAllocator&) { return true; }
+  friend bool operator!=(const HugePageAllocator&, const HugePageAllocator&) { return false; }
+};
+
+/// A vector whose large buffers are on huge pages (HugePageAllocator).
+template <class T>
+using HugeVector = std::vector<T, HugePageAllocator<T>>;
 
 }  // namespace rdmesh

@@ -42,6 +42,7 @@
 #include "rdmesh/mesh_surface.h"
 #include "circumcenter.h"
 #include "crease_protection.h"
+#include "edge_uses.h"
 #include "page_arena.h"
 #include "pass_helper.h"
 #include "threads.h"
@@ -93,18 +94,25 @@ class RefinementCell : public Cb {
     reset();
   }
 
-  std::array<double, 4> ball_sq_radius;
-  std::array<double, 3> circumcenter_cache;
+  // The small fields first, in the tail of CGAL's base (after its one-byte conflict flag):
+  // with the circumcentre they share the cache line the conflict search reads.
+  //
+  // During a split, the part whose vertices the cell's finite vertices all are (0 or 1), or
+  // Refiner::kMixed (see Refiner::owned); meaningless outside a split.
+  std::uint8_t region;
   bool circumcenter_valid;
   // A bound on the distance from circumcenter_cache to the exact circumcentre (a posteriori,
   // see Refiner::circumcenter, rounded up to a float: it fits beside the flag); it lets the
   // conflict test decide most cells without the exact predicate.
   float circumcenter_error;
+  std::array<double, 3> circumcenter_cache;
+  std::array<double, 4> ball_sq_radius;
   std::uint64_t generation;
 
  private:
   void reset() {
     ball_sq_radius.fill(-1.0);
+    region = 0;
     circumcenter_valid = false;
     // Unique, not ordered: each thread draws numbers from its own block (cells are made on
     // two threads at once during a split, and one shared counter would be a cache line
@@ -351,7 +359,7 @@ class FacetQueue {
     return slots_[a.slot].ids < slots_[b.slot].ids;
   }
   std::vector<Key, CacheLineAllocator<Key>> heap_;
-  std::vector<QueueEntry> slots_;
+  HugeVector<QueueEntry> slots_;
   std::vector<std::uint32_t> free_;
 };
 
@@ -424,7 +432,7 @@ struct ExtractedFacet {
 // The restricted facets as an oriented mesh, with where each triangle comes from.
 struct Snapshot {
   TriangleMesh mesh;
-  std::vector<ExtractedFacet> facets;  // parallel to mesh.triangles
+  HugeVector<ExtractedFacet> facets;  // parallel to mesh.triangles
   double max_sq_radius = 0.0;
   double max_center_distance = 0.0;
   std::size_t lone = 0;  // sample points in no restricted facet (not output vertices)
@@ -433,13 +441,13 @@ struct Snapshot {
 // Makes the orientation of each edge-connected component consistent by propagation, then
 // orients each component to agree, by area-weighted majority, with the surface normals at
 // the ball centres. Only for a manifold facet set (every edge in at most two facets).
-void orient_components(const std::vector<Vec3>& vertices, std::vector<ExtractedFacet>& facets) {
-  std::vector<std::array<std::uint32_t, 3>> triangles;
+void orient_components(const std::vector<Vec3>& vertices, HugeVector<ExtractedFacet>& facets) {
+  HugeVector<std::array<std::uint32_t, 3>> triangles;
   triangles.reserve(facets.size());
   for (const ExtractedFacet& f : facets) triangles.push_back(f.v);
-  const std::vector<EdgeUse> halves = sorted_edge_uses(triangles);
+  const HugeVector<EdgeUse> halves = sorted_edge_uses_on_huge_pages(triangles);
   // Neighbours across each edge (manifold: at most one), by edge slot (the edge's corner).
-  std::vector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  HugeVector<std::array<std::uint32_t, 3>> across(facets.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
   for (std::size_t i = 0; i + 1 < halves.size(); ++i) {
     if (halves[i].lo != halves[i + 1].lo || halves[i].hi != halves[i + 1].hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == halves[i].lo && halves[i + 2].hi == halves[i].hi)
@@ -820,6 +828,7 @@ class Refiner {
       const Cell_handle c = outside->neighbor(j);  // the new cell on this boundary facet
       const int iv = c->index(v);
       if (region_ >= 0 && dt_.is_infinite(c)) last_infinite_cell_ = c;
+      c->region = static_cast<std::uint8_t>(region_);  // a part's new cells are its own
       c->ball_sq_radius.fill(kUnexamined);
       const double before = outside->ball_sq_radius[j];
       if (before == -1.0 && !tiny_facet(c, iv))
@@ -1315,12 +1324,20 @@ class Refiner {
     return std::max(kSplitMinVertices, estimate_ / kSplitFraction);
   }
 
-  bool owned(Cell_handle c) const {
+  // Whether all finite vertices of c are this part's: read from the cell (set for every cell
+  // when the split starts, and for each new cell by on_new_vertex), not from its four vertices.
+  bool owned(Cell_handle c) const { return c->region == region_; }
+
+  // The part all finite vertices of c belong to, or kMixed.
+  std::uint8_t region_of(Cell_handle c) const {
+    int region = -1;
     for (int j = 0; j < 4; ++j) {
       const Vertex_handle v = c->vertex(j);
-      if (v->info().region != region_ && !dt_.is_infinite(v)) return false;
+      if (dt_.is_infinite(v)) continue;
+      if (region >= 0 && v->info().region != region) return kMixed;
+      region = v->info().region;
     }
-    return true;
+    return static_cast<std::uint8_t>(region);
   }
 
   // The part of p: 1 when its coordinate on the split's axis is at or above the plane's.
@@ -1379,6 +1396,7 @@ class Refiner {
     // Mixed cells never change during the split: their circumcentres are cached now, and
     // only read by the parts.
     for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) circumcenter(c);
+    for (auto c = dt_.all_cells_begin(); c != dt_.all_cells_end(); ++c) c->region = region_of(c);
     // The queued facets with their three vertices on one side go to that part.
     for (const QueueEntry& e : entries) {
       int side = -1;
@@ -2190,7 +2208,7 @@ class Refiner {
   static constexpr std::size_t kSplitMinVertices = 2000;
   static constexpr std::size_t kSplitFraction = 8;  // the first split at estimate / kSplitFraction vertices
   static constexpr double kSampleSpacing = 0.5;     // of the coverage samples, times ε
-  static constexpr int kMixed = 255;                // a facet with vertices on both sides
+  static constexpr std::uint8_t kMixed = 255;                // a facet with vertices on both sides
   static constexpr std::uint32_t kPartIds = 1u << 30;  // provisional names: part r's from n0 + r·2^30
   static constexpr int kSplitRounds = 4;
   static constexpr std::size_t kSplitMinQueue = 256;  // fewer queued facets: no further round
@@ -2227,7 +2245,7 @@ Snapshot Refiner::snapshot() {
   Snapshot snap;
   // Output vertices: those of restricted facets, numbered by insertion order.
   std::vector<std::uint32_t> out_index(by_id_.size(), UINT32_MAX);
-  std::vector<ExtractedFacet> facets;
+  HugeVector<ExtractedFacet> facets;
   // The restricted facets in the triangulation's order (their circumcentres cached), then
   // examined again on the refiner's threads, each task writing its own facet (recomputed
   // from the final triangulation, not read back from the refinement). Nothing per facet

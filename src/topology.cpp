@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <numeric>
+#include <span>
 #include <string>
 
+#include "edge_uses.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh.h"
 #include "union_find.h"
@@ -15,7 +17,7 @@ namespace {
 
 // Labels triangles by edge-connected component, numbered in order of first triangle.
 std::vector<std::uint32_t> label_components(const TriangleMesh& mesh,
-                                            const std::vector<EdgeUse>& edges) {
+                                            std::span<const EdgeUse> edges) {
   UnionFind uf(mesh.triangles.size());
   for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
     if (edges[i].lo == edges[i + 1].lo && edges[i].hi == edges[i + 1].hi)
@@ -47,7 +49,7 @@ void check_indices(const TriangleMesh& mesh) {
 // vertex are joined across every edge whose uses they bound (all the uses of an edge, so an
 // edge of three or more triangles joins them all), and a vertex with more than one class of
 // corners is counted. Collapsed edges join nothing.
-std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, const std::vector<EdgeUse>& edges) {
+std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, std::span<const EdgeUse> edges) {
   UnionFind fan(3 * mesh.triangles.size());
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
@@ -64,9 +66,9 @@ std::size_t count_non_manifold_vertices(const TriangleMesh& mesh, const std::vec
   return bad;
 }
 
-}  // namespace
-
-std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+// sorted_edge_uses into `uses` (any vector of EdgeUse).
+template <class Uses>
+void fill_sorted_edge_uses(std::span<const std::array<std::uint32_t, 3>> triangles, Uses& uses) {
   std::uint32_t top = 0;
   for (const auto& tri : triangles) top = std::max({top, tri[0], tri[1], tri[2]});
   // Counting sort by the lower vertex; each bucket is filled in (triangle, corner) order, so
@@ -76,7 +78,7 @@ std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t
     for (int k = 0; k < 3; ++k)
       if (tri[k] != tri[(k + 1) % 3]) ++start[std::min(tri[k], tri[(k + 1) % 3]) + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<EdgeUse> uses(start.back());
+  uses.assign(start.back(), EdgeUse{});
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::uint32_t t = 0; t < triangles.size(); ++t)
     for (std::uint32_t k = 0; k < 3; ++k) {
@@ -100,19 +102,33 @@ std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t
       *j = moving;
     }
   }
+}
+
+}  // namespace
+
+std::vector<EdgeUse> sorted_edge_uses(const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  std::vector<EdgeUse> uses;
+  fill_sorted_edge_uses(triangles, uses);
+  return uses;
+}
+
+HugeVector<EdgeUse> sorted_edge_uses_on_huge_pages(
+    std::span<const std::array<std::uint32_t, 3>> triangles) {
+  HugeVector<EdgeUse> uses;
+  fill_sorted_edge_uses(triangles, uses);
   return uses;
 }
 
 std::vector<std::uint32_t> component_ids(const TriangleMesh& mesh) {
   check_indices(mesh);
-  return label_components(mesh, sorted_edge_uses(mesh.triangles));
+  return label_components(mesh, sorted_edge_uses_on_huge_pages(mesh.triangles));
 }
 
 MeshTopology analyze_topology(const TriangleMesh& mesh) {
   check_indices(mesh);
   MeshTopology topo;
   topo.triangles = mesh.triangles.size();
-  const std::vector<EdgeUse> edges = sorted_edge_uses(mesh.triangles);
+  const HugeVector<EdgeUse> edges = sorted_edge_uses_on_huge_pages(mesh.triangles);
   const std::vector<std::uint32_t> label = label_components(mesh, edges);
   const std::uint32_t ncomp =
       label.empty() ? 0 : *std::max_element(label.begin(), label.end()) + 1;

@@ -4,10 +4,12 @@
 #include "mesh_queries.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <random>
@@ -277,6 +279,23 @@ std::size_t lattice_cover(const Vec3& a, const Vec3& b, const Vec3& c, double sp
   return count;
 }
 
+// Asks for transparent huge pages on the 2 MiB-aligned part of a large buffer about to be
+// filled (advice only): one page fault per 2 MiB instead of one per 4 KiB, which on a
+// virtual machine that backs memory lazily costs 5-10 us each (knot1 at 1/200 of the
+// diagonal: 9.8 MB of samples, 2,400 faults).
+void advise_huge_pages(void* data, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto at = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t begin = (at + kHuge - 1) / kHuge * kHuge;
+  const std::uintptr_t end = (at + bytes) / kHuge * kHuge;
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
 }  // namespace
 
 std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing) {
@@ -328,6 +347,7 @@ std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing)
 
   std::vector<Vec3> samples;
   samples.reserve(static_cast<std::size_t>(total));
+  advise_huge_pages(samples.data(), samples.capacity() * sizeof(Vec3));
   std::vector<char> used(mesh.vertices.size(), 0);
   for (const auto& tri : mesh.triangles)
     for (std::uint32_t v : tri) used[v] = 1;

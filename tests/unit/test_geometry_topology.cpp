@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "edge_uses.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
@@ -388,8 +389,16 @@ TEST(EdgeUses, OrderAndFieldsMatchAComparisonSort) {
       EXPECT_EQ(e.forward, tris[e.triangle][e.corner] == e.lo);
       EXPECT_EQ(tris[e.triangle][(e.corner + 1) % 3], e.forward ? e.hi : e.lo);
     }
+    // The engine's copy on huge pages: the same uses in the same order.
+    const HugeVector<EdgeUse> huge = sorted_edge_uses_on_huge_pages(tris);
+    ASSERT_EQ(huge.size(), got.size());
+    for (std::size_t i = 0; i < got.size(); ++i)
+      ASSERT_EQ(std::make_tuple(huge[i].lo, huge[i].hi, huge[i].triangle, huge[i].corner, huge[i].forward),
+                std::make_tuple(got[i].lo, got[i].hi, got[i].triangle, got[i].corner, got[i].forward))
+          << "use " << i;
   }
   EXPECT_TRUE(sorted_edge_uses({}).empty());
+  EXPECT_TRUE(sorted_edge_uses_on_huge_pages({}).empty());
 }
 
 TEST(TopologyDefects, TwoWideFansOnOneVertexMakeOneNonManifoldVertex) {

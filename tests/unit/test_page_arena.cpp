@@ -1,6 +1,7 @@
 // The page arena that holds the refiner's cells and vertices (src/page_arena.h).
 
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -94,6 +95,43 @@ TEST(PageArena, TheAllocatorTypeServesAStandardContainer) {
     EXPECT_GT(PageArena::shared().mapped_bytes(), before);
   }
   EXPECT_EQ(PageArena::shared().mapped_bytes(), before);
+}
+
+// Whether any page of [p, p + bytes) is mapped in this process (mincore fails with ENOMEM
+// on an unmapped page).
+bool any_page_mapped(void* p, std::size_t bytes) {
+  std::vector<unsigned char> residency((bytes + 4095) / 4096);
+  for (std::size_t off = 0; off < bytes; off += 4096)
+    if (mincore(static_cast<char*>(p) + off, 4096, residency.data()) == 0) return true;
+  return false;
+}
+
+TEST(HugePages, AMappingIsAlignedZeroedAndGivenBackWhole) {
+  const std::size_t bytes = 3 * (std::size_t{1} << 20) + 17;  // rounded up to 4 MiB
+  char* p = static_cast<char*>(map_huge(bytes));
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % PageArena::kHugePage, 0u);
+  EXPECT_TRUE(std::all_of(p, p + bytes, [](char c) { return c == 0; }));
+  std::memset(p, 0x5a, 2 * PageArena::kHugePage);  // the whole rounded size is usable
+  EXPECT_EQ(p[2 * PageArena::kHugePage - 1], 0x5a);
+  release_huge(p, bytes);
+  EXPECT_FALSE(any_page_mapped(p, 2 * PageArena::kHugePage));
+}
+
+TEST(HugePages, TheAllocatorServesSmallAndLargeVectors) {
+  HugeVector<std::uint64_t> small(100, 7);
+  EXPECT_EQ(small[99], 7u);
+  HugeVector<std::uint64_t> large;
+  constexpr std::size_t n = 3 * HugePageAllocator<std::uint64_t>::kHugeFrom / sizeof(std::uint64_t);
+  for (std::size_t i = 0; i < n; ++i) large.push_back(i);  // grows across the threshold
+  ASSERT_EQ(large.size(), n);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % PageArena::kHugePage, 0u);
+  for (std::size_t i = 0; i < n; i += 4099) ASSERT_EQ(large[i], i);
+  EXPECT_EQ(large.back(), n - 1);
+  void* const data = large.data();
+  const std::size_t capacity_bytes = large.capacity() * sizeof(std::uint64_t);
+  HugeVector<std::uint64_t>().swap(large);
+  EXPECT_FALSE(any_page_mapped(data, capacity_bytes));
 }
 
 }  // namespace
