@@ -1360,7 +1360,8 @@ class Refiner {
   // One split across `axis`, where the queued facets' balls' areas (at least ε² each: a
   // ball of radius r becomes about (r/ε)² facets) are half on either side.
   void split_once(int axis) {
-    std::vector<QueueEntry> entries;
+    HugeVector<QueueEntry> entries;
+    entries.reserve(queue_.size());
     while (!queue_.empty()) {
       const QueueEntry e = queue_.pop();
       if (alive(e.cell, e.generation)) entries.push_back(e);
@@ -1582,7 +1583,7 @@ class Refiner {
     dirty_kinds_.resize(dirty_ids_.size());
     if (dirty_ids_.size() >= by_id_.size() / kBulkLinks) {
       std::vector<std::uint32_t> start;
-      std::vector<LinkPair> edges;
+      HugeVector<LinkPair> edges;
       collect_links(start, edges);
       in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
         thread_local std::vector<std::uint32_t> ends;
@@ -1765,12 +1766,12 @@ class Refiner {
   struct LinkPair {
     std::uint32_t a, b;
   };
-  void collect_links(std::vector<std::uint32_t>& start, std::vector<LinkPair>& edges) {
+  void collect_links(std::vector<std::uint32_t>& start, HugeVector<LinkPair>& edges) {
     // The facets' vertex ids (kNoId for the infinite vertex), read on the refiner's threads.
-    std::vector<std::pair<Cell_handle, int>> listed;
+    HugeVector<std::pair<Cell_handle, int>> listed;
     listed.reserve(restricted_facets_estimate());
     for_each_restricted_facet([&](Cell_handle c, int i) { listed.emplace_back(c, i); });
-    std::vector<std::array<std::uint32_t, 3>> facets(listed.size());
+    HugeVector<std::array<std::uint32_t, 3>> facets(listed.size());
     in_parallel(listed.size(), 1024, [&](std::size_t f) {
       const auto [c, i] = listed[f];
       for (int j = 0, k = 0; j < 4; ++j)
