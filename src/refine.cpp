@@ -516,6 +516,8 @@ class Refiner {
 
   // For tests: the duals of all finite facets of the triangulation of `points`.
   std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
+  // For tests: the triangulation of `points` inserted through insert() (probe_insertions).
+  detail::InsertionProbe probe_insertions(const std::vector<Vec3>& points);
 
   void run() {
     start_ = std::chrono::steady_clock::now();
@@ -1115,8 +1117,7 @@ class Refiner {
       const Cell_handle outside = z->neighbor(i);
       hole_.emplace_back(outside, outside->index(z));
     }
-    const Vertex_handle v = dt_.insert_in_hole(point, zone.begin(), zone.end(),
-                                               boundary.front().first, boundary.front().second);
+    const Vertex_handle v = insert_in_hole(point, zone, boundary);
     ++stats_.insertions;
     switch (why) {
       case Reason::Size: ++stats_.by_size; break;
@@ -1129,6 +1130,76 @@ class Refiner {
       case Reason::Crease: ++stats_.crease_vertices; break;
     }
     on_new_vertex(v);
+  }
+
+  // Replaces the conflict zone by the star of a new vertex at `point`, as CGAL's
+  // insert_in_hole does, and returns the vertex: one new cell per boundary facet (the zone's
+  // cell there, its vertex opposite the facet replaced by the new one), linked to the cell
+  // outside and to each other. Two new cells meet across each edge of the zone's boundary
+  // (a triangulated sphere: each edge in two boundary facets); they are paired through a
+  // small hash table keyed by the edge, instead of CGAL's walk around each edge through the
+  // old cells (create_star_3: the largest part of an insertion's cost in the profile). The
+  // new vertex points at the cell on the first boundary facet, each vertex of the boundary
+  // at a new cell through it, as CGAL leaves them.
+  Vertex_handle insert_in_hole(const Point& point, const std::vector<Cell_handle>& zone,
+                               const std::vector<std::pair<Cell_handle, int>>& boundary) {
+    if (dt_.dimension() != 3)
+      return dt_.insert_in_hole(point, zone.begin(), zone.end(), boundary.front().first,
+                                boundary.front().second);
+    auto& tds = dt_.tds();
+    const Vertex_handle v = tds.create_vertex();
+    v->set_point(point);
+    // Open addressing, linear probing, at most 3/8 full; a slot is in use when it carries this
+    // call's stamp.
+    const std::size_t edges = 3 * boundary.size();  // half-edges: two per edge
+    std::size_t size = 64;
+    while (size < 3 * edges) size *= 2;
+    if (star_edges_.size() < size) star_edges_.assign(size, StarEdge{});
+    if (++star_stamp_ == 0) {  // the stamps wrapped: no slot may look in use
+      std::fill(star_edges_.begin(), star_edges_.end(), StarEdge{});
+      star_stamp_ = 1;
+    }
+    const std::size_t mask = size - 1;
+    std::size_t paired = 0;
+    for (std::size_t k = 0; k < boundary.size(); ++k) {
+      const auto& [z, i] = boundary[k];
+      const Cell_handle c = tds.create_cell(z->vertex(0), z->vertex(1), z->vertex(2), z->vertex(3));
+      c->set_vertex(i, v);
+      const auto& [outside, j] = hole_[k];
+      c->set_neighbor(i, outside);
+      outside->set_neighbor(j, c);
+      for (int m = 0; m < 4; ++m) {
+        if (m == i) continue;
+        c->vertex(m)->set_cell(c);
+        // The facet opposite vertex m goes through v and the edge of the two others.
+        const int a = m == ((i + 1) & 3) ? (i + 2) & 3 : (i + 1) & 3;
+        const int b = 6 - i - m - a;
+        auto x = reinterpret_cast<std::uintptr_t>(&*c->vertex(a));
+        auto y = reinterpret_cast<std::uintptr_t>(&*c->vertex(b));
+        if (x > y) std::swap(x, y);
+        std::size_t h = static_cast<std::size_t>((x * 0x9E3779B97F4A7C15ull) ^ (y * 0xC2B2AE3D27D4EB4Full)) >> 7;
+        for (;; ++h) {
+          StarEdge& e = star_edges_[h & mask];
+          if (e.stamp != star_stamp_) {
+            e = StarEdge{x, y, c, m, star_stamp_};
+            break;
+          }
+          if (e.x == x && e.y == y) {
+            c->set_neighbor(m, e.cell);
+            e.cell->set_neighbor(e.index, c);
+            e.x = e.y = 0;  // paired (each edge is in two boundary facets): matches nothing now,
+                            // and probes still pass it
+            ++paired;
+            break;
+          }
+        }
+      }
+      if (k == 0) v->set_cell(c);
+    }
+    if (2 * paired != edges)
+      throw InternalError("the boundary of a conflict zone is not a closed triangulated surface");
+    tds.delete_cells(zone.begin(), zone.end());
+    return v;
   }
 
   // After inserting p to refine a facet whose ball has squared radius sq_radius: near a
@@ -2163,6 +2234,15 @@ class Refiner {
   std::vector<Cell_handle> stack_;  // find_conflicts' search
   std::vector<std::pair<Cell_handle, int>> boundary_;  // the conflict zone's boundary facets
   std::vector<std::pair<Cell_handle, int>> hole_;      // the same facets from outside
+  // insert_in_hole's table of the boundary's edges (by their vertices' addresses).
+  struct StarEdge {
+    std::uintptr_t x = 0, y = 0;
+    Cell_handle cell;
+    int index = 0;
+    std::uint32_t stamp = 0;
+  };
+  std::vector<StarEdge> star_edges_;
+  std::uint32_t star_stamp_ = 0;
   LinkScratch link_;  // the last vertex manifold_violation(v) looked at
   std::vector<std::uint32_t> dirty_ids_;
   std::vector<ViolationKind> dirty_kinds_;
@@ -2399,15 +2479,59 @@ std::vector<detail::FacetDual> Refiner::probe(const std::vector<Vec3>& points) {
   return out;
 }
 
-}  // namespace
+detail::InsertionProbe Refiner::probe_insertions(const std::vector<Vec3>& points) {
+  std::size_t k = 0;
+  for (; k < points.size() && dt_.dimension() < 3; ++k) {
+    const Vertex_handle v = dt_.insert(to_point(points[k]));
+    v->info().id = static_cast<std::uint32_t>(by_id_.size());
+    by_id_.push_back(v);
+  }
+  for (; k < points.size(); ++k)
+    if (!insert(points[k], Cell_handle(), Reason::Size))
+      throw InvalidInputError("probe_insertions: a point is given twice");
+  const auto sorted_cells = [](const auto& dt, const auto& id) {
+    std::vector<std::array<std::uint32_t, 4>> cells;
+    for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
+      std::array<std::uint32_t, 4> t{id(c->vertex(0)), id(c->vertex(1)), id(c->vertex(2)), id(c->vertex(3))};
+      std::sort(t.begin(), t.end());
+      cells.push_back(t);
+    }
+    std::sort(cells.begin(), cells.end());
+    return cells;
+  };
+  detail::InsertionProbe out;
+  out.valid = dt_.is_valid();
+  out.cells = sorted_cells(dt_, [](Vertex_handle v) { return v->info().id; });
+  using Reference = CGAL::Delaunay_triangulation_3<
+      K, CGAL::Triangulation_data_structure_3<CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K>>>;
+  Reference reference;
+  for (std::uint32_t j = 0; j < points.size(); ++j) reference.insert(to_point(points[j]))->info() = j;
+  out.reference = sorted_cells(reference, [](Reference::Vertex_handle v) { return v->info(); });
+  return out;
+}
 
-std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,
-                                                         const SurfaceOracle& oracle) {
+// f(refiner) for a refiner as the test probes use it: ε the box's diagonal, default options.
+template <class F>
+auto with_probe_refiner(const SurfaceOracle& oracle, std::size_t points, F&& f) {
   Criteria criteria;
   criteria.facet_size = oracle.bounding_box().diagonal();
   const Options options;
-  Refiner refiner(oracle, criteria, options, points.size(), oracle.protected_creases());
-  return refiner.probe(points);
+  Refiner refiner(oracle, criteria, options, points, oracle.protected_creases());
+  return f(refiner);
+}
+
+}  // namespace
+
+detail::InsertionProbe detail::probe_insertions(const std::vector<Vec3>& points,
+                                                const SurfaceOracle& oracle) {
+  return with_probe_refiner(oracle, points.size(),
+                            [&](Refiner& refiner) { return refiner.probe_insertions(points); });
+}
+
+std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,
+                                                         const SurfaceOracle& oracle) {
+  return with_probe_refiner(oracle, points.size(),
+                            [&](Refiner& refiner) { return refiner.probe(points); });
 }
 
 Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,

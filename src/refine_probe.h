@@ -28,4 +28,15 @@ struct FacetDual {
 std::vector<FacetDual> probe_facet_duals(const std::vector<Vec3>& points,
                                          const SurfaceOracle& oracle);
 
+/// The Delaunay triangulation of `points` built one point at a time through the refiner's
+/// own insertion (its conflict search and its construction of the new cells; the points
+/// before the triangulation spans a volume go through CGAL), beside CGAL's own incremental
+/// build of the same points in the same order. Cells as ascending point indices, sorted.
+struct InsertionProbe {
+  bool valid = false;  ///< CGAL's is_valid() of the refiner's triangulation (combinatorics and the empty spheres)
+  std::vector<std::array<std::uint32_t, 4>> cells;      ///< the refiner's finite cells
+  std::vector<std::array<std::uint32_t, 4>> reference;  ///< CGAL's
+};
+InsertionProbe probe_insertions(const std::vector<Vec3>& points, const SurfaceOracle& oracle);
+
 }  // namespace rdmesh::detail

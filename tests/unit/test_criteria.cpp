@@ -100,6 +100,21 @@ std::vector<Vec3> random_points(int n, unsigned seed) {
   return pts;
 }
 
+// The refiner inserts through its own conflict search and its own construction of the new
+// cells (insert_in_hole): the result must be CGAL's triangulation, valid, cell for cell.
+TEST(RefinerInsertion, BuildsTheSameDelaunayTriangulationAsCgal) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  for (unsigned seed : {1u, 2u, 3u}) {
+    std::vector<Vec3> pts = random_points(seed == 3 ? 2000 : 400, seed);
+    if (seed == 2)  // far outside the sphere's box too: insertions on the convex hull
+      for (int i = 0; i < 20; ++i) pts.push_back(3.0 * pts[static_cast<std::size_t>(i)]);
+    const detail::InsertionProbe probe = detail::probe_insertions(pts, *oracle);
+    EXPECT_TRUE(probe.valid) << "seed " << seed;
+    ASSERT_GT(probe.cells.size(), pts.size()) << "seed " << seed;
+    EXPECT_EQ(probe.cells, probe.reference) << "seed " << seed;
+  }
+}
+
 TEST(DualEdge, LiesOnTheFacetAxisBetweenTheCircumcentres) {
   const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
   const std::vector<Vec3> pts = random_points(300, 1);
