@@ -560,6 +560,7 @@ class Refiner {
     const Box3 box = oracle.bounding_box();
     // S lies in its box; the margin keeps crossings on the box faces inside the clip.
     clip_box_ = box.inflated(0.01 * box.diagonal());
+    clip_core_ = clip_box_.inflated(-1e-6 * box.diagonal());
     sq_tiny_edge_ = kTinyEdge * kTinyEdge * box.diagonal() * box.diagonal();
     sq_size_ = criteria.facet_size * criteria.facet_size;
     const double alpha = criteria.facet_angle_deg * 3.14159265358979323846 / 180.0;
@@ -675,6 +676,15 @@ class Refiner {
         hi = kInfinity;
       }
     }
+    // Most duals lie well inside the box, where clipping changes neither end: both ends
+    // inside the box shrunk by a margin far above the rounding of clip_line's quotients
+    // (a millionth of the diagonal against ~1e-16 of it) skip its six divisions with the
+    // same result.
+    const Vec3 a = f.circumcenter + lo * f.axis, b = f.circumcenter + hi * f.axis;
+    if (inside_clip_core(a) && inside_clip_core(b)) {
+      seg = {a, b};
+      return true;
+    }
     double box_lo, box_hi;
     if (!clip_line(f.circumcenter, f.axis, clip_box_, box_lo, box_hi)) return false;
     lo = std::max(lo, box_lo);
@@ -682,6 +692,12 @@ class Refiner {
     if (!(lo <= hi)) return false;
     seg = {f.circumcenter + lo * f.axis, f.circumcenter + hi * f.axis};
     return true;
+  }
+
+  // Whether p (finite) lies in the clip box shrunk by clip_margin_ on every side.
+  bool inside_clip_core(const Vec3& p) const {
+    return p.x >= clip_core_.min.x && p.x <= clip_core_.max.x && p.y >= clip_core_.min.y &&
+           p.y <= clip_core_.max.y && p.z >= clip_core_.min.z && p.z <= clip_core_.max.z;
   }
 
   bool has_circumcenters(Cell_handle c, int i) const {
@@ -2174,6 +2190,7 @@ class Refiner {
   const CreaseProtection* protection_ = nullptr;
   bool split_instead_ = false;   // the last insert() split a crease instead
   Box3 clip_box_;
+  Box3 clip_core_;  // clip_box_ shrunk by a millionth of the diagonal (dual_segment)
   static constexpr double kTinyEdge = 1e-5;
   double sq_tiny_edge_ = 0.0;
   double sq_size_ = 0.0;
