@@ -4,7 +4,12 @@
 // each run's peak memory is its own, see measured_child.h), interleaved in this order:
 //   rdmesh 1 thread, CGAL Mesh_3 Sequential_tag, rdmesh 2 threads, CGAL Mesh_3 Parallel_tag
 //   on 2 threads;
-// and prints one row per run plus the ratios. Criteria, identical for both meshers:
+// and prints one row per run plus the ratios. With --repeat N the four runs of a case are
+// made N times in that interleaved order, and each mesher's row is its run of median wall
+// time (all N times in the JSON, `repeat_times_s`): on a virtual machine whose speed drifts
+// within the hour, one run each gave ratios 10-20% apart from one run of the tool to the
+// next. A configuration that failed (time limit, memory) is not run again.
+// Criteria, identical for both meshers:
 // facet angle 30°, facet size ε, facet distance 0.1% of the bounding-box diagonal,
 // manifold; CGAL gets no cell criteria and no optimiser.
 //
@@ -43,6 +48,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -462,6 +468,29 @@ double ratio(const json& a, const json& b, const char* key) {
   return num(a, key) / num(b, key);
 }
 
+// Of several runs of one configuration: the one of median wall time among those that
+// finished (the lower middle one of an even count), with every run's time added as
+// `repeat_times_s` (null for a failed run); the first run when none finished.
+json median_run(const std::vector<json>& runs) {
+  std::vector<std::size_t> finished;
+  json times = json::array();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const bool ok = runs[k].value("ok", false) && runs[k].contains("time_s") &&
+                    runs[k]["time_s"].is_number();
+    times.push_back(ok ? runs[k]["time_s"] : json());
+    if (ok) finished.push_back(k);
+  }
+  json chosen = runs.front();
+  if (!finished.empty()) {
+    std::sort(finished.begin(), finished.end(), [&](std::size_t a, std::size_t b) {
+      return runs[a]["time_s"].get<double>() < runs[b]["time_s"].get<double>();
+    });
+    chosen = runs[finished[(finished.size() - 1) / 2]];
+  }
+  chosen["repeat_times_s"] = times;
+  return chosen;
+}
+
 double median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
   if (v.empty()) return std::nan("");
@@ -604,6 +633,7 @@ int main(int argc, char** argv) {
   std::vector<double> scale_targets = {1e4, 1e5, 1e6};
   ChildLimits limits;
   double memory_limit_gib = 12.0;
+  unsigned repeat = 1;
   app.add_option("--meshes", settings.meshes_dir, "folder of the shared meshes");
   app.add_flag("--quick", quick, "a subset: sphere966, elephant, fandisk at 1% only, no large input");
   app.add_flag("--scale", scale, "also the scale series on an implicit torus (10k, 100k, 1M vertices)");
@@ -619,6 +649,10 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "JSON output file");
   app.add_option("--markdown", markdown_path, "also write the tables as Markdown to this file");
   app.add_option("--timeout", limits.timeout_s, "wall-clock seconds allowed to each run");
+  app.add_option("--repeat", repeat,
+                 "runs of each configuration per case, interleaved; the run of median time is "
+                 "reported")
+      ->check(CLI::Range(1u, 15u));
   app.add_option("--memory-limit-gib", memory_limit_gib,
                  "RLIMIT_DATA of each run, GiB (0 = none): a run past it fails");
   CLI11_PARSE(app, argc, argv);
@@ -665,20 +699,34 @@ int main(int argc, char** argv) {
                         {"cell_criteria", "none"},
                         {"cgal_optimisers", "none (no_perturb, no_exude, no_lloyd, no_odt)"}};
   report["hausdorff_spacing_over_eps"] = settings.hausdorff_spacing;
+  report["repeat"] = repeat;
   json cases_json = json::array();
   std::vector<Row> rows, ratio_rows;
   std::vector<double> time_ratio_1, time_ratio_2, cpu_ratio_1, floor_multiple, floor_multiple_cpu,
       mem_ratio;
   for (const Case& c : cases) {
-    std::cerr << c.input.name << " at " << 100.0 * c.eps_rel << "%: rdmesh 1 thread..." << std::flush;
-    const json r1 = run_rdmesh(settings, c.input, c.eps_rel, 1, "", limits);
-    std::cerr << " CGAL sequential..." << std::flush;
-    const json c1 = run_cgal(settings, c.input, c.eps_rel, 1, limits);
-    std::cerr << " rdmesh 2 threads..." << std::flush;
-    const json r2 = run_rdmesh(settings, c.input, c.eps_rel, 2, r1.value("output_hash", ""), limits);
-    std::cerr << " CGAL parallel..." << std::flush;
-    const json c2 = run_cgal(settings, c.input, c.eps_rel, 2, limits);
+    std::cerr << c.input.name << " at " << 100.0 * c.eps_rel << "%:" << std::flush;
+    // The four configurations in turn, `repeat` times; a failed one is not run again.
+    std::array<std::vector<json>, 4> runs;
+    const auto again = [&](std::size_t k) { return runs[k].empty() || runs[k].back().value("ok", false); };
+    for (unsigned round = 0; round < repeat; ++round) {
+      if (repeat > 1) std::cerr << " [" << round + 1 << "/" << repeat << "]" << std::flush;
+      std::cerr << " rdmesh 1 thread..." << std::flush;
+      if (again(0)) runs[0].push_back(run_rdmesh(settings, c.input, c.eps_rel, 1, "", limits));
+      std::cerr << " CGAL sequential..." << std::flush;
+      if (again(1)) runs[1].push_back(run_cgal(settings, c.input, c.eps_rel, 1, limits));
+      std::cerr << " rdmesh 2 threads..." << std::flush;
+      if (again(2))
+        runs[2].push_back(run_rdmesh(settings, c.input, c.eps_rel, 2,
+                                     runs[0].front().value("output_hash", ""), limits));
+      std::cerr << " CGAL parallel..." << std::flush;
+      if (again(3)) runs[3].push_back(run_cgal(settings, c.input, c.eps_rel, 2, limits));
+    }
     std::cerr << " done\n";
+    const json r1 = median_run(runs[0]);
+    const json c1 = median_run(runs[1]);
+    const json r2 = median_run(runs[2]);
+    const json c2 = median_run(runs[3]);
     rows.push_back(run_row(c.input.name, c.eps_rel, "rdmesh", 1, r1));
     rows.push_back(run_row(c.input.name, c.eps_rel, "CGAL", 1, c1));
     rows.push_back(run_row(c.input.name, c.eps_rel, "rdmesh", 2, r2));
