@@ -694,7 +694,8 @@ class Refiner {
     return true;
   }
 
-  // Whether p (finite) lies in the clip box shrunk by clip_margin_ on every side.
+  // Whether p lies in clip_core_ (the clip box shrunk on every side); false for a point with
+  // an infinite or NaN coordinate (the end of a Voronoi ray).
   bool inside_clip_core(const Vec3& p) const {
     return p.x >= clip_core_.min.x && p.x <= clip_core_.max.x && p.y >= clip_core_.min.y &&
            p.y <= clip_core_.max.y && p.z >= clip_core_.min.z && p.z <= clip_core_.max.z;
@@ -1165,7 +1166,8 @@ class Refiner {
     auto& tds = dt_.tds();
     const Vertex_handle v = tds.create_vertex();
     v->set_point(point);
-    // Open addressing, linear probing, at most 3/8 full; a slot is in use when it carries this
+    // Open addressing, linear probing; one slot per edge (its second use pairs with the
+    // first), so at most a sixth of the table is used. A slot is in use when it carries this
     // call's stamp.
     const std::size_t edges = 3 * boundary.size();  // half-edges: two per edge
     std::size_t size = 64;
