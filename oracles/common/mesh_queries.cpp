@@ -453,7 +453,8 @@ std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
 
 std::optional<Vec3> MeshOracleBase::mirror_across_sharp_crease(const Vec3& p,
                                                                double scale) const {
-  return creases_.mirror(*this, p, scale, CreaseIndex::kMirrorMinInputWedgeDeg);
+  return creases_.mirror(*this, p, scale, CreaseIndex::kMirrorMinInputWedgeDeg,
+                         CreaseIndex::kMirrorMaxInputWedgeDeg);
 }
 
 void CreaseIndex::add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb) {

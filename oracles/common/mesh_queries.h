@@ -127,6 +127,14 @@ class CreaseIndex {
                              double max_wedge_deg = kMirrorMaxWedgeDeg) const;
 
   static constexpr double kMirrorMaxWedgeDeg = 40.0;
+  /// An input's own creases are mirrored across up to this wedge (MeshOracleBase). Measured
+  /// on the shared meshes turned by 1.3e-7 to 5.2e-7 rad (4 turns of 11 meshes at 0.5% and
+  /// 1% of the diagonal with a facet distance of 0.1%): up to 40 degrees, hand at 0.5%
+  /// ended NotManifold in 3 of 4 turns (24k abandoned manifold repairs next to its 41° and
+  /// 46° creases, beside a 2.1° fold); up to 50, 88 of 88 converge, hand and femur with
+  /// 1–5% more vertices, the 9 others unchanged. Wider is worse: up to 60 femur at 0.5%
+  /// ends NotManifold (its creases of 50–60°), up to 90 hand and femur do in most runs.
+  static constexpr double kMirrorMaxInputWedgeDeg = 50.0;
   /// Input creases narrower than this are not mirrored across (MeshOracleBase): in a
   /// triangle mesh they are folds of a few slivers rather than blades (hand: two edges of
   /// 2.1°), and mirroring there fed the angle repairs without end (hand at 1% with a facet
@@ -161,7 +169,7 @@ class MeshOracleBase : public SurfaceOracle {
   std::optional<SurfaceTopology> topology() const override { return topology_; }
   std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double radius) const override;
   /// Mirrors across the input's blades and grooves narrower than
-  /// CreaseIndex::kMirrorMaxWedgeDeg and at least kMirrorMinInputWedgeDeg (CreaseIndex::mirror).
+  /// CreaseIndex::kMirrorMaxInputWedgeDeg and at least kMirrorMinInputWedgeDeg (CreaseIndex::mirror).
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override;
   /// Number of sharp crease edges found in the input.
   std::size_t sharp_crease_edges() const { return creases_.size(); }

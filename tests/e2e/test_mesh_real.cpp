@@ -59,10 +59,11 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
   ASSERT_EQ(result.status, Status::Converged) << result.reason;
   // The output's vertices are sample points. Near sharp blades a few samples can end with
   // no restricted facet at all (their restricted Voronoi region is an island inside one
-  // neighbour's, touching no Voronoi edge): cheese leaves 5 of 20k, which the output omits.
+  // neighbour's, touching no Voronoi edge): cheese leaves 5 of 20k, which the output omits;
+  // femur at 2%, with its creases of 40–50° mirrored too, 16 of 15.8k (0.10%).
   const std::size_t samples = result.stats.initial_points + result.stats.insertions;
   EXPECT_LE(result.mesh.vertices.size(), samples);
-  EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 999);
+  EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 998);
   // They are counted, and the reason says so.
   EXPECT_EQ(result.mesh.vertices.size() + result.stats.lone_points, samples);
   EXPECT_EQ(result.reason.find("in no restricted facet") != std::string::npos,
@@ -96,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(
                     RealCase{"hand.off", 0.01, 0.001}, RealCase{"hand.off", 0.005, 0.001}),
     case_name);
 
-// Blades narrower than the mirror gate (40 degrees): without mirrors a sample off the blade
+// Blades narrower than the mirror gate of an input's creases (50 degrees): without mirrors a sample off the blade
 // is nearer to part of the other face than any sample of that face, at every scale, and
 // the manifold repairs are abandoned; with each insertion near the blade
 // mirrored across its bisector plane the sample stays symmetric there and the run converges
@@ -117,7 +118,32 @@ TEST_P(SharpBlade, MirroredSamplesMakeItCertified) {
                          *reference, {.size = c.facet_size, .genera = {0}});
 }
 
-INSTANTIATE_TEST_SUITE_P(Wedges, SharpBlade, testing::Values(20.0, 30.0, 40.0));
+INSTANTIATE_TEST_SUITE_P(Wedges, SharpBlade, testing::Values(20.0, 30.0, 40.0, 45.0));
+
+// hand at 0.5% with the benchmark's facet distance, turned by a few rounding errors' worth
+// (1.3e-7 and 3.9e-7 rad about z): with mirrors only across creases up to 40 degrees both
+// ended NotManifold (24k manifold repairs abandoned beside its 41° and 46° creases, next to
+// a 2.1° fold), the untouched mesh converging by the luck of its insertion order.
+class TurnedHand : public testing::TestWithParam<double> {};
+
+TEST_P(TurnedHand, ConvergesAndIsCertified) {
+  TriangleMesh input = test::load_shared_mesh("hand.off");
+  const double a = GetParam();
+  for (Vec3& v : input.vertices)
+    v = {std::cos(a) * v.x - std::sin(a) * v.y, std::sin(a) * v.x + std::cos(a) * v.y, v.z};
+  const auto oracle = make_embree_oracle(input);
+  const auto reference = make_aabb_oracle(input);
+  Criteria c;
+  c.facet_size = 0.005 * oracle->bounding_box().diagonal();
+  c.facet_distance = 0.001 * oracle->bounding_box().diagonal();
+  const Result r = mesh_surface(*oracle, c);
+  ASSERT_EQ(r.status, Status::Converged) << r.reason;
+  EXPECT_EQ(r.stats.manifold_repairs_abandoned, 0u);
+  test::expect_certified("hand turned by " + std::to_string(a), r.mesh, *reference,
+                         {.size = c.facet_size, .genera = analyze_topology(input).sorted_genera()});
+}
+
+INSTANTIATE_TEST_SUITE_P(ByRoundings, TurnedHand, testing::Values(1.3e-7, 3.9e-7));
 
 // A 10-degree blade: the mirrors and the angle repairs at its tip feed each other down to
 // the vertex budget (here 8000, where the default allows 22k). The run must stop by itself
