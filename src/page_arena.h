@@ -1,5 +1,6 @@
-// Memory for the refiner's cells and vertices, in large chunks on transparent huge pages
-// (internal to the engine).
+// Memory for the refiner's cells and vertices, in large chunks on transparent huge pages,
+// and for its large temporary buffers, each a mapping of its own on huge pages (internal to
+// the engine).
 //
 // Why: the triangulation's cells are most of a run's memory (about 40 % of the peak) and are
 // touched first when CGAL's compact container carves a new block. On this kind of virtual
@@ -90,8 +91,8 @@ class PageArenaAllocator {
 void* map_huge(std::size_t bytes);
 void release_huge(void* p, std::size_t bytes) noexcept;
 
-/// A standard allocator for the large buffers a run makes and drops again (the coverage
-/// samples, the extraction's records, the edge lists of the topology checks): an allocation
+/// A standard allocator for the large buffers a run makes and drops again (the extraction's
+/// records, the queue's slab, the edge lists of the topology checks): an allocation
 /// of kHugeFrom bytes or more is a mapping of its own on huge pages (map_huge), one page
 /// fault per 2 MiB instead of one per 4 KiB; a smaller one comes from operator new.
 template <class T>

@@ -100,9 +100,9 @@ TEST(PageArena, TheAllocatorTypeServesAStandardContainer) {
 // Whether any page of [p, p + bytes) is mapped in this process (mincore fails with ENOMEM
 // on an unmapped page).
 bool any_page_mapped(void* p, std::size_t bytes) {
-  std::vector<unsigned char> residency((bytes + 4095) / 4096);
+  unsigned char resident = 0;
   for (std::size_t off = 0; off < bytes; off += 4096)
-    if (mincore(static_cast<char*>(p) + off, 4096, residency.data()) == 0) return true;
+    if (mincore(static_cast<char*>(p) + off, 4096, &resident) == 0) return true;
   return false;
 }
 
