@@ -825,6 +825,12 @@ class Refiner {
     queue_.push({priority, c, c->generation, sq_radius, ids, static_cast<std::uint8_t>(i), topology});
   }
 
+  // Names v by insertion order: the next id, and its place in by_id_.
+  void name_next(Vertex_handle v) {
+    v->info().id = static_cast<std::uint32_t>(by_id_.size());
+    by_id_.push_back(v);
+  }
+
   // Registers a vertex just inserted into the hole whose outer side hole_ lists: names it
   // and marks the facets of its new cells that changed as unexamined (examine_pending asks
   // the oracle about them, a batch at a time). Those through v are new. Those opposite v
@@ -834,8 +840,7 @@ class Refiner {
   // even number of times, under parity(), may meet it once now.)
   void on_new_vertex(Vertex_handle v) {
     if (region_ < 0) {
-      v->info().id = static_cast<std::uint32_t>(by_id_.size());
-      by_id_.push_back(v);
+      name_next(v);
     } else {
       // A part of a split names its vertices from its own range; the parent renumbers
       // them after the split, in the same order (see split).
@@ -1290,8 +1295,7 @@ class Refiner {
       const std::size_t before = dt_.number_of_vertices();
       const Vertex_handle v = dt_.insert(to_point(p), hint);
       if (dt_.number_of_vertices() == before) continue;
-      v->info().id = static_cast<std::uint32_t>(by_id_.size());
-      by_id_.push_back(v);
+      name_next(v);
       hint = v->cell();
     }
     stats_.initial_points = by_id_.size();
@@ -1539,10 +1543,7 @@ class Refiner {
     std::array<std::uint32_t, kParts> first{};
     for (std::size_t r = 0; r < kParts; ++r) {
       first[r] = static_cast<std::uint32_t>(by_id_.size());
-      for (const Vertex_handle v : part[r]->new_vertices_) {
-        v->info().id = static_cast<std::uint32_t>(by_id_.size());
-        by_id_.push_back(v);
-      }
+      for (const Vertex_handle v : part[r]->new_vertices_) name_next(v);
     }
     const auto renamed = [&](std::uint32_t id) {
       if (id < n0) return id;
@@ -2467,9 +2468,7 @@ Result Refiner::extract() {
 
 std::vector<detail::FacetDual> Refiner::probe(const std::vector<Vec3>& points) {
   for (const Vec3& p : points) {
-    const Vertex_handle v = dt_.insert(to_point(p));
-    v->info().id = static_cast<std::uint32_t>(by_id_.size());
-    by_id_.push_back(v);
+    name_next(dt_.insert(to_point(p)));
   }
   if (dt_.dimension() < 3) throw InvalidInputError("probe: the points span no volume");
   std::vector<detail::FacetDual> out;
@@ -2500,11 +2499,7 @@ std::vector<detail::FacetDual> Refiner::probe(const std::vector<Vec3>& points) {
 
 detail::InsertionProbe Refiner::probe_insertions(const std::vector<Vec3>& points) {
   std::size_t k = 0;
-  for (; k < points.size() && dt_.dimension() < 3; ++k) {
-    const Vertex_handle v = dt_.insert(to_point(points[k]));
-    v->info().id = static_cast<std::uint32_t>(by_id_.size());
-    by_id_.push_back(v);
-  }
+  for (; k < points.size() && dt_.dimension() < 3; ++k) name_next(dt_.insert(to_point(points[k])));
   for (; k < points.size(); ++k)
     if (!insert(points[k], Cell_handle(), Reason::Size))
       throw InvalidInputError("probe_insertions: a point is given twice");
