@@ -518,6 +518,9 @@ class Refiner {
   std::vector<detail::FacetDual> probe(const std::vector<Vec3>& points);
   // For tests: the triangulation of `points` inserted through insert() (probe_insertions).
   detail::InsertionProbe probe_insertions(const std::vector<Vec3>& points);
+  // For tests: nearest_vertex's walk from each query to the next (probe_nearest_vertices).
+  std::vector<std::uint32_t> probe_nearest_vertices(const std::vector<Vec3>& points,
+                                                    const std::vector<Vec3>& queries);
 
   void run() {
     start_ = std::chrono::steady_clock::now();
@@ -1996,12 +1999,12 @@ class Refiner {
       Vertex_handle nearest;
     };
     std::vector<Far> far;
-    Vertex_handle hint;
+    Neighbourhoods around(by_id_.size());
+    std::uint32_t nearest = 0;
     for (std::size_t k = 0; k < samples_.size(); ++k) {
-      const Point p = to_point(samples_[k]);
-      hint = dt_.nearest_vertex(p, hint == Vertex_handle() ? Cell_handle() : hint->cell());
-      const double d = distance_to_facets_around(samples_[k], hint);
-      if (d > tolerance) far.push_back({d, k, hint});
+      nearest = nearest_vertex(samples_[k], nearest, around);
+      const double d = distance_to_facets_around(samples_[k], nearest, around);
+      if (d > tolerance) far.push_back({d, k, by_id_[nearest]});
     }
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
       return x.distance != y.distance ? x.distance > y.distance : x.sample < y.sample;
@@ -2111,13 +2114,68 @@ class Refiner {
     return true;
   }
 
-  // Distance from p to the restricted facets incident to v (to v when it has none).
-  double distance_to_facets_around(const Vec3& p, Vertex_handle v) {
-    double best = squared_distance(p, to_vec(v->point()));
-    for_each_restricted_facet_around(v, cells_, false, [&](Cell_handle c, int i, int) {
-      const FacetFrame f = frame(c, i);  // vertices in id order: reproducible rounding
-      best = std::min(best, squared_distance(p, closest_point_on_triangle(p, f.p[0], f.p[1], f.p[2])));
-    });
+  // The finite neighbours of each vertex and the restricted facets around it (as
+  // triangles), listed the first time a sample needs them: consecutive samples share their
+  // nearest vertex (about nine samples per vertex at the coverage spacing), and the
+  // triangulation does not change while the samples are looked at.
+  struct Neighbourhoods {
+    explicit Neighbourhoods(std::size_t vertices)
+        : listed(vertices, 0), neighbours(vertices), triangles(vertices) {}
+    std::vector<char> listed;
+    std::vector<std::vector<std::uint32_t>> neighbours;  // by vertex id
+    std::vector<std::vector<std::array<Vec3, 3>>> triangles;
+  };
+
+  void list_neighbourhood(std::uint32_t id, Neighbourhoods& around) {
+    if (around.listed[id]) return;
+    around.listed[id] = 1;
+    const Vertex_handle v = by_id_[id];
+    std::vector<std::uint32_t>& neighbours = around.neighbours[id];
+    std::vector<std::array<Vec3, 3>>& triangles = around.triangles[id];
+    cells_.clear();
+    dt_.incident_cells(v, std::back_inserter(cells_));
+    for (const Cell_handle c : cells_) {
+      const int iv = c->index(v);
+      for (int i = 0; i < 4; ++i) {
+        if (i == iv) continue;
+        const Vertex_handle w = c->vertex(i);
+        if (!dt_.is_infinite(w) &&
+            std::find(neighbours.begin(), neighbours.end(), w->info().id) == neighbours.end())
+          neighbours.push_back(w->info().id);
+        if (c->ball_sq_radius[i] < 0.0 || !owns_facet(c, i)) continue;  // each facet once
+        const FacetFrame f = frame(c, i);  // vertices in id order: reproducible rounding
+        triangles.push_back({f.p[0], f.p[1], f.p[2]});
+      }
+    }
+  }
+
+  // The vertex nearest to p, by a walk from `start` to ever nearer neighbours: in a Delaunay
+  // triangulation a vertex that is not the nearest has a neighbour nearer than itself.
+  std::uint32_t nearest_vertex(const Vec3& p, std::uint32_t start, Neighbourhoods& around) {
+    std::uint32_t v = start;
+    double best = squared_distance(p, to_vec(by_id_[v]->point()));
+    for (bool moved = true; moved;) {
+      moved = false;
+      list_neighbourhood(v, around);
+      for (const std::uint32_t w : around.neighbours[v]) {
+        const double d = squared_distance(p, to_vec(by_id_[w]->point()));
+        if (d < best) {
+          best = d;
+          v = w;
+          moved = true;
+        }
+      }
+    }
+    return v;
+  }
+
+  // Distance from p to the restricted facets incident to vertex `id` (to the vertex when it
+  // has none).
+  double distance_to_facets_around(const Vec3& p, std::uint32_t id, Neighbourhoods& around) {
+    list_neighbourhood(id, around);
+    double best = squared_distance(p, to_vec(by_id_[id]->point()));
+    for (const std::array<Vec3, 3>& t : around.triangles[id])
+      best = std::min(best, squared_distance(p, closest_point_on_triangle(p, t[0], t[1], t[2])));
     return std::sqrt(best);
   }
 
@@ -2524,6 +2582,18 @@ detail::InsertionProbe Refiner::probe_insertions(const std::vector<Vec3>& points
   return out;
 }
 
+std::vector<std::uint32_t> Refiner::probe_nearest_vertices(const std::vector<Vec3>& points,
+                                                           const std::vector<Vec3>& queries) {
+  for (const Vec3& p : points) name_next(dt_.insert(to_point(p)));
+  if (by_id_.size() != points.size())
+    throw InvalidInputError("probe_nearest_vertices: a point is given twice");
+  Neighbourhoods around(by_id_.size());
+  std::vector<std::uint32_t> out;
+  std::uint32_t nearest = 0;
+  for (const Vec3& q : queries) out.push_back(nearest = nearest_vertex(q, nearest, around));
+  return out;
+}
+
 // f(refiner) for a refiner as the test probes use it: ε the box's diagonal, default options.
 template <class F>
 auto with_probe_refiner(const SurfaceOracle& oracle, std::size_t points, F&& f) {
@@ -2540,6 +2610,14 @@ detail::InsertionProbe detail::probe_insertions(const std::vector<Vec3>& points,
                                                 const SurfaceOracle& oracle) {
   return with_probe_refiner(oracle, points.size(),
                             [&](Refiner& refiner) { return refiner.probe_insertions(points); });
+}
+
+std::vector<std::uint32_t> detail::probe_nearest_vertices(const std::vector<Vec3>& points,
+                                                         const std::vector<Vec3>& queries,
+                                                         const SurfaceOracle& oracle) {
+  return with_probe_refiner(oracle, points.size(), [&](Refiner& refiner) {
+    return refiner.probe_nearest_vertices(points, queries);
+  });
 }
 
 std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,

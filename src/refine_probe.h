@@ -39,4 +39,11 @@ struct InsertionProbe {
 };
 InsertionProbe probe_insertions(const std::vector<Vec3>& points, const SurfaceOracle& oracle);
 
+/// For each query in turn, the index of the point the refiner's nearest-vertex walk (the
+/// one of the topology repair's scan of the samples) finds in the Delaunay triangulation
+/// of `points`, each walk starting where the last one ended.
+std::vector<std::uint32_t> probe_nearest_vertices(const std::vector<Vec3>& points,
+                                                  const std::vector<Vec3>& queries,
+                                                  const SurfaceOracle& oracle);
+
 }  // namespace rdmesh::detail

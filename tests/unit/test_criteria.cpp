@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "rdmesh/errors.h"
@@ -112,6 +114,29 @@ TEST(RefinerInsertion, BuildsTheSameDelaunayTriangulationAsCgal) {
     EXPECT_TRUE(probe.valid) << "seed " << seed;
     ASSERT_GT(probe.cells.size(), pts.size()) << "seed " << seed;
     EXPECT_EQ(probe.cells, probe.reference) << "seed " << seed;
+  }
+}
+
+// The topology repair finds each sample's nearest vertex by a walk over the triangulation's
+// edges from the last sample's: it must end at a nearest vertex wherever it starts, the
+// queries near the points (as the samples are) or anywhere in and around them.
+TEST(RefinerNearestVertex, WalkEndsAtTheNearestPoint) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  for (unsigned seed : {4u, 5u}) {
+    const std::vector<Vec3> pts = random_points(seed == 4 ? 300 : 1500, seed);
+    std::vector<Vec3> queries = random_points(400, seed + 10);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    for (int i = 0; i < 200; ++i) queries.push_back({u(rng), u(rng), u(rng)});
+    const std::vector<std::uint32_t> found = detail::probe_nearest_vertices(pts, queries, *oracle);
+    ASSERT_EQ(found.size(), queries.size());
+    for (std::size_t q = 0; q < queries.size(); ++q) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const Vec3& p : pts) best = std::min(best, squared_distance(p, queries[q]));
+      ASSERT_LT(found[q], pts.size());
+      EXPECT_EQ(squared_distance(pts[found[q]], queries[q]), best)
+          << "seed " << seed << ", query " << q;
+    }
   }
 }
 
