@@ -50,6 +50,7 @@ set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 add_library(rdmesh_core STATIC
   src/circumcenter.cpp
   src/page_arena.cpp
+  src/surface_grid.cpp
   src/geometry.cpp
   src/topology.cpp
   src/prepare_input.cpp

@@ -39,7 +39,9 @@
 //    queries as rdmesh made (stats.oracle_queries) on segments like the dual edges of
 //    restricted facets: for each output facet in turn, the segment through its
 //    circumcentre along its normal, of half-length its circumradius. Timed in the same
-//    child, after meshing; the Embree BVH build is not part of the floor.
+//    child, after meshing; the Embree BVH build is not part of the floor. The segments
+//    rdmesh's voxel grid showed to miss S (stats.oracle_queries_skipped) are not queries
+//    and not in the floor.
 //
 // --scale: rdmesh alone (1 thread) on an implicit torus at sizes giving about 10k, 100k and
 // 1M output vertices, with time and peak memory per output vertex, and fits of the times
@@ -205,6 +207,7 @@ void put_rdmesh_result(json& j, const Result& r, double eps) {
   j["max_center_distance"] = r.quality.max_center_distance;
   j["insertions"] = r.stats.insertions;
   j["oracle_queries"] = r.stats.oracle_queries;
+  j["oracle_queries_skipped"] = r.stats.oracle_queries_skipped;
   j["refinement_s"] = r.timings.refinement_s;
   j["initial_sample_s"] = r.timings.initial_sample_s;
   j["extraction_s"] = r.timings.extraction_s;

@@ -47,6 +47,7 @@
 #include "pass_helper.h"
 #include "threads.h"
 #include "refine_probe.h"
+#include "surface_grid.h"
 
 namespace rdmesh {
 namespace {
@@ -248,6 +249,7 @@ struct DualResult {
   Vec3 normal;         // surface normal at `center`
   std::size_t hits = 0;
   bool queried = false;  // the dual met the box and the oracle was asked
+  bool skipped = false;  // the dual met the box, and the voxel grid showed it misses S
   bool even = false;     // it met S an even number of times (not restricted by parity)
 };
 
@@ -509,6 +511,10 @@ class Refiner {
                               kProtectionRatio);
       protection_ = &*own_protection_;
     }
+    if (const TriangleMesh* mesh = oracle.triangle_mesh()) {
+      own_grid_.emplace(*mesh, kGridCell * criteria.facet_size);
+      grid_ = &*own_grid_;
+    }
   }
 
   Result extract();
@@ -554,6 +560,7 @@ class Refiner {
     region_ = region;
     start_ = parent.start_;
     protection_ = parent.protection_;
+    grid_ = parent.grid_;
   }
 
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
@@ -719,6 +726,7 @@ class Refiner {
     prepare_dual(c, i);
     const DualResult r = examine_prepared(c, i, f, hits_);
     stats_.oracle_queries += r.queried;
+    stats_.oracle_queries_skipped += r.skipped;
     return r;
   }
 
@@ -728,6 +736,10 @@ class Refiner {
     DualResult r;
     Segment3 seg;
     if (!dual_segment(c, i, f, seg)) return r;
+    if (grid_ && grid_->misses(seg)) {  // no triangle near: the oracle would say so
+      r.skipped = true;
+      return r;
+    }
     oracle_.all_hits(seg, hits);
     r.queried = true;
     if (hits.empty()) return r;
@@ -800,9 +812,11 @@ class Refiner {
     double sq_radius = -1.0;  // the surface Delaunay ball's; < 0 when not restricted
     Badness badness;
     bool queried = false;
+    bool skipped = false;
   };
   static Examined examined(const FacetFrame& f, const DualResult& d, const Badness& b) {
-    return {f.v, f.ids, d.restricted ? d.sq_radius : (d.even ? kEvenCrossings : -1.0), b, d.queried};
+    return {f.v, f.ids, d.restricted ? d.sq_radius : (d.even ? kEvenCrossings : -1.0), b,
+            d.queried, d.skipped};
   }
 
   // Stores what the dual of facet (c, i) meets and queues the facet when it is bad.
@@ -955,6 +969,7 @@ class Refiner {
     });
     for (std::size_t k = 0; k < work_.size(); ++k) {
       stats_.oracle_queries += results_[k].queried;
+      stats_.oracle_queries_skipped += results_[k].skipped;
       record(work_[k].first, work_[k].second, results_[k]);
     }
   }
@@ -1620,6 +1635,7 @@ class Refiner {
     stats_.manifold_repairs_abandoned += s.manifold_repairs_abandoned;
     stats_.shadow_repairs += s.shadow_repairs;
     stats_.oracle_queries += s.oracle_queries;
+    stats_.oracle_queries_skipped += s.oracle_queries_skipped;
   }
 
   // Progress and cancellation, about every 0.1 s. False when cancelled.
@@ -2249,6 +2265,15 @@ class Refiner {
   // parent's in a part of a split (read only there: a part never splits a crease).
   std::optional<CreaseProtection> own_protection_;
   const CreaseProtection* protection_ = nullptr;
+  // Voxels of S's triangles, when the oracle has them (SurfaceOracle::triangle_mesh): most
+  // duals that miss S are shown to by it without a query. A part of a split reads its
+  // parent's.
+  std::optional<SurfaceGrid> own_grid_;
+  const SurfaceGrid* grid_ = nullptr;
+  // Voxel side, times ε: at 1ε the test cost as much as the misses it saved on sphere966
+  // (+4 % wall, bits of a larger grid out of cache), at 4ε knot1 and pinion kept 10–40 % more
+  // queries than at 2ε.
+  static constexpr double kGridCell = 2.0;
   bool split_instead_ = false;   // the last insert() split a crease instead
   Box3 clip_box_;
   Box3 clip_core_;  // clip_box_ shrunk by a millionth of the diagonal (dual_segment)
@@ -2416,7 +2441,8 @@ Snapshot Refiner::snapshot() {
     e.cell = c;
     e.index = i;
   });
-  std::vector<char> outcome(facets.size());  // bit 0: queried; bit 1: no longer restricted
+  // bit 0: queried; bit 1: no longer restricted; bit 2: skipped (SurfaceGrid)
+  std::vector<char> outcome(facets.size());
   // Every restricted facet was examined during refinement, so its cells' circumcentres are
   // cached; any that are not are computed here, on one thread (they are written).
   in_parallel(facets.size(), 1024, [&](std::size_t k) {
@@ -2436,7 +2462,8 @@ Snapshot Refiner::snapshot() {
     ExtractedFacet& e = facets[k];
     const FacetFrame f = frame(e.cell, e.index);
     const DualResult d = examine_prepared(e.cell, e.index, f, hits);
-    outcome[k] = static_cast<char>((d.queried ? 1 : 0) | (d.restricted ? 0 : 2));
+    outcome[k] =
+        static_cast<char>((d.queried ? 1 : 0) | (d.restricted ? 0 : 2) | (d.skipped ? 4 : 0));
     if (!d.restricted) return;
     raise(max_sq_radius, d.sq_radius);
     raise(max_center_distance, distance(d.center, f.circumcenter));
@@ -2449,6 +2476,7 @@ Snapshot Refiner::snapshot() {
   });
   for (std::size_t k = 0; k < facets.size(); ++k) {
     stats_.oracle_queries += outcome[k] & 1;
+    stats_.oracle_queries_skipped += (outcome[k] & 4) != 0;
     if (outcome[k] & 2) {
       const FacetFrame f = frame(facets[k].cell, facets[k].index);
       std::ostringstream msg;

@@ -27,6 +27,7 @@ add_executable(rdmesh_unit_tests
   fuzz/fuzz_targets.cpp
   unit/test_export.cpp
   unit/test_page_arena.cpp
+  unit/test_surface_grid.cpp
   unit/test_crease_protection.cpp
 )
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib rdmesh_oracle_common

@@ -121,6 +121,9 @@ struct RefinementStats {
   /// there, at that scale.
   std::size_t protected_points_inserted = 0;
   std::size_t oracle_queries = 0;
+  /// Dual segments not asked of the oracle because a voxel grid of S's triangles showed
+  /// that they miss S (mesh oracles only, SurfaceOracle::triangle_mesh).
+  std::size_t oracle_queries_skipped = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;
 };

@@ -272,6 +272,69 @@ TEST(MeshRealOrientation, TurnedTrianglesChangeNothing) {
   EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
 }
 
+// The same oracle without its triangles (triangle_mesh() is null): the refiner has no voxel
+// grid then, and asks the oracle about every dual segment.
+class WithoutTriangles final : public SurfaceOracle {
+ public:
+  explicit WithoutTriangles(const SurfaceOracle& o) : o_(o) {}
+  Box3 bounding_box() const override { return o_.bounding_box(); }
+  std::optional<SurfaceHit> first_hit(const Segment3& s) const override { return o_.first_hit(s); }
+  std::optional<SurfaceHit> first_hit(const Ray3& r) const override { return o_.first_hit(r); }
+  void all_hits(const Segment3& s, std::vector<SurfaceHit>& hits) const override {
+    o_.all_hits(s, hits);
+  }
+  void all_crossings(const Segment3& s, std::vector<SurfaceHit>& hits,
+                     std::vector<char>& on_edge) const override {
+    o_.all_crossings(s, hits, on_edge);
+  }
+  ClosestPoint closest_point(const Vec3& p) const override { return o_.closest_point(p); }
+  std::vector<Vec3> initial_points(std::size_t n, std::uint64_t seed) const override {
+    return o_.initial_points(n, seed);
+  }
+  std::vector<Vec3> surface_samples(double spacing) const override {
+    return o_.surface_samples(spacing);
+  }
+  std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double r) const override {
+    return o_.nearest_sharp_crease_point(p, r);
+  }
+  std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
+    return o_.mirror_across_sharp_crease(p, scale);
+  }
+  std::vector<std::vector<Vec3>> protected_creases() const override {
+    return o_.protected_creases();
+  }
+  double area() const override { return o_.area(); }
+  std::optional<SurfaceTopology> topology() const override { return o_.topology(); }
+  std::string description() const override { return o_.description(); }
+
+ private:
+  const SurfaceOracle& o_;
+};
+
+// The voxel grid of the input's triangles (src/surface_grid.h) only spares the oracle
+// questions whose answer is "no hit": the output is the same without it, and the questions
+// it spared plus those asked are the questions asked without it.
+TEST(MeshRealGrid, SkipsOnlyQueriesThatMissAndChangesNothing) {
+  for (const char* name : {"pinion.off", "knot1.off"}) {
+    const auto oracle = make_embree_oracle(test::load_shared_mesh(name));
+    Criteria c;
+    c.facet_size = 0.01 * oracle->bounding_box().diagonal();
+    c.facet_distance = 0.001 * oracle->bounding_box().diagonal();
+    Options o;
+    o.threads = 1;
+    const Result with = mesh_surface(*oracle, c, o);
+    const Result without = mesh_surface(WithoutTriangles(*oracle), c, o);
+    ASSERT_EQ(with.status, Status::Converged) << name << ": " << with.reason;
+    EXPECT_GT(with.stats.oracle_queries_skipped, with.stats.oracle_queries / 4) << name;
+    EXPECT_EQ(without.stats.oracle_queries_skipped, 0u) << name;
+    EXPECT_EQ(with.stats.oracle_queries + with.stats.oracle_queries_skipped,
+              without.stats.oracle_queries) << name;
+    EXPECT_EQ(with.stats.insertions, without.stats.insertions) << name;
+    EXPECT_EQ(with.mesh.vertices, without.mesh.vertices) << name;
+    EXPECT_EQ(with.mesh.triangles, without.mesh.triangles) << name;
+  }
+}
+
 // The refinement classifies vertices for the manifold and coverage checks, and examines the
 // new facets of large batches of insertions (the coverage and topology repairs), on several
 // threads. femur at 1% goes through every repair (manifold, mirror across a sharp crease,
