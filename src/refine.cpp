@@ -2270,10 +2270,9 @@ class Refiner {
   // parent's.
   std::optional<SurfaceGrid> own_grid_;
   const SurfaceGrid* grid_ = nullptr;
-  // Voxel side, times ε: at 1ε the test cost as much as the misses it saved on sphere966
-  // (+4 % wall, bits of a larger grid out of cache), at 4ε knot1 and pinion kept 10–40 % more
-  // queries than at 2ε.
-  static constexpr double kGridCell = 2.0;
+  // Voxel side, times ε: at 2ε the single bit test of SurfaceGrid::misses proves a quarter
+  // fewer misses on pinion (0.80M queries left at 0.5 % against 0.64M).
+  static constexpr double kGridCell = 1.0;
   bool split_instead_ = false;   // the last insert() split a crease instead
   Box3 clip_box_;
   Box3 clip_core_;  // clip_box_ shrunk by a millionth of the diagonal (dual_segment)

@@ -27,31 +27,57 @@ SurfaceGrid::SurfaceGrid(const TriangleMesh& mesh, double cell) {
     for (int k = 0; k < 3; ++k) {
       const double n = std::floor((&extent.x)[k] * inverse_h_) + 2.0;
       n_[k] = static_cast<std::int64_t>(std::min(n, 1e9));
-      voxels *= n;
+      voxels *= k < 2 ? n : 64.0 * std::ceil(n / 64.0);  // rows padded to whole words
     }
     if (voxels <= static_cast<double>(kMaxVoxels)) break;
     h_ *= 1.01 * std::cbrt(voxels / static_cast<double>(kMaxVoxels));
   }
-  const auto level_of = [](const std::int64_t n[3]) {
-    Level l{{n[0], n[1], n[2]}, {}};
-    l.bits.assign((static_cast<std::uint64_t>(n[0] * n[1] * n[2]) + 63) / 64, 0);
-    return l;
-  };
-  levels_.push_back(level_of(n_));
+  levels_.emplace_back(n_[0], n_[1], n_[2]);
   for (const auto& t : mesh.triangles)
     mark_triangle(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]], 0);
-  // Coarser levels up to one that is a single voxel.
+  // Coarser levels up to one that is a single voxel, from the marked voxels of the last.
   while (levels_.back().n[0] > 1 || levels_.back().n[1] > 1 || levels_.back().n[2] > 1) {
     const Level& fine = levels_.back();
-    const std::int64_t n[3] = {(fine.n[0] + 1) / 2, (fine.n[1] + 1) / 2, (fine.n[2] + 1) / 2};
-    Level coarse = level_of(n);
+    Level coarse((fine.n[0] + 1) / 2, (fine.n[1] + 1) / 2, (fine.n[2] + 1) / 2);
     for (std::int64_t x = 0; x < fine.n[0]; ++x)
-      for (std::int64_t y = 0; y < fine.n[1]; ++y)
-        for (std::int64_t z = 0; z < fine.n[2]; ++z)
-          if (fine.marked(x, y, z)) coarse.mark(x >> 1, y >> 1, z >> 1);
+      for (std::int64_t y = 0; y < fine.n[1]; ++y) {
+        const std::uint64_t* row = fine.bits.data() + (x * fine.n[1] + y) * fine.row_words;
+        for (std::int64_t w = 0; w < fine.row_words; ++w)
+          for (std::uint64_t bits = row[w]; bits != 0; bits &= bits - 1) {
+            const std::int64_t z = 64 * w + __builtin_ctzll(bits);
+            coarse.mark(x >> 1, y >> 1, z >> 1);
+          }
+      }
     levels_.push_back(std::move(coarse));
   }
+  // Then each level's voxel (x, y, z) stands for the 2×2×2 voxels from it up, one axis at a
+  // time, in place: along z a row shifted by one bit, along y and x the next row (read
+  // before it is itself widened).
+  for (Level& l : levels_) {
+    for (std::int64_t x = 0; x < l.n[0]; ++x)
+      for (std::int64_t y = 0; y < l.n[1]; ++y) {
+        std::uint64_t* row = l.row(x, y);
+        for (std::int64_t w = 0; w < l.row_words; ++w)
+          row[w] |= row[w] >> 1 | (w + 1 < l.row_words ? row[w + 1] << 63 : 0);
+      }
+    for (std::int64_t x = 0; x < l.n[0]; ++x)
+      for (std::int64_t y = 0; y + 1 < l.n[1]; ++y) {
+        std::uint64_t* row = l.row(x, y);
+        const std::uint64_t* next = l.row(x, y + 1);
+        for (std::int64_t w = 0; w < l.row_words; ++w) row[w] |= next[w];
+      }
+    for (std::int64_t x = 0; x + 1 < l.n[0]; ++x)
+      for (std::int64_t y = 0; y < l.n[1]; ++y) {
+        std::uint64_t* row = l.row(x, y);
+        const std::uint64_t* next = l.row(x + 1, y);
+        for (std::int64_t w = 0; w < l.row_words; ++w) row[w] |= next[w];
+      }
+  }
 }
+
+SurfaceGrid::Level::Level(std::int64_t nx, std::int64_t ny, std::int64_t nz)
+    : n{nx, ny, nz}, row_words((nz + 63) / 64),
+      bits(static_cast<std::size_t>(nx * ny * ((nz + 63) / 64)), 0) {}
 
 std::int64_t SurfaceGrid::index(double x, int k) const {
   const double d = (x - (&origin_.x)[k]) * inverse_h_;
@@ -68,8 +94,15 @@ void SurfaceGrid::mark_box(const Vec3& lo, const Vec3& hi) {
   }
   Level& l = levels_.front();
   for (std::int64_t x = a[0]; x <= b[0]; ++x)
-    for (std::int64_t y = a[1]; y <= b[1]; ++y)
-      for (std::int64_t z = a[2]; z <= b[2]; ++z) l.mark(x, y, z);
+    for (std::int64_t y = a[1]; y <= b[1]; ++y) {
+      std::uint64_t* row = l.row(x, y);
+      if (a[2] >> 6 == b[2] >> 6) {  // the run within one word: one mask
+        const int lo = static_cast<int>(a[2] & 63), hi = static_cast<int>(b[2] & 63);
+        row[a[2] >> 6] |= (~std::uint64_t{0} >> (63 - hi)) & (~std::uint64_t{0} << lo);
+      } else {
+        for (std::int64_t z = a[2]; z <= b[2]; ++z) row[z >> 6] |= std::uint64_t{1} << (z & 63);
+      }
+    }
 }
 
 void SurfaceGrid::mark_triangle(const Vec3& a, const Vec3& b, const Vec3& c, int depth) {
@@ -78,17 +111,30 @@ void SurfaceGrid::mark_triangle(const Vec3& a, const Vec3& b, const Vec3& c, int
   box.extend(b);
   box.extend(c);
   const Vec3 extent = box.max - box.min;
-  // Pieces one voxel wide mark at most 2×2×2 voxels; 24 halvings reach that from any
-  // triangle the grid can hold.
-  if (depth >= 24 || (extent.x <= h_ && extent.y <= h_ && extent.z <= h_)) {
+  // Pieces two voxels wide mark at most 3×3×3 voxels (one voxel wide: four times as many
+  // pieces for 1–3 % fewer proven misses). Each cut halves the longest edge, so a long thin
+  // triangle is cut along its length only; 64 cuts reach that from any triangle the grid
+  // can hold.
+  const double piece = kPiece * h_;
+  if (depth >= 64 || (extent.x <= piece && extent.y <= piece && extent.z <= piece)) {
     mark_box(box.min, box.max);
     return;
   }
-  const Vec3 ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
-  mark_triangle(a, ab, ca, depth + 1);
-  mark_triangle(ab, b, bc, depth + 1);
-  mark_triangle(ca, bc, c, depth + 1);
-  mark_triangle(ab, bc, ca, depth + 1);
+  const double ab = squared_distance(a, b), bc = squared_distance(b, c),
+               ca = squared_distance(c, a);
+  if (ab >= bc && ab >= ca) {
+    const Vec3 m = 0.5 * (a + b);
+    mark_triangle(a, m, c, depth + 1);
+    mark_triangle(m, b, c, depth + 1);
+  } else if (bc >= ca) {
+    const Vec3 m = 0.5 * (b + c);
+    mark_triangle(a, b, m, depth + 1);
+    mark_triangle(a, m, c, depth + 1);
+  } else {
+    const Vec3 m = 0.5 * (c + a);
+    mark_triangle(a, b, m, depth + 1);
+    mark_triangle(m, b, c, depth + 1);
+  }
 }
 
 bool SurfaceGrid::misses(const Segment3& segment) const {
@@ -107,23 +153,14 @@ bool SurfaceGrid::misses(const Segment3& segment) const {
     a[k] = std::max<std::int64_t>(a[k], 0);
     b[k] = std::min<std::int64_t>(b[k], n_[k] - 1);
   }
-  // The finest level on which the box spans at most two voxels per axis.
+  // The finest level on which the box spans at most two voxels per axis: there it lies in
+  // the 2×2×2 voxels from its lowest one, which that voxel's bit stands for.
   std::size_t level = 0;
-  const auto span = [&](std::size_t l) {
-    return std::max({(b[0] >> l) - (a[0] >> l), (b[1] >> l) - (a[1] >> l),
-                     (b[2] >> l) - (a[2] >> l)});
-  };
-  while (span(level) > 1 && level + 1 < levels_.size()) ++level;
-  const Level& l = levels_[level];
-  for (int k = 0; k < 3; ++k) {
-    a[k] >>= level;
-    b[k] >>= level;
-  }
-  for (std::int64_t x = a[0]; x <= b[0]; ++x)
-    for (std::int64_t y = a[1]; y <= b[1]; ++y)
-      for (std::int64_t z = a[2]; z <= b[2]; ++z)
-        if (l.marked(x, y, z)) return false;
-  return true;
+  while (level + 1 < levels_.size() &&
+         std::max({(b[0] >> level) - (a[0] >> level), (b[1] >> level) - (a[1] >> level),
+                   (b[2] >> level) - (a[2] >> level)}) > 1)
+    ++level;
+  return !levels_[level].marked(a[0] >> level, a[1] >> level, a[2] >> level);
 }
 
 }  // namespace rdmesh
