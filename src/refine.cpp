@@ -2130,24 +2130,30 @@ class Refiner {
     return true;
   }
 
-  // The finite neighbours of each vertex and the restricted facets around it (as
-  // triangles), listed the first time a sample needs them: consecutive samples share their
-  // nearest vertex (about nine samples per vertex at the coverage spacing), and the
-  // triangulation does not change while the samples are looked at.
+  // The finite neighbours of each vertex and the restricted facets around it (their
+  // vertices' ids, ascending), listed the first time a sample needs them: consecutive
+  // samples share their nearest vertex (about nine samples per vertex at the coverage
+  // spacing), and the triangulation does not change while the samples are looked at.
+  // (The facets as coordinates: 5 MB more at the peak of femur at 1%, for 8% of its run.)
   struct Neighbourhoods {
-    explicit Neighbourhoods(std::size_t vertices)
-        : listed(vertices, 0), neighbours(vertices), triangles(vertices) {}
+    explicit Neighbourhoods(std::size_t vertices) : first(vertices), listed(vertices, 0) {}
+    struct Runs {
+      std::uint32_t neighbours = 0, facets = 0;  // where the vertex's runs start
+      std::uint32_t neighbour_count = 0, facet_count = 0;
+    };
+    std::vector<Runs> first;  // by vertex id
     std::vector<char> listed;
-    std::vector<std::vector<std::uint32_t>> neighbours;  // by vertex id
-    std::vector<std::vector<std::array<Vec3, 3>>> triangles;
+    std::vector<std::uint32_t> neighbours;
+    std::vector<std::array<std::uint32_t, 3>> facets;
   };
 
   void list_neighbourhood(std::uint32_t id, Neighbourhoods& around) {
     if (around.listed[id]) return;
     around.listed[id] = 1;
+    Neighbourhoods::Runs& runs = around.first[id];
+    runs.neighbours = static_cast<std::uint32_t>(around.neighbours.size());
+    runs.facets = static_cast<std::uint32_t>(around.facets.size());
     const Vertex_handle v = by_id_[id];
-    std::vector<std::uint32_t>& neighbours = around.neighbours[id];
-    std::vector<std::array<Vec3, 3>>& triangles = around.triangles[id];
     cells_.clear();
     dt_.incident_cells(v, std::back_inserter(cells_));
     for (const Cell_handle c : cells_) {
@@ -2155,14 +2161,20 @@ class Refiner {
       for (int i = 0; i < 4; ++i) {
         if (i == iv) continue;
         const Vertex_handle w = c->vertex(i);
+        const auto mine = around.neighbours.begin() + runs.neighbours;
         if (!dt_.is_infinite(w) &&
-            std::find(neighbours.begin(), neighbours.end(), w->info().id) == neighbours.end())
-          neighbours.push_back(w->info().id);
+            std::find(mine, around.neighbours.end(), w->info().id) == around.neighbours.end())
+          around.neighbours.push_back(w->info().id);
         if (c->ball_sq_radius[i] < 0.0 || !owns_facet(c, i)) continue;  // each facet once
-        const FacetFrame f = frame(c, i);  // vertices in id order: reproducible rounding
-        triangles.push_back({f.p[0], f.p[1], f.p[2]});
+        std::array<std::uint32_t, 3> ids;
+        for (int j = 0, k = 0; j < 4; ++j)
+          if (j != i) ids[k++] = c->vertex(j)->info().id;
+        std::sort(ids.begin(), ids.end());  // frame's order: reproducible rounding
+        around.facets.push_back(ids);
       }
     }
+    runs.neighbour_count = static_cast<std::uint32_t>(around.neighbours.size() - runs.neighbours);
+    runs.facet_count = static_cast<std::uint32_t>(around.facets.size() - runs.facets);
   }
 
   // The vertex nearest to p, by a walk from `start` to ever nearer neighbours: in a Delaunay
@@ -2173,7 +2185,9 @@ class Refiner {
     for (bool moved = true; moved;) {
       moved = false;
       list_neighbourhood(v, around);
-      for (const std::uint32_t w : around.neighbours[v]) {
+      const Neighbourhoods::Runs runs = around.first[v];
+      for (std::uint32_t k = 0; k < runs.neighbour_count; ++k) {
+        const std::uint32_t w = around.neighbours[runs.neighbours + k];
         const double d = squared_distance(p, to_vec(by_id_[w]->point()));
         if (d < best) {
           best = d;
@@ -2189,9 +2203,14 @@ class Refiner {
   // has none).
   double distance_to_facets_around(const Vec3& p, std::uint32_t id, Neighbourhoods& around) {
     list_neighbourhood(id, around);
-    double best = squared_distance(p, to_vec(by_id_[id]->point()));
-    for (const std::array<Vec3, 3>& t : around.triangles[id])
-      best = std::min(best, squared_distance(p, closest_point_on_triangle(p, t[0], t[1], t[2])));
+    const Neighbourhoods::Runs runs = around.first[id];
+    const auto at = [&](std::uint32_t vertex) { return to_vec(by_id_[vertex]->point()); };
+    double best = squared_distance(p, at(id));
+    for (std::uint32_t k = 0; k < runs.facet_count; ++k) {
+      const std::array<std::uint32_t, 3>& t = around.facets[runs.facets + k];
+      const Vec3 q = closest_point_on_triangle(p, at(t[0]), at(t[1]), at(t[2]));
+      best = std::min(best, squared_distance(p, q));
+    }
     return std::sqrt(best);
   }
 
