@@ -2134,7 +2134,7 @@ class Refiner {
   // vertices' ids, ascending), listed the first time a sample needs them: consecutive
   // samples share their nearest vertex (about nine samples per vertex at the coverage
   // spacing), and the triangulation does not change while the samples are looked at.
-  // (The facets as coordinates: 5 MB more at the peak of femur at 1%, for 8% of its run.)
+  // (The facets held as coordinates were no faster and 3.7 MB more at femur 1%'s peak.)
   struct Neighbourhoods {
     explicit Neighbourhoods(std::size_t vertices) : first(vertices), listed(vertices, 0) {}
     struct Runs {
