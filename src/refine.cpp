@@ -2154,25 +2154,22 @@ class Refiner {
     runs.neighbours = static_cast<std::uint32_t>(around.neighbours.size());
     runs.facets = static_cast<std::uint32_t>(around.facets.size());
     const Vertex_handle v = by_id_[id];
-    cells_.clear();
-    dt_.incident_cells(v, std::back_inserter(cells_));
-    for (const Cell_handle c : cells_) {
-      const int iv = c->index(v);
+    for_each_restricted_facet_around(v, cells_, false, [&](Cell_handle c, int i, int) {
+      std::array<std::uint32_t, 3> ids;
+      for (int j = 0, k = 0; j < 4; ++j)
+        if (j != i) ids[k++] = c->vertex(j)->info().id;
+      std::sort(ids.begin(), ids.end());  // frame's order: reproducible rounding
+      around.facets.push_back(ids);
+    });
+    // The cells around v, which that call listed in cells_.
+    for (const Cell_handle c : cells_)
       for (int i = 0; i < 4; ++i) {
-        if (i == iv) continue;
         const Vertex_handle w = c->vertex(i);
         const auto mine = around.neighbours.begin() + runs.neighbours;
-        if (!dt_.is_infinite(w) &&
+        if (w != v && !dt_.is_infinite(w) &&
             std::find(mine, around.neighbours.end(), w->info().id) == around.neighbours.end())
           around.neighbours.push_back(w->info().id);
-        if (c->ball_sq_radius[i] < 0.0 || !owns_facet(c, i)) continue;  // each facet once
-        std::array<std::uint32_t, 3> ids;
-        for (int j = 0, k = 0; j < 4; ++j)
-          if (j != i) ids[k++] = c->vertex(j)->info().id;
-        std::sort(ids.begin(), ids.end());  // frame's order: reproducible rounding
-        around.facets.push_back(ids);
       }
-    }
     runs.neighbour_count = static_cast<std::uint32_t>(around.neighbours.size() - runs.neighbours);
     runs.facet_count = static_cast<std::uint32_t>(around.facets.size() - runs.facets);
   }
