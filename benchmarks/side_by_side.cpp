@@ -208,6 +208,7 @@ void put_rdmesh_result(json& j, const Result& r, double eps) {
   j["insertions"] = r.stats.insertions;
   j["oracle_queries"] = r.stats.oracle_queries;
   j["oracle_queries_skipped"] = r.stats.oracle_queries_skipped;
+  j["oracle_queries_spared"] = r.stats.oracle_queries_spared;
   j["refinement_s"] = r.timings.refinement_s;
   j["initial_sample_s"] = r.timings.initial_sample_s;
   j["extraction_s"] = r.timings.extraction_s;

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <mutex>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -102,6 +103,11 @@ class RefinementCell : public Cb {
   // Refiner::kMixed (see Refiner::owned); meaningless outside a split.
   std::uint8_t region;
   bool circumcenter_valid;
+  // Per facet i, set with its ball (Refiner::store): bit 4 + i, the dual met S once (and the
+  // facet is well-conditioned), at a point on the positive side of the facet's axis
+  // (FacetFrame::axis) when bit i is set (see Refiner::kept_ball). Changed by atomic
+  // read-modify-writes: during a split both parts may write other facets of a mixed cell.
+  std::uint8_t crossing_bits;
   // A bound on the distance from circumcenter_cache to the exact circumcentre (a posteriori,
   // see Refiner::circumcenter, rounded up to a float: it fits beside the flag); it lets the
   // conflict test decide most cells without the exact predicate.
@@ -115,6 +121,7 @@ class RefinementCell : public Cb {
     ball_sq_radius.fill(-1.0);
     region = 0;
     circumcenter_valid = false;
+    crossing_bits = 0;
     // Unique, not ordered: each thread draws numbers from its own block (cells are made on
     // two threads at once during a split, and one shared counter would be a cache line
     // passed between the cores at every cell).
@@ -190,6 +197,8 @@ static_assert(std::is_base_of_v<PageArenaAllocator<Tds::Cell>, Tds::Cell_range::
                   std::is_base_of_v<PageArenaAllocator<Tds::Vertex>,
                                     Tds::Vertex_range::allocator_type>,
               "cells and vertices come from the page arena");
+// The crossing bits fill a byte that was padding: a cell is no larger than before them.
+static_assert(sizeof(Tds::Cell) <= 136, "a refinement cell fits in 136 bytes");
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Vertex_handle = Delaunay::Vertex_handle;
 using Cell_handle = Delaunay::Cell_handle;
@@ -527,6 +536,9 @@ class Refiner {
   // For tests: nearest_vertex's walk from each query to the next (probe_nearest_vertices).
   std::vector<std::uint32_t> probe_nearest_vertices(const std::vector<Vec3>& points,
                                                     const std::vector<Vec3>& queries);
+  // For tests: run() with every decision of kept_ball checked by the oracle
+  // (probe_kept_balls).
+  detail::KeptBallCheck probe_kept_balls();
 
   void run() {
     start_ = std::chrono::steady_clock::now();
@@ -561,6 +573,7 @@ class Refiner {
     start_ = parent.start_;
     protection_ = parent.protection_;
     grid_ = parent.grid_;
+    kept_check_ = parent.kept_check_;
   }
 
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
@@ -665,27 +678,7 @@ class Refiner {
       return true;
     }
     double lo, hi;
-    if (!c_inf && !n_inf) {
-      const double s1 = dot(cached_circumcenter(c) - f.circumcenter, f.axis);
-      const double s2 = dot(cached_circumcenter(n) - f.circumcenter, f.axis);
-      lo = std::min(s1, s2);
-      hi = std::max(s1, s2);
-    } else {
-      const Cell_handle fin = c_inf ? n : c;
-      const int j = c_inf ? n->index(c) : i;
-      const double s0 = dot(cached_circumcenter(fin) - f.circumcenter, f.axis);
-      // The Voronoi ray leaves the finite cell's circumcentre away from its fourth vertex;
-      // which side that is, is decided exactly.
-      const CGAL::Orientation side = CGAL::orientation(f.v[0]->point(), f.v[1]->point(),
-                                                       f.v[2]->point(), fin->vertex(j)->point());
-      if (side == CGAL::POSITIVE) {
-        lo = -kInfinity;
-        hi = s0;
-      } else {
-        lo = s0;
-        hi = kInfinity;
-      }
-    }
+    dual_range(c, i, f, lo, hi);
     // Most duals lie well inside the box, where clipping changes neither end: both ends
     // inside the box shrunk by a margin far above the rounding of clip_line's quotients
     // (a millionth of the diagonal against ~1e-16 of it) skip its six divisions with the
@@ -702,6 +695,36 @@ class Refiner {
     if (!(lo <= hi)) return false;
     seg = {f.circumcenter + lo * f.axis, f.circumcenter + hi * f.axis};
     return true;
+  }
+
+  // The dual of a well-conditioned facet (c, i) as the range [lo, hi] of s on the line
+  // circumcenter + s·axis, before clipping (infinite for a Voronoi ray); circumcentres
+  // cached as for dual_segment.
+  void dual_range(Cell_handle c, int i, const FacetFrame& f, double& lo, double& hi) const {
+    const Cell_handle n = c->neighbor(i);
+    const bool c_inf = dt_.is_infinite(c);
+    const bool n_inf = dt_.is_infinite(n);
+    if (!c_inf && !n_inf) {
+      const double s1 = dot(cached_circumcenter(c) - f.circumcenter, f.axis);
+      const double s2 = dot(cached_circumcenter(n) - f.circumcenter, f.axis);
+      lo = std::min(s1, s2);
+      hi = std::max(s1, s2);
+      return;
+    }
+    const Cell_handle fin = c_inf ? n : c;
+    const int j = c_inf ? n->index(c) : i;
+    const double s0 = dot(cached_circumcenter(fin) - f.circumcenter, f.axis);
+    // The Voronoi ray leaves the finite cell's circumcentre away from its fourth vertex;
+    // which side that is, is decided exactly.
+    const CGAL::Orientation side = CGAL::orientation(f.v[0]->point(), f.v[1]->point(),
+                                                     f.v[2]->point(), fin->vertex(j)->point());
+    if (side == CGAL::POSITIVE) {
+      lo = -kInfinity;
+      hi = s0;
+    } else {
+      lo = s0;
+      hi = kInfinity;
+    }
   }
 
   // Whether p lies in clip_core_ (the clip box shrunk on every side); false for a point with
@@ -789,22 +812,6 @@ class Refiner {
 
   // --- the triangulation ---------------------------------------------------------------
 
-  void store(Cell_handle c, int i, double sq_radius) {
-    c->ball_sq_radius[i] = sq_radius;
-    const Cell_handle n = c->neighbor(i);
-    n->ball_sq_radius[n->index(c)] = sq_radius;
-  }
-
-  void examine_and_queue(Cell_handle c, int i) {
-    if (dt_.is_infinite(c, i)) {
-      store(c, i, -1.0);
-      return;
-    }
-    const FacetFrame f = frame(c, i);
-    const DualResult d = examine(c, i, f);
-    record(c, i, examined(f, d, badness(d, f)));
-  }
-
   // What record needs of an examined facet (small: a large batch holds one per facet).
   struct Examined {
     std::array<Vertex_handle, 3> v;  // in id order
@@ -813,15 +820,172 @@ class Refiner {
     Badness badness;
     bool queried = false;
     bool skipped = false;
+    std::uint8_t crossing = 0;  // kCrossedOnce, kPositiveSide (see store)
+    bool spared = false;        // decided by kept_ball, on a dual that meets the clip box
   };
+  static constexpr std::uint8_t kCrossedOnce = 1;   // the dual met S once (well-conditioned)
+  static constexpr std::uint8_t kPositiveSide = 2;  // at a point on the axis's positive side
   static Examined examined(const FacetFrame& f, const DualResult& d, const Badness& b) {
-    return {f.v, f.ids, d.restricted ? d.sq_radius : (d.even ? kEvenCrossings : -1.0), b,
-            d.queried, d.skipped};
+    std::uint8_t crossing = 0;
+    if (d.restricted && d.hits == 1 && f.well_conditioned)
+      crossing = static_cast<std::uint8_t>(
+          kCrossedOnce | (dot(d.center - f.circumcenter, f.axis) > 0.0 ? kPositiveSide : 0));
+    return {f.v,       f.ids,     d.restricted ? d.sq_radius : (d.even ? kEvenCrossings : -1.0),
+            b,         d.queried, d.skipped,
+            crossing};
+  }
+
+  // Stores facet (c, i)'s ball in both its cells, with its crossing (kCrossedOnce,
+  // kPositiveSide; see RefinementCell::crossing_bits).
+  void store(Cell_handle c, int i, double sq_radius, std::uint8_t crossing = 0) {
+    c->ball_sq_radius[i] = sq_radius;
+    const Cell_handle n = c->neighbor(i);
+    const int j = n->index(c);
+    n->ball_sq_radius[j] = sq_radius;
+    set_crossing_bits(c, i, crossing);
+    set_crossing_bits(n, j, crossing);
+  }
+
+  static void set_crossing_bits(Cell_handle c, int i, std::uint8_t crossing) {
+    std::atomic_ref<std::uint8_t> bits(c->crossing_bits);
+    const auto mask = static_cast<std::uint8_t>((1u << i) | (1u << (4 + i)));
+    const auto value = static_cast<std::uint8_t>(((crossing & kPositiveSide) ? 1u << i : 0u) |
+                                                 ((crossing & kCrossedOnce) ? 1u << (4 + i) : 0u));
+    if ((bits.load(std::memory_order_relaxed) & mask) == value) return;
+    bits.fetch_and(static_cast<std::uint8_t>(~mask), std::memory_order_relaxed);
+    bits.fetch_or(value, std::memory_order_relaxed);
+  }
+
+  void examine_and_queue(Cell_handle c, int i) {
+    if (dt_.is_infinite(c, i)) {
+      store(c, i, -1.0);
+      return;
+    }
+    prepare_dual(c, i);
+    if (const DualMiss miss = grid_misses_dual(c, i); miss != DualMiss::Unknown) {
+      stats_.oracle_queries_skipped += miss == DualMiss::ByGrid;
+      record(c, i, Examined());
+      return;
+    }
+    const FacetFrame f = frame(c, i);
+    Examined kept;
+    if (kept_ball(c, i, f, kept)) {
+      stats_.oracle_queries_spared += kept.spared;
+      if (kept_check_) check_kept(c, i, f, kept);
+      record(c, i, kept);
+      return;
+    }
+    const DualResult d = examine(c, i, f);
+    record(c, i, examined(f, d, badness(d, f)));
+  }
+
+  // Whether the voxel grid shows that the dual of facet (c, i), between two finite cells,
+  // misses S, before its frame is made (the frame reads the facet's three vertices, a cache
+  // miss each, and most new facets are far from S): the exact dual joins the exact
+  // circumcentres, each within its cell's error bound of the cached one, so it lies in the
+  // box of the cached ones padded by both bounds. (dual_segment's segment lies on the axis
+  // computed from the facet, which differs from the exact dual only by rounding, where the
+  // facet is all but degenerate.) OutsideBox: the segment between the cached circumcentres
+  // misses the clip box, where dual_segment finds no dual either (then no query is
+  // skipped: RefinementStats counts the duals the grid answers that the oracle would have
+  // been asked about). Circumcentres cached; safe on several threads.
+  enum class DualMiss { Unknown, ByGrid, OutsideBox };
+  DualMiss grid_misses_dual(Cell_handle c, int i) const {
+    if (!grid_) return DualMiss::Unknown;
+    const Cell_handle n = c->neighbor(i);
+    if (dt_.is_infinite(c) || dt_.is_infinite(n)) return DualMiss::Unknown;
+    const double pad =
+        static_cast<double>(c->circumcenter_error) + static_cast<double>(n->circumcenter_error);
+    if (!(pad < kInfinity)) return DualMiss::Unknown;
+    const Vec3 a = cached_circumcenter(c), b = cached_circumcenter(n);
+    const Vec3 lo{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::min(a.z, b.z) - pad};
+    const Vec3 hi{std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad, std::max(a.z, b.z) + pad};
+    if (!grid_->misses(Segment3{lo, hi})) return DualMiss::Unknown;
+    double t0, t1;
+    return clip_segment(Segment3{a, b}, clip_box_, t0, t1) ? DualMiss::ByGrid
+                                                           : DualMiss::OutsideBox;
+  }
+
+  // A facet (c, i) on the boundary of the holes made since its last examination, whose
+  // dual met S once then, at its ball centre x: the dual only shrank since (a Voronoi edge
+  // only shrinks when a site is added), so it now meets S at x alone if x is still on it,
+  // and nowhere if not. This decides which without a query and fills `out` as examined()
+  // would (true), or leaves the question to the oracle (false): when the dual did not meet
+  // S once (the neighbour across i holds the last result), when the facet is tiny
+  // (tiny_facet: the oracle's answers are not consistent there), with parity(), when x
+  // lies within a margin of an end of the dual, and when its distance to the facet's
+  // circumcentre is within a margin of the distance bound. x is recovered from the stored
+  // radius r and the side bit: it lies on the facet's axis, and r² = R² + s² with R the
+  // circumradius (both taken as the largest over the three vertices, as the radius is
+  // stored). The circumcentres of c and its neighbour must be cached (prepare_dual); safe
+  // on several threads.
+  bool kept_ball(Cell_handle c, int i, const FacetFrame& f, Examined& out) const {
+    if (parity() || !f.well_conditioned || f.sq_shortest_edge < sq_tiny_edge_) return false;
+    const Cell_handle n = c->neighbor(i);
+    const int j = n->index(c);
+    const double before = n->ball_sq_radius[j];
+    if (!(before >= 0.0)) return false;
+    const std::uint8_t bits =
+        std::atomic_ref<std::uint8_t>(n->crossing_bits).load(std::memory_order_relaxed);
+    if ((bits & (1u << (4 + j))) == 0) return false;
+    const double sq_circumradius = std::max({squared_distance(f.circumcenter, f.p[0]),
+                                             squared_distance(f.circumcenter, f.p[1]),
+                                             squared_distance(f.circumcenter, f.p[2])});
+    const double offset = std::sqrt(std::max(0.0, before - sq_circumradius));
+    const double s = (bits & (1u << j)) != 0 ? offset : -offset;
+    double lo, hi;
+    dual_range(c, i, f, lo, hi);
+    // The error of s, far above its rounding (relative 1e-12 of r², and 1e-13 of r times
+    // the coordinates' size, where x's own rounding is 1e-16 of them), plus that of the
+    // new end, the circumcentre of c (a bound, Refiner::circumcenter).
+    const double scale = std::max({std::abs(f.circumcenter.x), std::abs(f.circumcenter.y),
+                                   std::abs(f.circumcenter.z), std::sqrt(before)});
+    double margin = std::sqrt(1e-12 * before + 1e-13 * scale * std::sqrt(before));
+    if (!dt_.is_infinite(c)) margin += static_cast<double>(c->circumcenter_error);
+    if (!(margin < kInfinity)) return false;
+    DualResult d;  // not restricted
+    if (s > lo + margin && s < hi - margin) {
+      d.restricted = true;
+      d.hits = 1;
+      d.sq_radius = before;
+      d.center = f.circumcenter + s * f.axis;
+      if (sq_distance_ > 0.0) {
+        const double sq_d = squared_distance(d.center, f.circumcenter);
+        const double sq_margin = 2.0 * (offset + margin) * margin + 1e-12 * sq_distance_;
+        if (std::abs(sq_d - sq_distance_) <= sq_margin) return false;
+      }
+    } else if (!(s < lo - margin || s > hi + margin)) {
+      return false;
+    }
+    out = examined(f, d, badness(d, f));
+    // A dual that no longer meets the clip box is no question spared (dual_segment finds no
+    // dual there, and examine() asks nothing).
+    Segment3 seg;
+    out.spared = d.restricted || dual_segment(c, i, f, seg);
+    return true;
+  }
+
+  // For probe_kept_balls: kept_ball's decision `kept` against the oracle's answer for the
+  // same dual (restricted or not, the same radius to a relative 1e-9, the same badness).
+  void check_kept(Cell_handle c, int i, const FacetFrame& f, const Examined& kept) const {
+    thread_local std::vector<SurfaceHit> hits;
+    const DualResult d = examine_prepared(c, i, f, hits);
+    const Badness b = badness(d, f);
+    const bool restricted = kept.sq_radius >= 0.0;
+    const double error =
+        restricted && d.restricted ? std::abs(d.sq_radius - kept.sq_radius) / kept.sq_radius : 0.0;
+    const bool agrees = restricted == d.restricted && error <= 1e-9 &&
+                        b.bad == kept.badness.bad && (!b.bad || b.reason == kept.badness.reason);
+    const std::lock_guard<std::mutex> lock(kept_check_->mutex);
+    detail::KeptBallCheck& t = kept_check_->tally;
+    ++(restricted ? t.kept : t.lost);
+    t.disagreements += agrees ? 0 : 1;
+    t.max_radius_error = std::max(t.max_radius_error, error);
   }
 
   // Stores what the dual of facet (c, i) meets and queues the facet when it is bad.
   void record(Cell_handle c, int i, const Examined& e) {
-    store(c, i, e.sq_radius);
+    store(c, i, e.sq_radius, e.crossing);
     // A new restricted facet changes the links of its three vertices.
     if (e.sq_radius >= 0.0 && criteria_.manifold)
       for (const Vertex_handle u : e.v) mark_dirty(u);
@@ -854,7 +1018,8 @@ class Refiner {
   // were facets of the hole's boundary, whose dual lost the end that was a dead cell's
   // circumcentre: a Voronoi edge only shrinks when a site is added, so one that did not meet
   // S before (stored radius -1) does not now, and is not asked again. (One that met S an
-  // even number of times, under parity(), may meet it once now.)
+  // even number of times, under parity(), may meet it once now.) One that met S once is
+  // decided from that crossing (kept_ball).
   void on_new_vertex(Vertex_handle v) {
     if (region_ < 0) {
       name_next(v);
@@ -963,13 +1128,23 @@ class Refiner {
     pass(work_.size(), 32, [&](std::size_t k) {
       thread_local std::vector<SurfaceHit> hits;
       const auto [c, i] = work_[k];
+      if (const DualMiss miss = grid_misses_dual(c, i); miss != DualMiss::Unknown) {
+        results_[k] = Examined();
+        results_[k].skipped = miss == DualMiss::ByGrid;
+        return;
+      }
       const FacetFrame f = frame(c, i);
+      if (kept_ball(c, i, f, results_[k])) {
+        if (kept_check_) check_kept(c, i, f, results_[k]);
+        return;
+      }
       const DualResult d = examine_prepared(c, i, f, hits);
       results_[k] = examined(f, d, badness(d, f));
     });
     for (std::size_t k = 0; k < work_.size(); ++k) {
       stats_.oracle_queries += results_[k].queried;
       stats_.oracle_queries_skipped += results_[k].skipped;
+      stats_.oracle_queries_spared += results_[k].spared;
       record(work_[k].first, work_[k].second, results_[k]);
     }
   }
@@ -1636,6 +1811,7 @@ class Refiner {
     stats_.shadow_repairs += s.shadow_repairs;
     stats_.oracle_queries += s.oracle_queries;
     stats_.oracle_queries_skipped += s.oracle_queries_skipped;
+    stats_.oracle_queries_spared += s.oracle_queries_spared;
   }
 
   // Progress and cancellation, about every 0.1 s. False when cancelled.
@@ -2286,6 +2462,12 @@ class Refiner {
   // parent's.
   std::optional<SurfaceGrid> own_grid_;
   const SurfaceGrid* grid_ = nullptr;
+  // Set by probe_kept_balls only: the tally of kept_ball's decisions checked by the oracle.
+  struct KeptCheck {
+    std::mutex mutex;
+    detail::KeptBallCheck tally;
+  };
+  KeptCheck* kept_check_ = nullptr;
   // Voxel side, times ε: at 2ε the single bit test of SurfaceGrid::misses proves a quarter
   // fewer misses on pinion (0.80M queries left at 0.5 % against 0.64M).
   static constexpr double kGridCell = 1.0;
@@ -2637,6 +2819,14 @@ std::vector<std::uint32_t> Refiner::probe_nearest_vertices(const std::vector<Vec
   return out;
 }
 
+detail::KeptBallCheck Refiner::probe_kept_balls() {
+  KeptCheck check;
+  kept_check_ = &check;
+  run();
+  kept_check_ = nullptr;
+  return check.tally;
+}
+
 // f(refiner) for a refiner as the test probes use it: ε the box's diagonal, default options.
 template <class F>
 auto with_probe_refiner(const SurfaceOracle& oracle, std::size_t points, F&& f) {
@@ -2661,6 +2851,16 @@ std::vector<std::uint32_t> detail::probe_nearest_vertices(const std::vector<Vec3
   return with_probe_refiner(oracle, points.size(), [&](Refiner& refiner) {
     return refiner.probe_nearest_vertices(points, queries);
   });
+}
+
+detail::KeptBallCheck detail::probe_kept_balls(const SurfaceOracle& oracle,
+                                               const Criteria& criteria, int threads) {
+  Options options;
+  options.threads = threads;
+  const std::size_t budget =
+      default_vertex_budget(estimate_vertex_count(oracle.area(), criteria.facet_size));
+  Refiner refiner(oracle, criteria, options, budget, oracle.protected_creases());
+  return refiner.probe_kept_balls();
 }
 
 std::vector<detail::FacetDual> detail::probe_facet_duals(const std::vector<Vec3>& points,

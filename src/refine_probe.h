@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "rdmesh/geometry.h"
+#include "rdmesh/mesh_surface.h"
 #include "rdmesh/oracle.h"
 
 namespace rdmesh::detail {
@@ -45,5 +46,18 @@ InsertionProbe probe_insertions(const std::vector<Vec3>& points, const SurfaceOr
 std::vector<std::uint32_t> probe_nearest_vertices(const std::vector<Vec3>& points,
                                                   const std::vector<Vec3>& queries,
                                                   const SurfaceOracle& oracle);
+
+/// The refinement of `oracle` to `criteria` (on `threads` threads) with each decision of
+/// its kept balls checked: a facet on the boundary of an insertion's hole whose dual met S
+/// once is decided from that crossing, without a query (RefinementStats::
+/// oracle_queries_spared); here the oracle is asked too, and the answers compared.
+struct KeptBallCheck {
+  std::size_t kept = 0;           ///< decided still restricted, with the same ball
+  std::size_t lost = 0;           ///< decided no longer restricted
+  std::size_t disagreements = 0;  ///< decisions the oracle's answer contradicts
+  double max_radius_error = 0.0;  ///< largest relative difference of the kept squared radii
+};
+KeptBallCheck probe_kept_balls(const SurfaceOracle& oracle, const Criteria& criteria,
+                               int threads);
 
 }  // namespace rdmesh::detail

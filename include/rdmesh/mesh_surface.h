@@ -124,6 +124,10 @@ struct RefinementStats {
   /// Dual segments not asked of the oracle because a voxel grid of S's triangles showed
   /// that they miss S (mesh oracles only, SurfaceOracle::triangle_mesh).
   std::size_t oracle_queries_skipped = 0;
+  /// Duals of facets on the boundary of an insertion's hole not asked of the oracle: the
+  /// dual met S once before the insertion shrank it, so whether it still does is whether
+  /// that crossing is still on it.
+  std::size_t oracle_queries_spared = 0;
   std::size_t estimated_vertices = 0;
   std::size_t vertex_budget = 0;
 };

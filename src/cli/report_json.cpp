@@ -119,6 +119,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"protected_points_inserted", s.protected_points_inserted},
                      {"oracle_queries", s.oracle_queries},
                      {"oracle_queries_skipped", s.oracle_queries_skipped},
+                     {"oracle_queries_spared", s.oracle_queries_spared},
                      {"estimated_vertices", s.estimated_vertices},
                      {"vertex_budget", s.vertex_budget}};
 

@@ -313,7 +313,8 @@ class WithoutTriangles final : public SurfaceOracle {
 
 // The voxel grid of the input's triangles (src/surface_grid.h) only spares the oracle
 // questions whose answer is "no hit": the output is the same without it, and the questions
-// it spared plus those asked are the questions asked without it.
+// it spared plus those asked are the questions asked without it (counting on both sides
+// those that kept balls spared: the grid answers some of them first, where a ball is lost).
 TEST(MeshRealGrid, SkipsOnlyQueriesThatMissAndChangesNothing) {
   for (const char* name : {"pinion.off", "knot1.off"}) {
     const auto oracle = make_embree_oracle(test::load_shared_mesh(name));
@@ -327,8 +328,10 @@ TEST(MeshRealGrid, SkipsOnlyQueriesThatMissAndChangesNothing) {
     ASSERT_EQ(with.status, Status::Converged) << name << ": " << with.reason;
     EXPECT_GT(with.stats.oracle_queries_skipped, with.stats.oracle_queries / 4) << name;
     EXPECT_EQ(without.stats.oracle_queries_skipped, 0u) << name;
-    EXPECT_EQ(with.stats.oracle_queries + with.stats.oracle_queries_skipped,
-              without.stats.oracle_queries) << name;
+    EXPECT_EQ(with.stats.oracle_queries + with.stats.oracle_queries_skipped +
+                  with.stats.oracle_queries_spared,
+              without.stats.oracle_queries + without.stats.oracle_queries_spared)
+        << name;
     EXPECT_EQ(with.stats.insertions, without.stats.insertions) << name;
     EXPECT_EQ(with.mesh.vertices, without.mesh.vertices) << name;
     EXPECT_EQ(with.mesh.triangles, without.mesh.triangles) << name;

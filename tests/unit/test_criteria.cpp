@@ -10,8 +10,10 @@
 
 #include "rdmesh/errors.h"
 #include "rdmesh/implicit_oracle.h"
+#include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
 #include "refine_probe.h"
+#include "test_support.h"
 
 namespace rdmesh {
 namespace {
@@ -136,6 +138,41 @@ TEST(RefinerNearestVertex, WalkEndsAtTheNearestPoint) {
       ASSERT_LT(found[q], pts.size());
       EXPECT_EQ(squared_distance(pts[found[q]], queries[q]), best)
           << "seed " << seed << ", query " << q;
+    }
+  }
+}
+
+// kept_ball (src/refine.cpp) on an analytic surface, whose oracle finds crossings by root
+// finding rather than on triangles: each decision agrees with the oracle's own answer, with
+// and without the distance criterion (which kept_ball evaluates from the rebuilt centre).
+TEST(RefinerKeptBalls, AgreeWithTheOracleOnATorus) {
+  const auto oracle = make_implicit_oracle({ImplicitShape::torus(1.0, 0.35)});
+  for (const bool distance : {false, true}) {
+    Criteria c;
+    c.facet_size = 0.03 * oracle->bounding_box().diagonal();
+    if (distance) c.facet_distance = 0.002 * oracle->bounding_box().diagonal();
+    const detail::KeptBallCheck check = detail::probe_kept_balls(*oracle, c, 1);
+    EXPECT_GT(check.kept, 500u) << distance;
+    EXPECT_GT(check.lost, 100u) << distance;
+    EXPECT_EQ(check.disagreements, 0u) << distance;
+    EXPECT_LT(check.max_radius_error, 1e-9) << distance;
+  }
+}
+
+// The same through the refinement of two real meshes (the production oracle), on one
+// thread and during the splits of two.
+TEST(RefinerKeptBalls, AgreeWithTheOracleOnRealMeshes) {
+  for (const char* name : {"knot1.off", "fandisk.off"}) {
+    const auto oracle = make_embree_oracle(test::load_shared_mesh(name));
+    Criteria c;
+    c.facet_size = 0.01 * oracle->bounding_box().diagonal();
+    c.facet_distance = 0.001 * oracle->bounding_box().diagonal();
+    for (int threads : {1, 2}) {
+      const detail::KeptBallCheck check = detail::probe_kept_balls(*oracle, c, threads);
+      EXPECT_GT(check.kept, 5000u) << name << ", " << threads << " threads";
+      EXPECT_GT(check.lost, 1000u) << name << ", " << threads << " threads";
+      EXPECT_EQ(check.disagreements, 0u) << name << ", " << threads << " threads";
+      EXPECT_LT(check.max_radius_error, 1e-9) << name << ", " << threads << " threads";
     }
   }
 }
