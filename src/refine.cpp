@@ -902,8 +902,9 @@ class Refiner {
     const Vec3 hi{std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad, std::max(a.z, b.z) + pad};
     if (!grid_->misses(Segment3{lo, hi})) return DualMiss::Unknown;
     double t0, t1;
-    return clip_segment(Segment3{a, b}, clip_box_, t0, t1) ? DualMiss::ByGrid
-                                                           : DualMiss::OutsideBox;
+    const bool meets_box = (inside_clip_core(a) && inside_clip_core(b)) ||
+                           clip_segment(Segment3{a, b}, clip_box_, t0, t1);
+    return meets_box ? DualMiss::ByGrid : DualMiss::OutsideBox;
   }
 
   // A facet (c, i) on the boundary of the holes made since its last examination, whose
