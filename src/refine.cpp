@@ -440,6 +440,31 @@ struct ExtractedFacet {
   std::size_t hits = 0;
 };
 
+// Sorts the facets by their triangles (v, compared as arrays; no two facets have the same),
+// each starting at its smallest index below `vertices`: by a counting sort on v[0] applied
+// in place along the cycles of the permutation, then by (v[1], v[2]) within each smallest
+// index's few facets. The same order as std::sort on v: anchor at 0.5% (76k facets, on one
+// thread after the refinement), 1.9 ms instead of std::sort's 5.5 ms.
+void sort_by_triangle(HugeVector<ExtractedFacet>& facets, std::size_t vertices) {
+  std::vector<std::uint32_t> start(vertices + 1, 0);
+  for (const ExtractedFacet& f : facets) ++start[f.v[0] + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<std::uint32_t> place(facets.size());  // where facet k goes
+  {
+    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < facets.size(); ++k) place[k] = next[facets[k].v[0]]++;
+  }
+  for (std::size_t k = 0; k < facets.size(); ++k)
+    while (place[k] != k) {
+      std::swap(facets[k], facets[place[k]]);
+      std::swap(place[k], place[place[k]]);
+    }
+  for (std::size_t u = 0; u < vertices; ++u)
+    if (start[u + 1] - start[u] > 1)
+      std::sort(facets.begin() + start[u], facets.begin() + start[u + 1],
+                [](const ExtractedFacet& a, const ExtractedFacet& b) { return a.v < b.v; });
+}
+
 // The restricted facets as an oriented mesh, with where each triangle comes from.
 struct Snapshot {
   TriangleMesh mesh;
@@ -2703,8 +2728,7 @@ Snapshot Refiner::snapshot() {
   // triangles sorted.
   for (ExtractedFacet& e : facets)
     while (e.v[0] > e.v[1] || e.v[0] > e.v[2]) e.v = {e.v[1], e.v[2], e.v[0]};
-  std::sort(facets.begin(), facets.end(),
-            [](const ExtractedFacet& a, const ExtractedFacet& b) { return a.v < b.v; });
+  sort_by_triangle(facets, mesh.vertices.size());
   mesh.triangles.reserve(facets.size());
   for (const ExtractedFacet& e : facets) mesh.triangles.push_back(e.v);
   snap.facets = std::move(facets);

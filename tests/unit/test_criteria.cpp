@@ -142,6 +142,25 @@ TEST(RefinerNearestVertex, WalkEndsAtTheNearestPoint) {
   }
 }
 
+// The output's triangles come in a canonical order, whatever the triangulation's memory
+// layout: each starts at its smallest vertex index (orientation kept), and they are sorted.
+TEST(RefinerOutput, TrianglesInCanonicalOrder) {
+  for (const ImplicitShape& shape :
+       {ImplicitShape::torus(1.0, 0.35), ImplicitShape::sphere(1.0)}) {
+    const auto oracle = make_implicit_oracle({shape});
+    Criteria c;
+    c.facet_size = 0.03 * oracle->bounding_box().diagonal();
+    const Result r = mesh_surface(*oracle, c, Options());
+    ASSERT_EQ(r.status, Status::Converged) << r.reason;
+    ASSERT_GT(r.mesh.triangles.size(), 1000u);
+    for (const auto& t : r.mesh.triangles) {
+      EXPECT_LT(t[0], t[1]);
+      EXPECT_LT(t[0], t[2]);
+    }
+    EXPECT_TRUE(std::is_sorted(r.mesh.triangles.begin(), r.mesh.triangles.end()));
+  }
+}
+
 // kept_ball (src/refine.cpp) on an analytic surface, whose oracle finds crossings by root
 // finding rather than on triangles: each decision agrees with the oracle's own answer, with
 // and without the distance criterion (which kept_ball evaluates from the rebuilt centre).
