@@ -21,10 +21,10 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <mutex>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <mutex>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -887,21 +887,35 @@ class Refiner {
       return;
     }
     prepare_dual(c, i);
+    const Examined e = examine_new(c, i, hits_);
+    count(e);
+    record(c, i, e);
+  }
+
+  // A new or changed facet (c, i) examined: by the voxel grid from its cells' circumcentres,
+  // then from its last crossing (kept_ball), then by the oracle. prepare_dual(c, i) must
+  // have run; `hits` is scratch. Safe on several threads.
+  Examined examine_new(Cell_handle c, int i, std::vector<SurfaceHit>& hits) const {
     if (const DualMiss miss = grid_misses_dual(c, i); miss != DualMiss::Unknown) {
-      stats_.oracle_queries_skipped += miss == DualMiss::ByGrid;
-      record(c, i, Examined());
-      return;
+      Examined e;
+      e.skipped = miss == DualMiss::ByGrid;
+      return e;
     }
     const FacetFrame f = frame(c, i);
     Examined kept;
     if (kept_ball(c, i, f, kept)) {
-      stats_.oracle_queries_spared += kept.spared;
       if (kept_check_) check_kept(c, i, f, kept);
-      record(c, i, kept);
-      return;
+      return kept;
     }
-    const DualResult d = examine(c, i, f);
-    record(c, i, examined(f, d, badness(d, f)));
+    const DualResult d = examine_prepared(c, i, f, hits);
+    return examined(f, d, badness(d, f));
+  }
+
+  // Adds an examination's queries, skipped and spared ones to the stats.
+  void count(const Examined& e) {
+    stats_.oracle_queries += e.queried;
+    stats_.oracle_queries_skipped += e.skipped;
+    stats_.oracle_queries_spared += e.spared;
   }
 
   // Whether the voxel grid shows that the dual of facet (c, i), between two finite cells,
@@ -1154,23 +1168,10 @@ class Refiner {
     pass(work_.size(), 32, [&](std::size_t k) {
       thread_local std::vector<SurfaceHit> hits;
       const auto [c, i] = work_[k];
-      if (const DualMiss miss = grid_misses_dual(c, i); miss != DualMiss::Unknown) {
-        results_[k] = Examined();
-        results_[k].skipped = miss == DualMiss::ByGrid;
-        return;
-      }
-      const FacetFrame f = frame(c, i);
-      if (kept_ball(c, i, f, results_[k])) {
-        if (kept_check_) check_kept(c, i, f, results_[k]);
-        return;
-      }
-      const DualResult d = examine_prepared(c, i, f, hits);
-      results_[k] = examined(f, d, badness(d, f));
+      results_[k] = examine_new(c, i, hits);
     });
     for (std::size_t k = 0; k < work_.size(); ++k) {
-      stats_.oracle_queries += results_[k].queried;
-      stats_.oracle_queries_skipped += results_[k].skipped;
-      stats_.oracle_queries_spared += results_[k].spared;
+      count(results_[k]);
       record(work_[k].first, work_[k].second, results_[k]);
     }
   }
