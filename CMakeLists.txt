@@ -53,6 +53,7 @@ add_library(rdmesh_core STATIC
   src/surface_grid.cpp
   src/geometry.cpp
   src/topology.cpp
+  src/local_topology.cpp
   src/prepare_input.cpp
   src/oracle.cpp
   src/certify.cpp

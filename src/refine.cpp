@@ -44,6 +44,7 @@
 #include "circumcenter.h"
 #include "crease_protection.h"
 #include "edge_uses.h"
+#include "local_topology.h"
 #include "page_arena.h"
 #include "pass_helper.h"
 #include "threads.h"
@@ -262,7 +263,7 @@ struct DualResult {
   bool even = false;     // it met S an even number of times (not restricted by parity)
 };
 
-enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Mirror, Crease };
+enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Mirror, Crease };
 
 struct Badness {
   bool bad = false;
@@ -1368,6 +1369,7 @@ class Refiner {
       case Reason::Manifold: ++stats_.by_manifold; break;
       case Reason::Coverage: ++stats_.by_coverage; break;
       case Reason::Topology: ++stats_.by_topology; break;
+      case Reason::Lone: ++stats_.by_lone; break;
       case Reason::Mirror: ++stats_.by_mirror; break;
       case Reason::Crease: ++stats_.crease_vertices; break;
     }
@@ -1599,6 +1601,7 @@ class Refiner {
         continue;
       }
       if (repair_topology()) continue;
+      if (follow_lone_points()) continue;
       break;
     }
     if (status_ == Status::Converged) reason_ = "every criterion holds";
@@ -1832,6 +1835,7 @@ class Refiner {
     stats_.by_distance += s.by_distance;
     stats_.by_manifold += s.by_manifold;
     stats_.by_coverage += s.by_coverage;
+    stats_.by_lone += s.by_lone;
     stats_.by_topology += s.by_topology;
     stats_.by_mirror += s.by_mirror;
     stats_.manifold_repairs_abandoned += s.manifold_repairs_abandoned;
@@ -2185,6 +2189,11 @@ class Refiner {
       final_snapshot_insertions_ = stats_.insertions;
       return false;
     }
+    // S's narrow places first (tunnels and tubes narrower than ε, holes through thin
+    // walls), where the restricted facets are likeliest to skip a handle: inserting there
+    // changes the mesh in a few places, where refining every ball and sample of a round
+    // changes it everywhere.
+    if (follow_narrow_places(snap)) return true;
     ++topology_round_;
     const double sq_floor = sq_size_ / std::pow(4.0, topology_round_);
     const std::vector<std::uint32_t> component = component_ids(snap.mesh);
@@ -2203,15 +2212,73 @@ class Refiner {
       enqueue(e.cell, e.index, std::sqrt(sq_radius / sq_size_), f.ids, sq_radius, true);
       ++queued;
     }
-    return follow_surface(criteria_.facet_size / std::pow(2.0, topology_round_)) || queued > 0;
+    ensure_samples();
+    const double tolerance = criteria_.facet_size / std::pow(2.0, topology_round_);
+    return follow(samples_, tolerance, Reason::Topology) || queued > 0;
   }
 
-  // Inserts the surface samples farther than `tolerance` from the restricted facets around
+  // Inserts the input's vertices at its narrow places (narrow_places at scale ε) where the
+  // restricted facets' patch around the same point holds another number of handles than the
+  // input's, when they lie farther than ε/kNarrowTolerance from the facets. True when
+  // something was inserted; at most kNarrowPasses calls insert.
+  bool follow_narrow_places(const Snapshot& snap) {
+    const TriangleMesh* mesh = oracle_.triangle_mesh();
+    if (!mesh || narrow_passes_ >= kNarrowPasses) return false;
+    const double size = criteria_.facet_size;
+    if (!narrow_) narrow_ = narrow_places(*mesh, size);
+    if (narrow_->empty()) return false;
+    MeshPatches facets(snap.mesh);
+    std::vector<std::uint32_t> ids;
+    for (const NarrowPlace& place : *narrow_) {
+      const Vec3& p = mesh->vertices[place.seed];
+      const std::uint32_t start = facets.nearest_vertex(p, size);
+      if (start == UINT32_MAX || facets.topology(start, p, size).handles == place.handles) continue;
+      ids.insert(ids.end(), place.vertices.begin(), place.vertices.end());
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<Vec3> points;
+    for (const std::uint32_t v : ids) points.push_back(mesh->vertices[v]);
+    if (points.empty() || !follow(points, size / kNarrowTolerance, Reason::Topology)) return false;
+    ++narrow_passes_;
+    return true;
+  }
+
+  // Lone points: vertices in no restricted facet, so not in the output. The part of S
+  // nearest to one is followed by the facets around it, or not: femur's thin spike at 1% of
+  // the diagonal (with the facet distance 0.1%) kept its tip 1.26ε from the facets around
+  // a lone vertex, the rest of S being within 0.74ε of them. Inserts the samples nearest to
+  // a lone vertex that lie farther than ε/2 from the facets around its neighbours; at most
+  // kLoneRounds times. True when something was inserted.
+  bool follow_lone_points() {
+    if (lone_rounds_ >= kLoneRounds) return false;
+    // The topology check's snapshot, when it is current, has counted them.
+    if (final_snapshot_ && final_snapshot_insertions_ == stats_.insertions &&
+        final_snapshot_->lone == 0)
+      return false;
+    std::vector<char> in_facet(by_id_.size(), 0);
+    for_each_restricted_facet([&](Cell_handle c, int i) {
+      for (int j = 0; j < 4; ++j)
+        if (j != i) in_facet[c->vertex(j)->info().id] = 1;
+    });
+    if (std::find(in_facet.begin(), in_facet.end(), 0) == in_facet.end()) return false;
+    ensure_samples();
+    Neighbourhoods around(by_id_.size());
+    std::vector<Vec3> points;
+    std::uint32_t nearest = 0;
+    for (const Vec3& sample : samples_) {
+      nearest = nearest_vertex(sample, nearest, around);
+      if (!in_facet[nearest]) points.push_back(sample);
+    }
+    ++lone_rounds_;
+    return follow(points, criteria_.facet_size / 2, Reason::Lone);
+  }
+
+  // Inserts the points of S farther than `tolerance` from the restricted facets around
   // their nearest vertex (farthest first, none within tolerance/2 of a vertex): the parts of
   // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
   // close. True when something was inserted.
-  bool follow_surface(double tolerance) {
-    ensure_samples();
+  bool follow(const std::vector<Vec3>& points, double tolerance, Reason why) {
     struct Far {
       double distance;
       std::size_t sample;
@@ -2220,9 +2287,9 @@ class Refiner {
     std::vector<Far> far;
     Neighbourhoods around(by_id_.size());
     std::uint32_t nearest = 0;
-    for (std::size_t k = 0; k < samples_.size(); ++k) {
-      nearest = nearest_vertex(samples_[k], nearest, around);
-      const double d = distance_to_facets_around(samples_[k], nearest, around);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      nearest = nearest_vertex(points[k], nearest, around);
+      const double d = distance_to_facets_around(points[k], nearest, around);
       if (d > tolerance) far.push_back({d, k, by_id_[nearest]});
     }
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
@@ -2231,11 +2298,11 @@ class Refiner {
     bool inserted = false;
     const double sq_min = 0.25 * tolerance * tolerance;
     for (const Far& candidate : far) {
-      const Point p = to_point(samples_[candidate.sample]);
+      const Point p = to_point(points[candidate.sample]);
       const Vertex_handle near = dt_.nearest_vertex(p, candidate.nearest->cell());
       if (CGAL::squared_distance(near->point(), p) <= sq_min) continue;
       if (!budget_left()) return true;
-      inserted |= insert(samples_[candidate.sample], near->cell(), Reason::Topology);
+      inserted |= insert(points[candidate.sample], near->cell(), why);
     }
     return inserted;
   }
@@ -2399,11 +2466,22 @@ class Refiner {
     return v;
   }
 
-  // Distance from p to the restricted facets incident to vertex `id` (to the vertex when it
-  // has none).
+  // Distance from p to the restricted facets incident to vertex `id`. A lone vertex (in no
+  // restricted facet) is not in the output: then to the facets of its neighbours, or to the
+  // vertex when they have none either.
   double distance_to_facets_around(const Vec3& p, std::uint32_t id, Neighbourhoods& around) {
     list_neighbourhood(id, around);
     const Neighbourhoods::Runs runs = around.first[id];
+    if (runs.facet_count == 0) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::uint32_t k = 0; k < runs.neighbour_count; ++k) {
+        const std::uint32_t w = around.neighbours[runs.neighbours + k];
+        list_neighbourhood(w, around);
+        if (around.first[w].facet_count > 0)
+          best = std::min(best, distance_to_facets_around(p, w, around));
+      }
+      if (best < std::numeric_limits<double>::infinity()) return best;
+    }
     const auto at = [&](std::uint32_t vertex) { return to_vec(by_id_[vertex]->point()); };
     double best = squared_distance(p, at(id));
     for (std::uint32_t k = 0; k < runs.facet_count; ++k) {
@@ -2607,6 +2685,16 @@ class Refiner {
   static constexpr double kCreaseFloor = 1e-3;
   std::vector<int> input_genera_;
   int topology_round_ = 0;
+  // The input's narrow places (found at the first topology repair), the distance from the
+  // facets (ε/kNarrowTolerance) beyond which their vertices are inserted, and the passes
+  // that inserted some.
+  std::optional<std::vector<NarrowPlace>> narrow_;
+  static constexpr double kNarrowTolerance = 16.0;
+  static constexpr int kNarrowPasses = 8;
+  int narrow_passes_ = 0;
+  // Rounds of follow_lone_points.
+  static constexpr int kLoneRounds = 4;
+  int lone_rounds_ = 0;
   // The restricted facets as the last topology check saw them, and when.
   std::optional<Snapshot> final_snapshot_;
   std::size_t final_snapshot_insertions_ = 0;

@@ -93,6 +93,9 @@ struct RefinementStats {
   std::size_t by_coverage = 0;  ///< surface points farther than ε from the sample
   /// facets refined because the restricted facets had another topology than the input's
   std::size_t by_topology = 0;
+  /// surface points next to a vertex in no restricted facet (a lone point, not in the
+  /// output), farther than ε/2 from the facets around it
+  std::size_t by_lone = 0;
   /// manifold violations left alone because their balls were too small (see
   /// Status::NotManifold)
   std::size_t manifold_repairs_abandoned = 0;
@@ -187,7 +190,7 @@ std::size_t estimate_vertex_count(double area, double facet_size);
 
 /// The budget used when `Options::max_vertices` is unset: 20 × the estimate, at least
 /// 50,000 (a coarse size on an input whose small features must be resolved for its
-/// topology, femur at 2% of the diagonal: 15k vertices for an estimate of 473), at most
+/// topology, femur at 2% of the diagonal: 4.7k vertices for an estimate of 473), at most
 /// `kMaxDefaultVertices`.
 std::size_t default_vertex_budget(std::size_t estimate);
 

@@ -60,10 +60,12 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
   // The output's vertices are sample points. Near sharp blades a few samples can end with
   // no restricted facet at all (their restricted Voronoi region is an island inside one
   // neighbour's, touching no Voronoi edge): cheese leaves 5 of 20k, which the output omits;
-  // femur at 2%, with its creases of 40–50° mirrored too, 16 of 15.8k (0.10%).
+  // femur, with its creases of 40–50° mirrored too, 6 of 4.7k at 2% and 10 of 5.1k (0.19%)
+  // at 1% (where they are far from the facets, the refinement inserts the samples near them:
+  // FemurLonePoints below).
   const std::size_t samples = result.stats.initial_points + result.stats.insertions;
   EXPECT_LE(result.mesh.vertices.size(), samples);
-  EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 998);
+  EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 995);
   // They are counted, and the reason says so.
   EXPECT_EQ(result.mesh.vertices.size() + result.stats.lone_points, samples);
   EXPECT_EQ(result.reason.find("in no restricted facet") != std::string::npos,
@@ -78,8 +80,9 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
 // angles (57 edges below 80°, 218 above 280°), its air gaps are 1e-4 of the diagonal, and at
 // a four-faced spike (creases of 63–72°) the manifold repair only settles with balls near
 // 1e-7 of the diagonal: the case for the repair floor of size/2^20 and for verify's
-// absolute tolerance of the empty-ball test. At 2% its small features need 32 times the
-// estimated vertex count (15k): the case for the default budget's floor of 50k.
+// absolute tolerance of the empty-ball test. At 2% its small features need 10 times the
+// estimated vertex count (4.7k; 15k before the topology repair went to the narrow places
+// first).
 INSTANTIATE_TEST_SUITE_P(
     SharedMeshes, MeshReal,
     testing::Values(RealCase{"sphere966.off", 0.01}, RealCase{"elephant.off", 0.01},
@@ -120,6 +123,15 @@ TEST_P(SharpBlade, MirroredSamplesMakeItCertified) {
 
 INSTANTIATE_TEST_SUITE_P(Wedges, SharpBlade, testing::Values(20.0, 30.0, 40.0, 45.0));
 
+// The side-by-side benchmark's criteria: ε a fraction of the diagonal, facet distance 0.1%
+// of it.
+Criteria benchmark_criteria(const SurfaceOracle& oracle, double size) {
+  Criteria c;
+  c.facet_size = size * oracle.bounding_box().diagonal();
+  c.facet_distance = 0.001 * oracle.bounding_box().diagonal();
+  return c;
+}
+
 // hand at 0.5% with the benchmark's facet distance, turned by a few rounding errors' worth
 // (1.3e-7 and 3.9e-7 rad about z): with mirrors only across creases up to 40 degrees both
 // ended NotManifold (24k manifold repairs abandoned beside its 41° and 46° creases, next to
@@ -133,9 +145,7 @@ TEST_P(TurnedHand, ConvergesAndIsCertified) {
     v = {std::cos(a) * v.x - std::sin(a) * v.y, std::sin(a) * v.x + std::cos(a) * v.y, v.z};
   const auto oracle = make_embree_oracle(input);
   const auto reference = make_aabb_oracle(input);
-  Criteria c;
-  c.facet_size = 0.005 * oracle->bounding_box().diagonal();
-  c.facet_distance = 0.001 * oracle->bounding_box().diagonal();
+  const Criteria c = benchmark_criteria(*oracle, 0.005);
   const Result r = mesh_surface(*oracle, c);
   ASSERT_EQ(r.status, Status::Converged) << r.reason;
   EXPECT_EQ(r.stats.manifold_repairs_abandoned, 0u);
@@ -337,6 +347,38 @@ TEST(MeshRealGrid, SkipsOnlyQueriesThatMissAndChangesNothing) {
     EXPECT_EQ(with.mesh.triangles, without.mesh.triangles) << name;
   }
 }
+
+// femur with the side-by-side benchmark's criteria (facet distance 0.1% of the diagonal).
+// - At 1% the restricted facets first close over its small tunnel (0.4% of the diagonal
+//   wide): genus 1 for genus 2. The topology repair compares the input's and the facets'
+//   handles at the input's narrow places, and inserts the input's own vertices where they
+//   differ. It used to refine every ball and sample of a round instead: 694 topology
+//   insertions and 14.6k vertices, against 33 and 9.3k.
+// - A thin spike ends inside the Voronoi cell of a vertex in no restricted facet (a lone
+//   point): the facets around it closed over the spike, whose tip stayed 1.31ε from the
+//   mesh at 1%, and at 0.5% a restricted facet of the final vertices was missing from the
+//   output (verify's `complete`). The samples nearest to a lone vertex and far from the
+//   facets are now inserted: the mesh is certified, and S is within ε of it.
+class FemurBenchmarkCriteria : public testing::TestWithParam<double> {};
+
+TEST_P(FemurBenchmarkCriteria, TunnelAndSpikeAreFollowed) {
+  const TriangleMesh input = test::load_shared_mesh("femur.off");
+  const auto oracle = make_embree_oracle(input);
+  const Criteria c = benchmark_criteria(*oracle, GetParam());
+  const Result r = mesh_surface(*oracle, c);
+  ASSERT_EQ(r.status, Status::Converged) << r.reason;
+  EXPECT_GT(r.stats.by_lone, 0u);
+  if (GetParam() == 0.01) {
+    EXPECT_GT(r.stats.by_topology, 0u);
+    EXPECT_LT(r.stats.by_topology * 50, r.stats.insertions);
+  }
+  test::expect_certified("femur", r.mesh, *make_aabb_oracle(input),
+                         {.size = c.facet_size,
+                          .genera = analyze_topology(input).sorted_genera(),
+                          .hausdorff_over_size = 1.0});
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, FemurBenchmarkCriteria, testing::Values(0.01, 0.005));
 
 // The refinement classifies vertices for the manifold and coverage checks, and examines the
 // new facets of large batches of insertions (the coverage and topology repairs), on several

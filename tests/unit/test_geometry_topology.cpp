@@ -1,5 +1,6 @@
 // Geometry value types (Box3, clip_segment) and the combinatorial analysis of meshes
-// (analyze_topology, component_ids) on generated shapes whose topology is known.
+// (analyze_topology, component_ids, the patches of local_topology.h) on generated shapes
+// whose topology is known.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "edge_uses.h"
+#include "local_topology.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
@@ -20,6 +22,7 @@ namespace {
 
 using test::concatenate;
 using test::grid_torus;
+using test::icosphere;
 using test::tetrahedron;
 
 // ---------------------------------------------------------------------------------------
@@ -422,6 +425,129 @@ TEST(TopologyDefects, TwoWideFansOnOneVertexMakeOneNonManifoldVertex) {
   topo = analyze_topology(m);
   EXPECT_EQ(topo.non_manifold_vertices, 0u);
   EXPECT_EQ(topo.components[0].vertices, 42u);
+}
+
+// ---------------------------------------------------------------------------------------
+// Patches (local_topology.h).
+
+// A jittered planar grid of (n + 1)^2 vertices in [0, n]^2, each square cut along a random
+// diagonal.
+TriangleMesh jittered_plane(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::bernoulli_distribution flip(0.5);
+  TriangleMesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.vertices.push_back({i + jitter(rng), j + jitter(rng), 0.0});
+  const auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (flip(rng)) {
+        m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+        m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      } else {
+        m.triangles.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+        m.triangles.push_back({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+      }
+    }
+  return m;
+}
+
+TEST(MeshPatches, PatchesOfAPlaneAreDisks) {
+  std::mt19937 rng(7);
+  const TriangleMesh plane = jittered_plane(40, rng);
+  MeshPatches patches(plane);
+  const auto last = static_cast<std::uint32_t>(plane.vertices.size() - 1);
+  std::uniform_int_distribution<std::uint32_t> vertex(0, last);
+  std::uniform_real_distribution<double> radius(0.2, 6.0), offset(-1.0, 1.0);
+  std::size_t large = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const std::uint32_t v = vertex(rng);
+    const Vec3 centre = plane.vertices[v] + Vec3{offset(rng), offset(rng), 0.0};
+    std::vector<std::uint32_t> triangles;
+    const PatchTopology t = patches.topology(v, centre, radius(rng), &triangles);
+    ASSERT_EQ(t.euler_characteristic, 1)
+        << "vertex " << v << ", " << triangles.size() << " triangles";
+    EXPECT_EQ(t.handles, 0);
+    large += triangles.size() > 50 ? 1 : 0;
+  }
+  EXPECT_GT(large, 500u);
+}
+
+TEST(MeshPatches, HandlesOfATorus) {
+  // Tube radius 0.2 around a circle of radius 2; vertex 0 is on the tube's outer equator.
+  const TriangleMesh torus = grid_torus(96, 24, 2.0, 0.2);
+  MeshPatches patches(torus);
+  const Vec3& p = torus.vertices[0];
+  PatchTopology t = patches.topology(0, p, 0.1);  // a piece of the tube's wall
+  EXPECT_EQ(t.euler_characteristic, 1);
+  EXPECT_EQ(t.handles, 0);
+  t = patches.topology(0, p, 0.6);  // the ball cuts the tube: the ring passes through it
+  EXPECT_EQ(t.euler_characteristic, 0);
+  EXPECT_EQ(t.border_loops, 2);
+  EXPECT_EQ(t.handles, 1);
+  t = patches.topology(0, p, 10.0);  // the whole torus
+  EXPECT_EQ(t.euler_characteristic, 0);
+  EXPECT_EQ(t.border_loops, 0);
+  EXPECT_EQ(t.handles, 1);
+}
+
+TEST(MeshPatches, BallAcrossAThinEllipsoidHoldsNoHandle) {
+  // A spindle along x: a ball across its middle cuts it in an annulus whose two border
+  // loops bound the two ends, apart.
+  const TriangleMesh spindle = icosphere(5, {}, {2.0, 0.15, 0.15});
+  MeshPatches patches(spindle);
+  const std::uint32_t v = patches.nearest_vertex({0.0, 0.15, 0.0}, 0.1);
+  ASSERT_NE(v, UINT32_MAX);
+  const PatchTopology t = patches.topology(v, spindle.vertices[v], 0.5);
+  EXPECT_EQ(t.euler_characteristic, 0);
+  EXPECT_EQ(t.border_loops, 2);
+  EXPECT_EQ(t.handles, 0);
+}
+
+TEST(MeshPatches, NearestVertexAgreesWithAScan) {
+  const TriangleMesh sphere = icosphere(3);
+  MeshPatches patches(sphere);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> coordinate(-1.5, 1.5);
+  for (int k = 0; k < 500; ++k) {
+    const Vec3 p{coordinate(rng), coordinate(rng), coordinate(rng)};
+    std::uint32_t best = 0;
+    for (std::uint32_t v = 1; v < sphere.vertices.size(); ++v)
+      if (squared_distance(sphere.vertices[v], p) < squared_distance(sphere.vertices[best], p))
+        best = v;
+    ASSERT_EQ(patches.nearest_vertex(p, 0.05), best) << k;
+  }
+  EXPECT_EQ(MeshPatches(TriangleMesh{}).nearest_vertex({0, 0, 0}, 1.0), UINT32_MAX);
+}
+
+TEST(MeshPatches, NarrowPlacesAreWhereAHandleIsSmallerThanTheScale) {
+  // A thin torus (tube radius 0.05) at scale 0.3: every ball cuts the tube.
+  const TriangleMesh thin = grid_torus(128, 12, 2.0, 0.05);
+  const std::vector<NarrowPlace> places = narrow_places(thin, 0.3);
+  EXPECT_EQ(places.size(), MeshPatches(thin).spread_vertices(0.075).size());
+  for (const NarrowPlace& place : places) {
+    EXPECT_EQ(place.handles, 1);
+    EXPECT_TRUE(std::binary_search(place.vertices.begin(), place.vertices.end(), place.seed));
+  }
+  // A fat torus and a sphere at that scale have none.
+  EXPECT_TRUE(narrow_places(grid_torus(96, 48, 2.0, 0.8), 0.3).empty());
+  EXPECT_TRUE(narrow_places(icosphere(4), 0.3).empty());
+  EXPECT_TRUE(narrow_places(icosphere(4), 0.0).empty());
+}
+
+TEST(MeshPatches, FemursSmallTunnelIsANarrowPlace) {
+  // femur has genus 2; one handle is a tunnel about 0.004 wide (0.4% of the diagonal)
+  // near (-0.1, -0.012, -0.335), which a mesh at 1% of the diagonal closes over.
+  const TriangleMesh femur = test::load_shared_mesh("femur.off");
+  const double size = 0.01 * bounding_box(femur).diagonal();
+  const std::vector<NarrowPlace> places = narrow_places(femur, size);
+  const Vec3 tunnel{-0.1, -0.012, -0.335};
+  bool found = false;
+  for (const NarrowPlace& place : places)
+    found = found || distance(femur.vertices[place.seed], tunnel) < size;
+  EXPECT_TRUE(found) << places.size() << " narrow places";
+  // Few: the femur's wrinkles and spikes at that scale (annuli too) hold no handle.
+  EXPECT_LT(places.size() * 20, MeshPatches(femur).spread_vertices(size / 4).size());
 }
 
 }  // namespace
