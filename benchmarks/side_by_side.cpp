@@ -32,7 +32,11 @@
 //    it (or counted as not Delaunay), its dual met with the AABB oracle (or counted as
 //    unrestricted), radius as above.
 //  - Hausdorff: two-sided, certify.h hausdorff_distance between the output and the input
-//    (Embree oracles), an upper bound within ε/6 (--hausdorff-spacing); in % of the diagonal.
+//    (Embree oracles), an upper bound within ε/20 (--hausdorff-spacing) of the largest
+//    distance measured at a point (the lower bound; both in the JSON); in % of the
+//    diagonal. The ratio table compares the brackets: "≤" when rdmesh's upper bound is at
+//    most CGAL's lower bound, "≥" when its lower bound exceeds CGAL's upper bound, "≈" when
+//    they overlap (equal within the measurement's tolerance).
 //  - closed / manifold: analyze_topology of the output.
 //  - floor (rdmesh 1-thread runs): a bulk spatially sorted CGAL Delaunay_triangulation_3
 //    build (range insert) of rdmesh's output vertices, plus as many Embree all_hits
@@ -174,11 +178,28 @@ void put_hausdorff(json& j, const TriangleMesh& out, const SurfaceOracle& input_
   const auto t0 = Clock::now();
   const HausdorffDistance hd = hausdorff_distance(out, *out_oracle, input_oracle, spacing, 0);
   j["hausdorff"] = hd.value();
+  j["hausdorff_lower"] = hd.lower;
+  j["hausdorff_within_tolerance"] = hd.within_tolerance;
   j["hausdorff_forward"] = hd.forward;
   j["hausdorff_backward"] = hd.backward;
   j["hausdorff_rel_diag"] = hd.value() / diag;
   j["hausdorff_spacing"] = spacing;
   j["hausdorff_s"] = seconds_since(t0);
+}
+
+// rdmesh's Hausdorff bracket [lower, upper] against CGAL's: "≤" (rdmesh's upper bound at
+// most CGAL's lower), "≥" (rdmesh's lower bound above CGAL's upper), "≈" (they overlap), or
+// "–" when either was not measured.
+std::string hausdorff_verdict(const json& rdmesh, const json& cgal) {
+  const auto bound = [](const json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
+  };
+  const double r_lo = bound(rdmesh, "hausdorff_lower"), r_hi = bound(rdmesh, "hausdorff");
+  const double c_lo = bound(cgal, "hausdorff_lower"), c_hi = bound(cgal, "hausdorff");
+  if (std::isnan(r_lo) || std::isnan(r_hi) || std::isnan(c_lo) || std::isnan(c_hi)) return "–";
+  if (r_hi <= c_lo) return "≤";
+  if (r_lo > c_hi) return "≥";
+  return "≈";
 }
 
 // The child's report, with how it ended and what wait4 said of it.
@@ -193,7 +214,7 @@ json outcome_json(const ChildOutcome& o) {
 
 struct RunSettings {
   std::string meshes_dir;
-  double hausdorff_spacing = 1.0 / 6.0;  // × ε
+  double hausdorff_spacing = 1.0 / 20.0;  // × ε
   bool hausdorff = true;
   bool floor = true;
 };
@@ -708,6 +729,7 @@ int main(int argc, char** argv) {
   std::vector<Row> rows, ratio_rows;
   std::vector<double> time_ratio_1, time_ratio_2, cpu_ratio_1, floor_multiple, floor_multiple_cpu,
       mem_ratio;
+  std::vector<std::string> hausdorff_worse;  // cases whose brackets put rdmesh above CGAL
   for (const Case& c : cases) {
     std::cerr << c.input.name << " at " << 100.0 * c.eps_rel << "%:" << std::flush;
     // The four configurations in turn, `repeat` times; a failed one is not run again.
@@ -743,6 +765,9 @@ int main(int argc, char** argv) {
     ratios["peak_memory_1_thread"] = ratio(r1, c1, "peak_bytes");
     ratios["vertices_1_thread"] = ratio(r1, c1, "vertices");
     ratios["hausdorff_1_thread"] = ratio(r1, c1, "hausdorff");
+    const std::string hausdorff = hausdorff_verdict(r1, c1);
+    ratios["hausdorff_verdict_1_thread"] = hausdorff;
+    if (hausdorff == "≥") hausdorff_worse.push_back(c.input.name + " " + fmt("%.3g%%", 100.0 * c.eps_rel));
     ratios["rdmesh_speedup_2_threads"] = ratio(r1, r2, "time_s");
     ratios["cgal_speedup_2_threads"] = ratio(c1, c2, "time_s");
     ratios["rdmesh_over_floor"] = r1.value("ok", false) ? num(r1, "time_s") / num(r1, "floor_s")
@@ -766,7 +791,7 @@ int main(int argc, char** argv) {
                 fmt("%.2f", ratios["cpu_1_thread"].get<double>()),
                 fmt("%.2f", ratios["peak_memory_1_thread"].get<double>()),
                 fmt("%.2f", ratios["vertices_1_thread"].get<double>()),
-                fmt("%.2f", ratios["hausdorff_1_thread"].get<double>()),
+                fmt("%.2f", ratios["hausdorff_1_thread"].get<double>()) + " " + hausdorff,
                 fmt("%.2f", ratios["rdmesh_speedup_2_threads"].get<double>()),
                 fmt("%.2f", ratios["cgal_speedup_2_threads"].get<double>()),
                 fmt("%.3f", num(r1, "floor_s")),
@@ -804,7 +829,11 @@ int main(int argc, char** argv) {
             << fmt("%.3f", median(time_ratio_2)) << ", cpu 1 thread " << fmt("%.3f", median(cpu_ratio_1))
             << "; rdmesh × floor " << fmt("%.2f", median(floor_multiple)) << " (cpu "
             << fmt("%.2f", median(floor_multiple_cpu)) << "); peak memory rdmesh/CGAL "
-            << fmt("%.2f", median(mem_ratio)) << "\n";
+            << fmt("%.2f", median(mem_ratio)) << "; Hausdorff surely above CGAL's on "
+            << hausdorff_worse.size() << " case(s)";
+    for (std::size_t k = 0; k < hausdorff_worse.size(); ++k)
+      summary << (k == 0 ? ": " : ", ") << hausdorff_worse[k];
+    summary << "\n";
     std::cout << "\nRuns (each in its own process; time from the prepared mesh in memory to the output mesh)\n";
     print_table(std::cout, kRunHeader, rows, false);
     std::cout << "\nRatios rdmesh/CGAL (r/C < 1: rdmesh faster or smaller); (*) rdmesh did not converge\n";
@@ -815,7 +844,8 @@ int main(int argc, char** argv) {
                          {"median_cpu_ratio_1_thread", median(cpu_ratio_1)},
                          {"median_rdmesh_over_floor_cpu", median(floor_multiple_cpu)},
                          {"median_rdmesh_over_floor", median(floor_multiple)},
-                         {"median_peak_memory_ratio", median(mem_ratio)}};
+                         {"median_peak_memory_ratio", median(mem_ratio)},
+                         {"hausdorff_surely_above_cgal", hausdorff_worse}};
   }
   std::ostringstream scale_md;
   if (scale) report["scale"] = run_scale(scale_targets, scale_limits, true, &scale_md);

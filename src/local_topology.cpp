@@ -12,6 +12,9 @@ namespace {
 
 constexpr std::uint32_t kNone = UINT32_MAX;
 constexpr double kGridCells = 1 << 20;  // grid cells a side, at most (21-bit keys)
+// The handle count's flood budget: this many triangles per patch triangle, at least the floor.
+constexpr std::size_t kFloodPerPatch = 64;
+constexpr std::size_t kFloodFloor = 1 << 14;
 
 // Keys of a grid of side `cell` from `origin`; for a box, the cell is coarsened so that the
 // box is at most kGridCells cells a side.
@@ -218,8 +221,13 @@ int MeshPatches::count_handles(int euler_characteristic, int& loops) {
   for (const auto& [a, b] : joins) unite(a, b);  // an outer triangle next to two loops
   // Flood the rest of the mesh from all loops at once (breadth first), joining loops whose
   // floods meet, until at most one group is still growing: finished groups are whole parts
-  // of the rest and meet nothing more.
-  for (std::size_t head = 0; head < queue.size() && growing > 1; ++head) {
+  // of the rest and meet nothing more. Two floods along a tube narrower than the radius
+  // meet only on its far side: past a budget of triangles, the groups still growing are
+  // taken to meet (a handle is counted where there may be none, which costs the topology
+  // repair a few insertions, never a wrong output).
+  const std::size_t budget = std::max<std::size_t>(kFloodFloor, kFloodPerPatch * patch_.size());
+  std::size_t head = 0;
+  for (; head < queue.size() && growing > 1 && head < budget; ++head) {
     const std::uint32_t t = queue[head];
     std::uint32_t l = find(owner_[t]);
     for (int e = 0; e < 3; ++e) {
@@ -236,6 +244,14 @@ int MeshPatches::count_handles(int euler_characteristic, int& loops) {
       ++waiting[l];
     }
     if (--waiting[l] == 0) --growing;
+  }
+  if (growing > 1) {
+    std::uint32_t first = kNone;
+    for (std::uint32_t l = 0; l < parent.size(); ++l) {
+      if (find(l) != l || waiting[l] == 0) continue;
+      if (first == kNone) first = l;
+      else unite(first, l);
+    }
   }
   std::size_t parts = 0;
   for (std::uint32_t l = 0; l < parent.size(); ++l) parts += find(l) == l ? 1 : 0;

@@ -35,7 +35,8 @@ class MeshPatches {
   /// The patch's topology; its triangles in `triangles` when given. The handles are counted
   /// only when the Euler characteristic is at most 0 (else there are none); that count
   /// floods the rest of the mesh until at most one of its parts touching the patch is left
-  /// growing.
+  /// growing, or until a budget of 64 triangles per patch triangle (at least 16384) is spent:
+  /// then the parts still growing count as one (a handle that may not be there).
   PatchTopology topology(std::uint32_t start, const Vec3& centre, double radius,
                          std::vector<std::uint32_t>* triangles = nullptr);
 

@@ -2261,14 +2261,27 @@ class Refiner {
       for (int j = 0; j < 4; ++j)
         if (j != i) in_facet[c->vertex(j)->info().id] = 1;
     });
-    if (std::find(in_facet.begin(), in_facet.end(), 0) == in_facet.end()) return false;
+    std::vector<Vec3> lone;
+    for (std::uint32_t id = 0; id < by_id_.size(); ++id)
+      if (!in_facet[id]) lone.push_back(to_vec(by_id_[id]->point()));
+    if (lone.empty()) return false;
     ensure_samples();
-    Neighbourhoods around(by_id_.size());
+    // A sample's nearest vertex is within 1.3ε of it (the coverage pass), so only samples
+    // within 2ε of a lone vertex can have one for nearest vertex. Lone vertices are few
+    // (at most 15 on the shared meshes); with many, every sample is looked at.
+    const bool few = lone.size() <= kFewLone;
+    const double sq_reach = 4.0 * sq_size_;
     std::vector<Vec3> points;
-    std::uint32_t nearest = 0;
+    Cell_handle hint;
     for (const Vec3& sample : samples_) {
-      nearest = nearest_vertex(sample, nearest, around);
-      if (!in_facet[nearest]) points.push_back(sample);
+      if (few && std::none_of(lone.begin(), lone.end(), [&](const Vec3& v) {
+            return squared_distance(v, sample) <= sq_reach;
+          }))
+        continue;
+      const Point p = to_point(sample);
+      hint = dt_.locate(p, hint);
+      const Vertex_handle nearest = dt_.nearest_vertex(p, hint);
+      if (!in_facet[nearest->info().id]) points.push_back(sample);
     }
     ++lone_rounds_;
     return follow(points, criteria_.facet_size / 2, Reason::Lone);
@@ -2694,6 +2707,7 @@ class Refiner {
   int narrow_passes_ = 0;
   // Rounds of follow_lone_points.
   static constexpr int kLoneRounds = 4;
+  static constexpr std::size_t kFewLone = 64;
   int lone_rounds_ = 0;
   // The restricted facets as the last topology check saw them, and when.
   std::optional<Snapshot> final_snapshot_;

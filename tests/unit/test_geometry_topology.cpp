@@ -489,6 +489,15 @@ TEST(MeshPatches, HandlesOfATorus) {
   EXPECT_EQ(t.euler_characteristic, 0);
   EXPECT_EQ(t.border_loops, 0);
   EXPECT_EQ(t.handles, 1);
+  // A long ring of 196k triangles: the two floods from a small patch would meet on the far
+  // side, past their budget; the parts still growing are then taken to meet.
+  const TriangleMesh ring = grid_torus(16384, 6, 2.0, 0.01);
+  MeshPatches long_ring(ring);
+  std::vector<std::uint32_t> triangles;
+  t = long_ring.topology(0, ring.vertices[0], 0.03, &triangles);
+  EXPECT_LT(triangles.size() * 64 * 2, ring.triangles.size());
+  EXPECT_EQ(t.border_loops, 2);
+  EXPECT_EQ(t.handles, 1);
 }
 
 TEST(MeshPatches, BallAcrossAThinEllipsoidHoldsNoHandle) {
