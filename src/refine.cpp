@@ -2290,7 +2290,10 @@ class Refiner {
   // Inserts the points of S farther than `tolerance` from the restricted facets around
   // their nearest vertex (farthest first, none within tolerance/2 of a vertex): the parts of
   // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
-  // close. True when something was inserted.
+  // close. True when something was inserted. For the lone points (`why` Lone) the distance
+  // looks past a lone nearest vertex to its neighbours' facets; the topology repair's rounds
+  // do not: on bones in --solid mode that made them end at a genus-2 component oriented
+  // against the solid (61k vertices instead of 363k, verify failing its orientation).
   bool follow(const std::vector<Vec3>& points, double tolerance, Reason why) {
     struct Far {
       double distance;
@@ -2302,7 +2305,7 @@ class Refiner {
     std::uint32_t nearest = 0;
     for (std::size_t k = 0; k < points.size(); ++k) {
       nearest = nearest_vertex(points[k], nearest, around);
-      const double d = distance_to_facets_around(points[k], nearest, around);
+      const double d = distance_to_facets_around(points[k], nearest, around, why == Reason::Lone);
       if (d > tolerance) far.push_back({d, k, by_id_[nearest]});
     }
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
@@ -2479,19 +2482,20 @@ class Refiner {
     return v;
   }
 
-  // Distance from p to the restricted facets incident to vertex `id`. A lone vertex (in no
-  // restricted facet) is not in the output: then to the facets of its neighbours, or to the
-  // vertex when they have none either.
-  double distance_to_facets_around(const Vec3& p, std::uint32_t id, Neighbourhoods& around) {
+  // Distance from p to the restricted facets incident to vertex `id` (to the vertex when it
+  // has none). A lone vertex (in no restricted facet) is not in the output: with
+  // `past_lone`, the distance to the facets of its neighbours then, when they have some.
+  double distance_to_facets_around(const Vec3& p, std::uint32_t id, Neighbourhoods& around,
+                                   bool past_lone) {
     list_neighbourhood(id, around);
     const Neighbourhoods::Runs runs = around.first[id];
-    if (runs.facet_count == 0) {
+    if (past_lone && runs.facet_count == 0) {
       double best = std::numeric_limits<double>::infinity();
       for (std::uint32_t k = 0; k < runs.neighbour_count; ++k) {
         const std::uint32_t w = around.neighbours[runs.neighbours + k];
         list_neighbourhood(w, around);
         if (around.first[w].facet_count > 0)
-          best = std::min(best, distance_to_facets_around(p, w, around));
+          best = std::min(best, distance_to_facets_around(p, w, around, false));
       }
       if (best < std::numeric_limits<double>::infinity()) return best;
     }

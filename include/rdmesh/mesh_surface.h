@@ -190,7 +190,7 @@ std::size_t estimate_vertex_count(double area, double facet_size);
 
 /// The budget used when `Options::max_vertices` is unset: 20 × the estimate, at least
 /// 50,000 (a coarse size on an input whose small features must be resolved for its
-/// topology, femur at 2% of the diagonal: 4.7k vertices for an estimate of 473), at most
+/// topology, femur at 2% of the diagonal: 4.8k vertices for an estimate of 473), at most
 /// `kMaxDefaultVertices`.
 std::size_t default_vertex_budget(std::size_t estimate);
 

@@ -60,9 +60,9 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
   // The output's vertices are sample points. Near sharp blades a few samples can end with
   // no restricted facet at all (their restricted Voronoi region is an island inside one
   // neighbour's, touching no Voronoi edge): cheese leaves 5 of 20k, which the output omits;
-  // femur, with its creases of 40–50° mirrored too, 6 of 4.7k at 2% and 10 of 5.1k (0.19%)
+  // femur, with its creases of 40–50° mirrored too, 7 of 4.8k at 2% and 9 of 5.5k (0.16%)
   // at 1% (where they are far from the facets, the refinement inserts the samples near them:
-  // FemurLonePoints below).
+  // FemurBenchmarkCriteria below).
   const std::size_t samples = result.stats.initial_points + result.stats.insertions;
   EXPECT_LE(result.mesh.vertices.size(), samples);
   EXPECT_GE(result.mesh.vertices.size() * 1000, samples * 995);
@@ -81,7 +81,7 @@ TEST_P(MeshReal, CertifiedWithInputTopology) {
 // a four-faced spike (creases of 63–72°) the manifold repair only settles with balls near
 // 1e-7 of the diagonal: the case for the repair floor of size/2^20 and for verify's
 // absolute tolerance of the empty-ball test. At 2% its small features need 10 times the
-// estimated vertex count (4.7k; 15k before the topology repair went to the narrow places
+// estimated vertex count (4.8k; 15k before the topology repair went to the narrow places
 // first).
 INSTANTIATE_TEST_SUITE_P(
     SharedMeshes, MeshReal,

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "rdmesh/errors.h"
@@ -589,6 +590,35 @@ TEST(SolidCli, SolidNeedsAFile) {
 // `tetgen -pYQ` accepts (it refuses self-intersecting facets). (The independent `verify
 // --solid` of this output, about 90 s: every check passes but `complete`, 46 facets missing
 // next to the 173 lone points.) Before the protection the run ended "not a closed manifold".
+// The triangles of a TetGen .poly surface as rdmesh writes it (1-based nodes, one
+// polygon of three corners per facet; comments after '#').
+TriangleMesh read_poly_surface(const std::string& path) {
+  std::istringstream text(test::read_file(path));
+  std::ostringstream clean;
+  for (std::string line; std::getline(text, line);)
+    clean << line.substr(0, line.find('#')) << '\n';
+  std::istringstream in(clean.str());
+  TriangleMesh m;
+  std::size_t nodes = 0, facets = 0;
+  int dim = 0, attributes = 0, markers = 0;
+  in >> nodes >> dim >> attributes >> markers;
+  m.vertices.resize(nodes);
+  for (Vec3& p : m.vertices) {
+    std::size_t index = 0;
+    in >> index >> p.x >> p.y >> p.z;
+  }
+  in >> facets >> markers;
+  for (std::size_t k = 0; k < facets; ++k) {
+    int polygons = 0, holes = 0, marker = 0, corners = 0;
+    std::array<std::uint32_t, 3> t{};
+    in >> polygons >> holes >> marker >> corners >> t[0] >> t[1] >> t[2];
+    for (std::uint32_t& v : t) --v;
+    m.triangles.push_back(t);
+  }
+  EXPECT_TRUE(in) << "unreadable .poly " << path;
+  return m;
+}
+
 TEST(SolidReal, BonesMeshesToAClosedManifoldThatTetGenAccepts) {
   const std::string dir = test::temp_dir();
   const auto run = test::run_cli("mesh " + quote(test::mesh_path("bones.off")) +
@@ -613,6 +643,19 @@ TEST(SolidReal, BonesMeshesToAClosedManifoldThatTetGenAccepts) {
   EXPECT_GT(report["refinement"]["crease_vertices"].get<int>(), 200);
   const auto tet = test::run_command("tetgen -pYQ " + quote(dir + "/bones.poly"));
   EXPECT_EQ(tet.exit_code, 0) << tet.output;
+  // Oriented as the solid, checked against the exact boundary (a topology repair that once
+  // ended faster left a genus-2 component facing the other way). `complete` is not asked:
+  // 46 facets are missing next to 173 lone points (README).
+  const TriangleMesh surface = read_poly_surface(dir + "/bones.poly");
+  VerifyOptions o;
+  o.size = report["criteria"]["facet_size"].get<double>();
+  o.solid = true;
+  o.hausdorff = false;
+  o.self_intersection = false;  // the slowest check at 363k vertices; SolidMode tests it
+  const VerifyReport v = verify_mesh(surface, *make_aabb_oracle(solid_boundary_reference(
+                                                  test::load_shared_mesh("bones.off"))), o);
+  for (const CheckVerdict& c : v.checks)
+    if (c.name != "complete") EXPECT_TRUE(c.passed) << c.name << ": " << c.detail;
 }
 
 }  // namespace
