@@ -43,11 +43,11 @@ struct GridKey {
   }
 };
 
-// The used vertices of `mesh` by grid key (then id).
+// The used vertices (those with a triangle: first[v + 1] > first[v]) by grid key, then id.
 std::vector<std::pair<std::uint64_t, std::uint32_t>> used_by_cell(
-    const MeshPatches& patches, const std::vector<std::uint32_t>& first, const GridKey& key) {
+    const std::vector<Vec3>& vertices, const std::vector<std::uint32_t>& first,
+    const GridKey& key) {
   std::vector<std::pair<std::uint64_t, std::uint32_t>> cells;
-  const std::vector<Vec3>& vertices = patches.mesh().vertices;
   for (std::uint32_t v = 0; v < vertices.size(); ++v)
     if (first[v + 1] > first[v]) cells.emplace_back(key(vertices[v]), v);
   std::sort(cells.begin(), cells.end());
@@ -260,7 +260,7 @@ int MeshPatches::count_handles(int euler_characteristic, int& loops) {
 }
 
 std::vector<std::uint32_t> MeshPatches::spread_vertices(double cell) const {
-  const auto cells = used_by_cell(*this, first_, GridKey(bounding_box(mesh_), cell));
+  const auto cells = used_by_cell(mesh_.vertices, first_, GridKey(bounding_box(mesh_), cell));
   std::vector<std::uint32_t> seeds;
   for (std::size_t k = 0; k < cells.size(); ++k)
     if (k == 0 || cells[k].first != cells[k - 1].first) seeds.push_back(cells[k].second);
@@ -272,7 +272,7 @@ std::uint32_t MeshPatches::nearest_vertex(const Vec3& p, double cell) {
     const GridKey built(bounding_box(mesh_), cell);
     cell_ = built.cell;
     origin_ = built.origin;
-    cells_ = used_by_cell(*this, first_, built);
+    cells_ = used_by_cell(mesh_.vertices, first_, built);
   }
   const GridKey key(origin_, cell_);
   std::uint32_t best = kNone;

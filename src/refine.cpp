@@ -2297,7 +2297,7 @@ class Refiner {
   bool follow(const std::vector<Vec3>& points, double tolerance, Reason why) {
     struct Far {
       double distance;
-      std::size_t sample;
+      std::size_t point;  // index in points
       Vertex_handle nearest;
     };
     std::vector<Far> far;
@@ -2309,16 +2309,16 @@ class Refiner {
       if (d > tolerance) far.push_back({d, k, by_id_[nearest]});
     }
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
-      return x.distance != y.distance ? x.distance > y.distance : x.sample < y.sample;
+      return x.distance != y.distance ? x.distance > y.distance : x.point < y.point;
     });
     bool inserted = false;
     const double sq_min = 0.25 * tolerance * tolerance;
     for (const Far& candidate : far) {
-      const Point p = to_point(points[candidate.sample]);
+      const Point p = to_point(points[candidate.point]);
       const Vertex_handle near = dt_.nearest_vertex(p, candidate.nearest->cell());
       if (CGAL::squared_distance(near->point(), p) <= sq_min) continue;
       if (!budget_left()) return true;
-      inserted |= insert(points[candidate.sample], near->cell(), why);
+      inserted |= insert(points[candidate.point], near->cell(), why);
     }
     return inserted;
   }
