@@ -9,6 +9,7 @@
 // empty ball through the facet's vertices, its *surface Delaunay ball*, radius r = |c − v|.
 
 #include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/hilbert_sort.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_data_structure_3.h>
@@ -37,6 +38,7 @@
 #include <span>
 #include <sstream>
 #include <tuple>
+#include <unordered_set>
 
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
@@ -263,7 +265,9 @@ struct DualResult {
   bool even = false;     // it met S an even number of times (not restricted by parity)
 };
 
-enum class Reason { Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Mirror, Crease };
+enum class Reason {
+  Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Feature, Mirror, Crease
+};
 
 struct Badness {
   bool bad = false;
@@ -373,6 +377,21 @@ class FacetQueue {
   std::vector<Key, CacheLineAllocator<Key>> heap_;
   HugeVector<QueueEntry> slots_;
   std::vector<std::uint32_t> free_;
+};
+
+// CGAL::hilbert_sort's traits for Vec3 points.
+struct HilbertTraits {
+  using Point_3 = Vec3;
+  template <int axis>
+  struct Less {
+    bool operator()(const Vec3& a, const Vec3& b) const { return a[axis] < b[axis]; }
+  };
+  using Less_x_3 = Less<0>;
+  using Less_y_3 = Less<1>;
+  using Less_z_3 = Less<2>;
+  Less_x_3 less_x_3_object() const { return {}; }
+  Less_y_3 less_y_3_object() const { return {}; }
+  Less_z_3 less_z_3_object() const { return {}; }
 };
 
 // Range of s for which origin + s·dir lies in the box (Liang–Barsky on a line).
@@ -1370,6 +1389,7 @@ class Refiner {
       case Reason::Coverage: ++stats_.by_coverage; break;
       case Reason::Topology: ++stats_.by_topology; break;
       case Reason::Lone: ++stats_.by_lone; break;
+      case Reason::Feature: ++stats_.by_feature; break;
       case Reason::Mirror: ++stats_.by_mirror; break;
       case Reason::Crease: ++stats_.crease_vertices; break;
     }
@@ -1600,6 +1620,7 @@ class Refiner {
         if (status_ != Status::Converged) return;
         continue;
       }
+      if (follow_features()) continue;
       if (repair_topology()) continue;
       if (follow_lone_points()) continue;
       break;
@@ -1836,6 +1857,7 @@ class Refiner {
     stats_.by_manifold += s.by_manifold;
     stats_.by_coverage += s.by_coverage;
     stats_.by_lone += s.by_lone;
+    stats_.by_feature += s.by_feature;
     stats_.by_topology += s.by_topology;
     stats_.by_mirror += s.by_mirror;
     stats_.manifold_repairs_abandoned += s.manifold_repairs_abandoned;
@@ -2287,6 +2309,62 @@ class Refiner {
     return follow(points, criteria_.facet_size / 2, Reason::Lone);
   }
 
+  // The input's creases and corners (SurfaceOracle::feature_samples, every ε/8): the
+  // distance criterion looks at each facet's ball centre, and a facet across a crease can
+  // pass it while cutting the crease off by several times the bound (cube-meshed at 0.5%:
+  // its corner 2.8δ from the facets). Inserts the samples farther than
+  // kFeatureTolerance × δ from the facets around their nearest vertex, after the first
+  // look only those near the vertices inserted since (the facets elsewhere are the same);
+  // at most kFeatureRounds times. Needs a facet distance δ. True when something was
+  // inserted.
+  bool follow_features() {
+    if (sq_distance_ <= 0.0 || feature_rounds_ >= kFeatureRounds) return false;
+    if (by_id_.size() == features_checked_at_) return false;
+    if (!features_) {
+      features_ = oracle_.feature_samples(kFeatureSpacing * criteria_.facet_size);
+      // Consecutive samples close together: each nearest-vertex walk starts near its end.
+      CGAL::hilbert_sort(features_->begin(), features_->end(), HilbertTraits{});
+    }
+    if (features_->empty()) return false;
+    const std::size_t since = features_checked_at_;
+    features_checked_at_ = by_id_.size();
+    const double cell = 4.0 * criteria_.facet_size;
+    const Vec3 extent = clip_box_.max - clip_box_.min;
+    const bool fine = !(std::max({extent.x, extent.y, extent.z}) / cell < (1 << 20));
+    std::vector<Vec3> points;
+    if (since == 0 || fine || 8 * (by_id_.size() - since) > by_id_.size()) {
+      points = *features_;
+    } else {
+      // The cells of side 4ε around each vertex inserted since the last look. Every ball is
+      // at most ε now (the queue is empty), and a restricted facet that an insertion at p
+      // removes, or leaves with another ball, had p in its ball: its vertices lie within 2ε
+      // of p. New facets have p for a vertex. A sample's nearest vertex is within 1.3ε of
+      // it (the coverage pass), or is new. So a sample whose distance to the facets around
+      // its nearest vertex changed lies within 3.3ε of a new vertex.
+      const auto key = [&](const Vec3& p, int dx, int dy, int dz) {
+        const auto axis = [&](double x, double lo, int d) {
+          const auto c = static_cast<std::int64_t>(std::floor((x - lo) / cell)) + d;
+          return static_cast<std::uint64_t>(c) & 0x1FFFFF;
+        };
+        return axis(p.x, clip_box_.min.x, dx) | axis(p.y, clip_box_.min.y, dy) << 21 |
+               axis(p.z, clip_box_.min.z, dz) << 42;
+      };
+      std::unordered_set<std::uint64_t> changed;
+      for (std::size_t id = since; id < by_id_.size(); ++id)
+        changed.insert(key(to_vec(by_id_[id]->point()), 0, 0, 0));
+      for (const Vec3& p : *features_) {
+        bool near = false;
+        for (int dx = -1; dx <= 1 && !near; ++dx)
+          for (int dy = -1; dy <= 1 && !near; ++dy)
+            for (int dz = -1; dz <= 1 && !near; ++dz) near = changed.count(key(p, dx, dy, dz)) > 0;
+        if (near) points.push_back(p);
+      }
+    }
+    ++feature_rounds_;
+    return !points.empty() &&
+           follow(points, kFeatureTolerance * std::sqrt(sq_distance_), Reason::Feature);
+  }
+
   // Inserts the points of S farther than `tolerance` from the restricted facets around
   // their nearest vertex (farthest first, none within tolerance/2 of a vertex): the parts of
   // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
@@ -2422,13 +2500,15 @@ class Refiner {
   // spacing), and the triangulation does not change while the samples are looked at.
   // (The facets held as coordinates were no faster and 3.7 MB more at femur 1%'s peak.)
   struct Neighbourhoods {
-    explicit Neighbourhoods(std::size_t vertices) : first(vertices), listed(vertices, 0) {}
+    explicit Neighbourhoods(std::size_t vertices)
+        : first(vertices), listed(vertices, 0), seen_by(vertices, UINT32_MAX) {}
     struct Runs {
       std::uint32_t neighbours = 0, facets = 0;  // where the vertex's runs start
       std::uint32_t neighbour_count = 0, facet_count = 0;
     };
     std::vector<Runs> first;  // by vertex id
     std::vector<char> listed;
+    std::vector<std::uint32_t> seen_by;  // per vertex: the last vertex whose listing met it
     std::vector<std::uint32_t> neighbours;
     std::vector<std::array<std::uint32_t, 3>> facets;
   };
@@ -2451,10 +2531,11 @@ class Refiner {
     for (const Cell_handle c : cells_)
       for (int i = 0; i < 4; ++i) {
         const Vertex_handle w = c->vertex(i);
-        const auto mine = around.neighbours.begin() + runs.neighbours;
-        if (w != v && !dt_.is_infinite(w) &&
-            std::find(mine, around.neighbours.end(), w->info().id) == around.neighbours.end())
-          around.neighbours.push_back(w->info().id);
+        if (w == v || dt_.is_infinite(w)) continue;
+        std::uint32_t& seen = around.seen_by[w->info().id];
+        if (seen == id) continue;
+        seen = id;
+        around.neighbours.push_back(w->info().id);
       }
     runs.neighbour_count = static_cast<std::uint32_t>(around.neighbours.size() - runs.neighbours);
     runs.facet_count = static_cast<std::uint32_t>(around.facets.size() - runs.facets);
@@ -2713,6 +2794,16 @@ class Refiner {
   static constexpr int kLoneRounds = 4;
   static constexpr std::size_t kFewLone = 64;
   int lone_rounds_ = 0;
+  // follow_features: the samples (Hilbert order), how many vertices there were at the last
+  // look, and the looks so far.
+  static constexpr double kFeatureSpacing = 1.0 / 8;  // × ε
+  // × δ. About as near as the facets come to S elsewhere: the Hausdorff distance of the
+  // shared meshes' smooth parts is 1–2.8δ. With 2δ, hand at 1% took 9% more vertices.
+  static constexpr double kFeatureTolerance = 2.5;
+  static constexpr int kFeatureRounds = 8;
+  std::optional<std::vector<Vec3>> features_;
+  std::size_t features_checked_at_ = 0;
+  int feature_rounds_ = 0;
   // The restricted facets as the last topology check saw them, and when.
   std::optional<Snapshot> final_snapshot_;
   std::size_t final_snapshot_insertions_ = 0;

@@ -27,6 +27,9 @@ struct Criteria {
   double facet_angle_deg = 30.0;
   /// δ: the largest allowed distance between a facet's circumcentre and its surface
   /// Delaunay ball centre (an upper bound on how far the facet strays from S). Must be > 0.
+  /// With it, the oracle's creases and corners (SurfaceOracle::feature_samples, every ε/8)
+  /// are also kept within 2.5δ of the facets around their nearest vertex: the ball centre
+  /// alone does not see a facet cutting a crease off.
   std::optional<double> facet_distance;
   /// Refine until every vertex's restricted facets form one disk and every restricted edge
   /// has exactly two restricted facets.
@@ -96,6 +99,9 @@ struct RefinementStats {
   /// surface points next to a vertex in no restricted facet (a lone point, not in the
   /// output), farther than ε/2 from the facets around it
   std::size_t by_lone = 0;
+  /// points of the input's creases and corners farther than 2.5 × facet_distance from the
+  /// facets around them (SurfaceOracle::feature_samples; only with a facet distance)
+  std::size_t by_feature = 0;
   /// manifold violations left alone because their balls were too small (see
   /// Status::NotManifold)
   std::size_t manifold_repairs_abandoned = 0;

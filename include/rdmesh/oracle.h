@@ -111,6 +111,16 @@ class SurfaceOracle {
     return std::nullopt;
   }
 
+  /// Points on S's creases and corners: for mesh inputs, the edges where the two triangles'
+  /// normals are more than 30 degrees apart, sampled at most `spacing` apart along each
+  /// edge, its ends included (each vertex once). The refiner keeps the facets near them
+  /// (Criteria::facet_distance). Default: none (smooth surfaces).
+  /// \pre spacing > 0.
+  virtual std::vector<Vec3> feature_samples(double spacing) const {
+    (void)spacing;
+    return {};
+  }
+
   /// Curves of S where it turns sharply and that the refiner protects, as polylines on S
   /// (a closed one ends at its first point). When there are any, S is taken to bound a
   /// solid, and the refiner meshes that solid's boundary: a facet is restricted when its

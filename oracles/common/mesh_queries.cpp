@@ -424,7 +424,8 @@ MeshOracleBase::MeshOracleBase(TriangleMesh mesh, const std::string& who)
 }
 
 void MeshOracleBase::find_sharp_creases() {
-  // Edges of exactly two triangles whose normals are more than 90 degrees apart. Where the
+  // Edges of exactly two triangles whose normals are more than 90 degrees apart (and, for
+  // feature_samples, those more than kFeatureTurnDeg apart). Where the
   // two run along the edge the same way (one of them faces against the other: an input
   // oriented inconsistently), the second's normal is turned first: the surface has no
   // crease there, and a turned triangle in a smooth part would otherwise look like a blade
@@ -436,12 +437,38 @@ void MeshOracleBase::find_sharp_creases() {
     if (x.lo != y.lo || x.hi != y.hi) continue;
     if (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi) continue;
     const Vec3 ny = x.forward != y.forward ? normals_[y.triangle] : -1.0 * normals_[y.triangle];
-    if (dot(normals_[x.triangle], ny) >= 0.0) continue;
+    const double cos_turn = dot(normals_[x.triangle], ny);
+    if (cos_turn < kFeatureCosTurn) feature_edges_.push_back({x.lo, x.hi});
+    if (cos_turn >= 0.0) continue;
     const Vec3& a = mesh_.vertices[x.lo];
     const Vec3& b = mesh_.vertices[x.hi];
     creases_.add(a, b, normals_[x.triangle], ny);
   }
-  creases_.build(box_.min, 1e-9 * box_.diagonal());
+  creases_.build(box_.min, 1e-9 * box_.diagonal(), CreaseIndex::kMirrorMinInputWedgeDeg,
+                 CreaseIndex::kMirrorMaxInputWedgeDeg);
+}
+
+std::vector<Vec3> MeshOracleBase::feature_samples(double spacing) const {
+  if (!(spacing > 0.0) || !std::isfinite(spacing))
+    throw InvalidInputError("feature_samples: spacing must be positive and finite");
+  std::vector<char> taken(mesh_.vertices.size(), 0);
+  std::vector<Vec3> out;
+  for (const auto& [lo, hi] : feature_edges_) {
+    for (const std::uint32_t v : {lo, hi})
+      if (!taken[v]) {
+        taken[v] = 1;
+        out.push_back(mesh_.vertices[v]);
+      }
+    const Vec3& a = mesh_.vertices[lo];
+    const Vec3& b = mesh_.vertices[hi];
+    const double pieces = std::ceil(distance(a, b) / spacing);
+    if (pieces > 1e9 || static_cast<double>(out.size()) + pieces > 1e9)
+      throw InvalidInputError("feature_samples: spacing too small (over 1e9 samples)");
+    const auto n = static_cast<std::size_t>(pieces);
+    for (std::size_t k = 1; k < n; ++k)
+      out.push_back(a + (static_cast<double>(k) / static_cast<double>(n)) * (b - a));
+  }
+  return out;
 }
 
 std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
@@ -453,8 +480,7 @@ std::optional<Vec3> MeshOracleBase::nearest_sharp_crease_point(const Vec3& p,
 
 std::optional<Vec3> MeshOracleBase::mirror_across_sharp_crease(const Vec3& p,
                                                                double scale) const {
-  return creases_.mirror(*this, p, scale, CreaseIndex::kMirrorMinInputWedgeDeg,
-                         CreaseIndex::kMirrorMaxInputWedgeDeg);
+  return creases_.mirror(*this, p, scale);
 }
 
 void CreaseIndex::add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb) {
@@ -478,10 +504,25 @@ std::uint64_t CreaseIndex::key(const std::array<long, 3>& c) {
   return part(c[0]) | (part(c[1]) << 21) | (part(c[2]) << 42);
 }
 
-void CreaseIndex::build(const Vec3& origin, double min_cell) {
+void CreaseIndex::build(const Vec3& origin, double min_cell, double mirror_min_wedge_deg,
+                        double mirror_max_wedge_deg) {
   origin_ = origin;
   grid_.clear();
+  mirror_min_wedge_deg_ = mirror_min_wedge_deg;
+  mirror_max_wedge_deg_ = mirror_max_wedge_deg;
+  mirrorable_.reset();
   if (segments_.empty()) return;
+  auto mirrorable = std::make_unique<CreaseIndex>();
+  for (std::size_t k = 0; k < segments_.size(); ++k)
+    if (wedge_deg_[k] >= mirror_min_wedge_deg && wedge_deg_[k] <= mirror_max_wedge_deg) {
+      mirrorable->segments_.push_back(segments_[k]);
+      mirrorable->wedge_deg_.push_back(wedge_deg_[k]);
+      mirrorable->mirror_normal_.push_back(mirror_normal_[k]);
+    }
+  if (mirrorable->segments_.size() < segments_.size()) {
+    mirrorable->build(origin, min_cell, 0.0, 360.0);  // all in range: no index of its own
+    mirrorable_ = std::move(mirrorable);
+  }
   // Cells about as long as the average crease segment: each query looks at a few cells.
   double total = 0.0;
   for (const auto& s : segments_) total += distance(s[0], s[1]);
@@ -583,12 +624,13 @@ std::optional<CreaseIndex::Nearest> CreaseIndex::nearest(const Vec3& p, double r
 }
 
 std::optional<Vec3> CreaseIndex::mirror(const SurfaceOracle& closest, const Vec3& p,
-                                        double scale, double min_wedge_deg,
-                                        double max_wedge_deg) const {
-  const auto g = nearest(p, 8.0 * scale);
+                                        double scale) const {
+  const double radius = 8.0 * scale;
+  if (mirrorable_ && !mirrorable_->nearest(p, radius)) return std::nullopt;
+  const auto g = nearest(p, radius);
   if (!g) return std::nullopt;
   const double wedge = wedge_deg_[g->crease];
-  if (wedge > max_wedge_deg || wedge < min_wedge_deg) return std::nullopt;
+  if (wedge > mirror_max_wedge_deg_ || wedge < mirror_min_wedge_deg_) return std::nullopt;
   constexpr double kRadiansPerDegree = 0.017453292519943295;
   const double reach = kMirrorReach * scale / std::sin(wedge * kRadiansPerDegree);
   const double from_crease = std::sqrt(squared_distance(p, g->point));

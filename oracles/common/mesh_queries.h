@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <array>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <unordered_map>
 #include <string>
@@ -106,8 +107,11 @@ class CreaseIndex {
   /// Adds the crease [a, b] between sheets with unit outward normals na and nb.
   void add(const Vec3& a, const Vec3& b, const Vec3& na, const Vec3& nb);
   /// Builds the grid (call once, after the last add): cells as long as the mean crease
-  /// segment, at least `min_cell`, counted from `origin`.
-  void build(const Vec3& origin, double min_cell);
+  /// segment, at least `min_cell`, counted from `origin`; and the index of the creases
+  /// `mirror` reflects across, those with a wedge in [mirror_min_wedge_deg,
+  /// mirror_max_wedge_deg].
+  void build(const Vec3& origin, double min_cell, double mirror_min_wedge_deg = 0.0,
+             double mirror_max_wedge_deg = kMirrorMaxWedgeDeg);
   std::size_t size() const { return segments_.size(); }
   /// The creases chained into polylines (a closed one ends where it starts), those with a
   /// segment narrower than `narrower_than_deg` (all by default).
@@ -121,10 +125,8 @@ class CreaseIndex {
   /// within kMirrorReach × scale / sin(wedge) of it (where the other sheet is nearer than a
   /// ball radius); none when the surface point is more than kMirrorOffSurface × p's
   /// distance to the crease from the reflection (the sheets curve away there).
-  /// Creases narrower than `min_wedge_deg`, or wider than `max_wedge_deg`, are left alone.
-  std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale,
-                             double min_wedge_deg = 0.0,
-                             double max_wedge_deg = kMirrorMaxWedgeDeg) const;
+  /// Creases with a wedge outside build's mirror range are left alone.
+  std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale) const;
 
   static constexpr double kMirrorMaxWedgeDeg = 40.0;
   /// An input's own creases are mirrored across up to this wedge (MeshOracleBase). Measured
@@ -149,6 +151,11 @@ class CreaseIndex {
   std::vector<std::array<Vec3, 2>> segments_;
   std::vector<double> wedge_deg_;
   std::vector<Vec3> mirror_normal_;  // unit normal of each crease's bisector plane
+  double mirror_min_wedge_deg_ = 0.0, mirror_max_wedge_deg_ = kMirrorMaxWedgeDeg;
+  // The creases in the mirror range alone: where none lies within a query's radius, the
+  // nearest crease is none of them, and mirror answers without the full search (most
+  // creases of a CAD model are right angles, and most insertions ask).
+  std::unique_ptr<CreaseIndex> mirrorable_;
   Vec3 origin_;
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
@@ -171,6 +178,11 @@ class MeshOracleBase : public SurfaceOracle {
   /// Mirrors across the input's blades and grooves narrower than
   /// CreaseIndex::kMirrorMaxInputWedgeDeg and at least kMirrorMinInputWedgeDeg (CreaseIndex::mirror).
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override;
+  /// The input's edges of exactly two triangles whose normals (made consistent as for the
+  /// sharp creases) are more than kFeatureTurnDeg apart, sampled.
+  std::vector<Vec3> feature_samples(double spacing) const override;
+  static constexpr double kFeatureTurnDeg = 30.0;
+  static constexpr double kFeatureCosTurn = 0.86602540378443865;  // cos(kFeatureTurnDeg)
   /// Number of sharp crease edges found in the input.
   std::size_t sharp_crease_edges() const { return creases_.size(); }
 
@@ -194,6 +206,7 @@ class MeshOracleBase : public SurfaceOracle {
   std::optional<SurfaceTopology> topology_;
   std::vector<Vec3> normals_;
   CreaseIndex creases_;  // input edges whose triangles' normals are > 90 degrees apart
+  std::vector<std::array<std::uint32_t, 2>> feature_edges_;  // > kFeatureTurnDeg apart
   void find_sharp_creases();
 };
 

@@ -244,7 +244,7 @@ class SolidOracle final : public SolidSurfaceOracle {
   // abandoned manifold repairs by the thousand without mirrors, and mirroring a wider wedge,
   // 52 degrees at distance 1.8, broke convergence.)
   std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
-    return grooves_.mirror(*this, p, scale, 0.0, kGrooveMirrorMaxWedgeDeg);
+    return grooves_.mirror(*this, p, scale);
   }
 
   double area() const override { return info_.boundary_area; }
@@ -523,7 +523,7 @@ class SolidOracle final : public SolidSurfaceOracle {
       crossings_.add(s.a, s.b, na, nb);
       if (dot(na, nb) < 0.0) grooves_.add(s.a, s.b, na, nb);
     }
-    grooves_.build(box_.min, kClassificationSpacing * diagonal_);
+    grooves_.build(box_.min, kClassificationSpacing * diagonal_, 0.0, kGrooveMirrorMaxWedgeDeg);
     crossings_.build(box_.min, kClassificationSpacing * diagonal_);
     info_.groove_segments = grooves_.size();
   }

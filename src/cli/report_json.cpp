@@ -109,6 +109,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                      {"by_coverage", s.by_coverage},
                      {"by_topology", s.by_topology},
                      {"by_lone", s.by_lone},
+                     {"by_feature", s.by_feature},
                      {"manifold_repairs_abandoned", s.manifold_repairs_abandoned},
                      {"shadow_repairs", s.shadow_repairs},
                      {"by_mirror", s.by_mirror},

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "rdmesh/certify.h"
 #include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
 #include "test_support.h"
@@ -313,6 +314,9 @@ class WithoutTriangles final : public SurfaceOracle {
   std::vector<std::vector<Vec3>> protected_creases() const override {
     return o_.protected_creases();
   }
+  std::vector<Vec3> feature_samples(double spacing) const override {
+    return o_.feature_samples(spacing);
+  }
   double area() const override { return o_.area(); }
   std::optional<SurfaceTopology> topology() const override { return o_.topology(); }
   std::string description() const override { return o_.description(); }
@@ -367,7 +371,8 @@ TEST_P(FemurBenchmarkCriteria, TunnelAndSpikeAreFollowed) {
   const Criteria c = benchmark_criteria(*oracle, GetParam());
   const Result r = mesh_surface(*oracle, c);
   ASSERT_EQ(r.status, Status::Converged) << r.reason;
-  EXPECT_GT(r.stats.by_lone, 0u);
+  // At 1% the spike's tip is an input crease point: the creases' pass inserts it first.
+  EXPECT_GT(r.stats.by_lone + r.stats.by_feature, 0u);
   if (GetParam() == 0.01) {
     EXPECT_GT(r.stats.by_topology, 0u);
     EXPECT_LT(r.stats.by_topology * 50, r.stats.insertions);
@@ -379,6 +384,29 @@ TEST_P(FemurBenchmarkCriteria, TunnelAndSpikeAreFollowed) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, FemurBenchmarkCriteria, testing::Values(0.01, 0.005));
+
+// The distance criterion measures each facet at its ball centre, and a facet across a
+// crease passes it while cutting the crease off: before the creases' pass, cube-meshed at
+// 0.5% (facet distance δ = 0.1%) left its corner (1, -1, -1) 2.8δ from the facets, and
+// pinion at 1% a crease point 4.3δ. Every sample of the input's creases and corners is now
+// within 2.5δ of the output, measured here on the output mesh alone.
+TEST(MeshRealFeatures, CreasesAndCornersStayNearTheFacets) {
+  for (const auto& [name, size] : {std::pair{"cube-meshed.off", 0.005}, {"pinion.off", 0.01}}) {
+    const auto oracle = make_embree_oracle(test::load_shared_mesh(name));
+    const Criteria c = benchmark_criteria(*oracle, size);
+    const Result r = mesh_surface(*oracle, c);
+    ASSERT_EQ(r.status, Status::Converged) << name << ": " << r.reason;
+    EXPECT_GT(r.stats.by_feature, 0u) << name;
+    const std::vector<Vec3> creases = oracle->feature_samples(c.facet_size / 8);
+    ASSERT_FALSE(creases.empty()) << name;
+    const double farthest = max_distance_to(creases, *make_embree_oracle(r.mesh));
+    EXPECT_LE(farthest, 2.5 * *c.facet_distance) << name;
+    // Without a facet distance there is no bound to keep them to.
+    Criteria plain = c;
+    plain.facet_distance.reset();
+    EXPECT_EQ(mesh_surface(*oracle, plain).stats.by_feature, 0u) << name;
+  }
+}
 
 // The refinement classifies vertices for the manifold and coverage checks, and examines the
 // new facets of large batches of insertions (the coverage and topology repairs), on several

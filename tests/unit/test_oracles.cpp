@@ -1019,6 +1019,33 @@ TEST(MeshOracleTest, MirrorsAcrossNarrowBladesOnly) {
   EXPECT_FALSE(make_aabb_oracle(wide)->mirror_across_sharp_crease(p, 0.02));
 }
 
+// A box's twelve edges turn by 90 degrees, its face diagonals by none: the samples are the
+// 8 corners and, on each edge of length L, ceil(L / spacing) - 1 points evenly between its
+// ends. A blade prism's crease counts, and a turned triangle (an inconsistently oriented
+// input) makes no crease of its own. Analytic surfaces have none.
+TEST(MeshOracleTest, FeatureSamplesAreTheSharpEdges) {
+  const TriangleMesh cube = test::box({0, 0, 0}, {1, 2, 3});
+  const std::vector<Vec3> samples = make_embree_oracle(cube)->feature_samples(0.25);
+  // Edges 1, 2, 3 long, four of each: 4 × (3 + 7 + 11) interior points.
+  ASSERT_EQ(samples.size(), 8u + 4u * (3u + 7u + 11u));
+  std::size_t corners = 0;
+  for (const Vec3& p : samples) {
+    int on_faces = 0;  // coordinates at a bound
+    for (int k = 0; k < 3; ++k) on_faces += p[k] == 0.0 || p[k] == (k + 1.0);
+    EXPECT_GE(on_faces, 2) << "not on an edge: " << p.x << " " << p.y << " " << p.z;
+    corners += on_faces == 3;
+  }
+  EXPECT_EQ(corners, 8u);
+  TriangleMesh turned = cube;
+  std::swap(turned.triangles[5][1], turned.triangles[5][2]);
+  EXPECT_EQ(make_aabb_oracle(turned)->feature_samples(0.25).size(), samples.size());
+  EXPECT_FALSE(make_aabb_oracle(test::blade_prism(30.0))->feature_samples(0.1).empty());
+  EXPECT_TRUE(make_implicit_oracle({ImplicitShape::sphere(1.0, Vec3{0, 0, 0})})
+                  ->feature_samples(0.1)
+                  .empty());
+  EXPECT_THROW(make_embree_oracle(cube)->feature_samples(0.0), InvalidInputError);
+}
+
 // The largest distance from an icosahedron's points to its circumscribed unit sphere is at
 // the face centres: 1 - inradius = 1 - 0.7946544722917661. The bound brackets it within the
 // tolerance (the sphere has no triangles: the Lipschitz bound alone).
