@@ -878,8 +878,9 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
       ->capture_default_str();
   cmd->add_option("--distance", args.distance,
                   "Largest distance between a facet's circumcentre and its surface Delaunay "
-                  "ball centre, a length (a fraction of the diagonal with --relative). "
-                  "Default: off.");
+                  "ball centre, a length (a fraction of the diagonal with --relative); with "
+                  "it, the input's creases and corners (edges turning by more than 30 "
+                  "degrees) are also kept within 2.5 times this of the facets. Default: off.");
   cmd->add_flag("--force", args.force,
                 "Allow an angle above 30 degrees, and an output path equal to the input.");
   cmd->add_option("--max-vertices", args.max_vertices,
