@@ -7,41 +7,15 @@
 #include <cmath>
 #include <numeric>
 
+#include "grid_key.h"
+
 namespace rdmesh {
 namespace {
 
 constexpr std::uint32_t kNone = UINT32_MAX;
-constexpr double kGridCells = 1 << 20;  // grid cells a side, at most (21-bit keys)
 // The handle count's flood budget: this many triangles per patch triangle, at least the floor.
 constexpr std::size_t kFloodPerPatch = 64;
 constexpr std::size_t kFloodFloor = 1 << 14;
-
-// Keys of a grid of side `cell` from `origin`; for a box, the cell is coarsened so that the
-// box is at most kGridCells cells a side.
-struct GridKey {
-  Vec3 origin;
-  double cell;
-  GridKey(const Vec3& o, double c) : origin(o), cell(c) {}
-  GridKey(const Box3& box, double wanted) : origin(box.min), cell(wanted) {
-    const Vec3 e = box.max - box.min;
-    cell = std::max({cell, e.x / (kGridCells - 1), e.y / (kGridCells - 1), e.z / (kGridCells - 1)});
-  }
-  std::array<std::int64_t, 3> at(const Vec3& p) const {
-    const auto c = [&](double x, double lo) {
-      return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - lo) / cell)), 0,
-                                      static_cast<std::int64_t>(kGridCells) - 1);
-    };
-    return {c(p.x, origin.x), c(p.y, origin.y), c(p.z, origin.z)};
-  }
-  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
-           static_cast<std::uint64_t>(z);
-  }
-  std::uint64_t operator()(const Vec3& p) const {
-    const auto c = at(p);
-    return pack(c[0], c[1], c[2]);
-  }
-};
 
 // The used vertices (those with a triangle: first[v + 1] > first[v]) by grid key, then id.
 std::vector<std::pair<std::uint64_t, std::uint32_t>> used_by_cell(

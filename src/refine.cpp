@@ -46,6 +46,7 @@
 #include "circumcenter.h"
 #include "crease_protection.h"
 #include "edge_uses.h"
+#include "grid_key.h"
 #include "local_topology.h"
 #include "page_arena.h"
 #include "pass_helper.h"
@@ -2328,11 +2329,8 @@ class Refiner {
     if (features_->empty()) return false;
     const std::size_t since = features_checked_at_;
     features_checked_at_ = by_id_.size();
-    const double cell = 4.0 * criteria_.facet_size;
-    const Vec3 extent = clip_box_.max - clip_box_.min;
-    const bool fine = !(std::max({extent.x, extent.y, extent.z}) / cell < (1 << 20));
     std::vector<Vec3> points;
-    if (since == 0 || fine || 8 * (by_id_.size() - since) > by_id_.size()) {
+    if (since == 0 || 8 * (by_id_.size() - since) > by_id_.size()) {
       points = *features_;
     } else {
       // The cells of side 4ε around each vertex inserted since the last look. Every ball is
@@ -2340,23 +2338,19 @@ class Refiner {
       // removes, or leaves with another ball, had p in its ball: its vertices lie within 2ε
       // of p. New facets have p for a vertex. A sample's nearest vertex is within 1.3ε of
       // it (the coverage pass), or is new. So a sample whose distance to the facets around
-      // its nearest vertex changed lies within 3.3ε of a new vertex.
-      const auto key = [&](const Vec3& p, int dx, int dy, int dz) {
-        const auto axis = [&](double x, double lo, int d) {
-          const auto c = static_cast<std::int64_t>(std::floor((x - lo) / cell)) + d;
-          return static_cast<std::uint64_t>(c) & 0x1FFFFF;
-        };
-        return axis(p.x, clip_box_.min.x, dx) | axis(p.y, clip_box_.min.y, dy) << 21 |
-               axis(p.z, clip_box_.min.z, dz) << 42;
-      };
+      // its nearest vertex changed lies within 3.3ε of a new vertex. (A grid coarser than
+      // 4ε, over a box too large for its keys, only looks at more samples.)
+      const GridKey key(clip_box_, 4.0 * criteria_.facet_size);
       std::unordered_set<std::uint64_t> changed;
       for (std::size_t id = since; id < by_id_.size(); ++id)
-        changed.insert(key(to_vec(by_id_[id]->point()), 0, 0, 0));
+        changed.insert(key(to_vec(by_id_[id]->point())));
       for (const Vec3& p : *features_) {
+        const auto c = key.at(p);
         bool near = false;
         for (int dx = -1; dx <= 1 && !near; ++dx)
           for (int dy = -1; dy <= 1 && !near; ++dy)
-            for (int dz = -1; dz <= 1 && !near; ++dz) near = changed.count(key(p, dx, dy, dz)) > 0;
+            for (int dz = -1; dz <= 1 && !near; ++dz)
+              near = changed.count(GridKey::pack(c[0] + dx, c[1] + dy, c[2] + dz)) > 0;
         if (near) points.push_back(p);
       }
     }
