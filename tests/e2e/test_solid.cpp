@@ -10,7 +10,6 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "rdmesh/errors.h"
@@ -593,29 +592,29 @@ TEST(SolidCli, SolidNeedsAFile) {
 // The triangles of a TetGen .poly surface as rdmesh writes it (1-based nodes, one
 // polygon of three corners per facet; comments after '#').
 TriangleMesh read_poly_surface(const std::string& path) {
-  std::istringstream text(test::read_file(path));
-  std::ostringstream clean;
-  for (std::string line; std::getline(text, line);)
-    clean << line.substr(0, line.find('#')) << '\n';
-  std::istringstream in(clean.str());
+  const std::vector<std::string> words = test::file_tokens(path);
+  std::size_t at = 0;
+  bool short_of_words = false;
+  const auto next = [&]() -> const std::string& {
+    static const std::string end = "<end>";
+    short_of_words |= at == words.size();
+    return at < words.size() ? words[at++] : end;
+  };
+  const auto integer = [&] { return std::stoul(next()); };
   TriangleMesh m;
-  std::size_t nodes = 0, facets = 0;
-  int dim = 0, attributes = 0, markers = 0;
-  in >> nodes >> dim >> attributes >> markers;
-  m.vertices.resize(nodes);
+  m.vertices.resize(integer());
+  for (int k = 0; k < 3; ++k) next();  // dimension, attributes, boundary markers
   for (Vec3& p : m.vertices) {
-    std::size_t index = 0;
-    in >> index >> p.x >> p.y >> p.z;
+    next();  // index
+    for (int k = 0; k < 3; ++k) p[k] = std::stod(next());
   }
-  in >> facets >> markers;
-  for (std::size_t k = 0; k < facets; ++k) {
-    int polygons = 0, holes = 0, marker = 0, corners = 0;
-    std::array<std::uint32_t, 3> t{};
-    in >> polygons >> holes >> marker >> corners >> t[0] >> t[1] >> t[2];
-    for (std::uint32_t& v : t) --v;
-    m.triangles.push_back(t);
+  m.triangles.resize(integer());
+  next();  // boundary markers
+  for (std::array<std::uint32_t, 3>& t : m.triangles) {
+    for (int k = 0; k < 4; ++k) next();  // polygons, holes, marker, corners
+    for (std::uint32_t& v : t) v = static_cast<std::uint32_t>(integer() - 1);
   }
-  EXPECT_TRUE(in) << "unreadable .poly " << path;
+  EXPECT_FALSE(short_of_words) << "truncated .poly " << path;
   return m;
 }
 

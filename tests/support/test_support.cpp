@@ -208,6 +208,18 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
+std::vector<std::string> file_tokens(const std::string& path) {
+  std::istringstream in(read_file(path));
+  std::vector<std::string> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line.substr(0, line.find('#')));
+    std::string w;
+    while (words >> w) out.push_back(w);
+  }
+  return out;
+}
+
 namespace {
 // Uniform grid over points, for "any point within r of q" queries.
 class PointGrid {

@@ -102,6 +102,9 @@ void write_file(const std::string& path, const std::string& text);
 /// Reads a whole file; empty when it does not exist.
 std::string read_file(const std::string& path);
 
+/// The whitespace-separated words of a file, '#' comments dropped (TetGen's syntax).
+std::vector<std::string> file_tokens(const std::string& path);
+
 /// Shell-quotes a single argument.
 std::string quote(const std::string& arg);
 

@@ -30,19 +30,6 @@ TriangleMesh nested_and_apart() {
   return test::concatenate(test::concatenate(big, small), far);
 }
 
-// Whitespace-separated tokens of a file, '#' comments dropped (TetGen's syntax).
-std::vector<std::string> tokens(const std::string& path) {
-  std::istringstream in(test::read_file(path));
-  std::vector<std::string> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream words(line.substr(0, line.find('#')));
-    std::string w;
-    while (words >> w) out.push_back(w);
-  }
-  return out;
-}
-
 struct Reader {
   std::vector<std::string> t;
   std::size_t i = 0;
@@ -117,7 +104,7 @@ TEST_F(Writers, RegionsAndHolesFollowNesting) {
 
 TEST_F(Writers, PolyParsesBack) {
   write_surface(path("s.poly"), mesh, regions);
-  Reader r{tokens(path("s.poly"))};
+  Reader r{test::file_tokens(path("s.poly"))};
   expect_nodes(r);
   ASSERT_EQ(r.integer(), long(mesh.triangles.size()));
   EXPECT_EQ(r.integer(), 1);  // boundary markers present
@@ -133,7 +120,7 @@ TEST_F(Writers, PolyParsesBack) {
 
 TEST_F(Writers, SmeshParsesBack) {
   write_surface(path("s.smesh"), mesh);
-  Reader r{tokens(path("s.smesh"))};
+  Reader r{test::file_tokens(path("s.smesh"))};
   expect_nodes(r);
   ASSERT_EQ(r.integer(), long(mesh.triangles.size()));
   EXPECT_EQ(r.integer(), 1);
@@ -147,7 +134,7 @@ TEST_F(Writers, SmeshParsesBack) {
 
 TEST_F(Writers, MeditSurfaceParsesBack) {
   write_surface(path("s.mesh"), mesh);
-  Reader r{tokens(path("s.mesh"))};
+  Reader r{test::file_tokens(path("s.mesh"))};
   EXPECT_EQ(r.word(), "MeshVersionFormatted");
   EXPECT_EQ(r.integer(), 2);
   EXPECT_EQ(r.word(), "Dimension");
@@ -195,7 +182,7 @@ TEST_F(Writers, VtpParsesBack) {
 
 TEST_F(Writers, GmshParsesBack) {
   write_surface(path("s.msh"), mesh);
-  Reader r{tokens(path("s.msh"))};
+  Reader r{test::file_tokens(path("s.msh"))};
   EXPECT_EQ(r.word(), "$MeshFormat");
   EXPECT_EQ(r.word(), "4.1");
   EXPECT_EQ(r.integer(), 0);  // ASCII
@@ -288,7 +275,7 @@ TEST_F(Writers, TetMeshFormatsParseBack) {
   const TetMesh tets = two_tetrahedra();
   write_tet_mesh(path("t.mesh"), tets);
   {
-    Reader r{tokens(path("t.mesh"))};
+    Reader r{test::file_tokens(path("t.mesh"))};
     while (!r.done() && r.word() != "Tetrahedra") {
     }
     ASSERT_EQ(r.integer(), 2);
@@ -315,16 +302,16 @@ TEST_F(Writers, TetMeshFormatsParseBack) {
   EXPECT_EQ(tet_mesh_files(path("t.ele")),
             (std::vector<std::string>{path("t.node"), path("t.ele"), path("t.face")}));
   {
-    Reader node{tokens(path("t.node"))};
+    Reader node{test::file_tokens(path("t.node"))};
     EXPECT_EQ(node.integer(), 5);
-    Reader ele{tokens(path("t.ele"))};
+    Reader ele{test::file_tokens(path("t.ele"))};
     EXPECT_EQ(ele.integer(), 2);
     EXPECT_EQ(ele.integer(), 4);
     EXPECT_EQ(ele.integer(), 1);  // one attribute: the region
     EXPECT_EQ(ele.integer(), 1);
     for (int k = 0; k < 4; ++k) EXPECT_EQ(ele.integer(), k + 1);
     EXPECT_EQ(ele.integer(), 1);
-    Reader face{tokens(path("t.face"))};
+    Reader face{test::file_tokens(path("t.face"))};
     EXPECT_EQ(face.integer(), 6);
     EXPECT_EQ(face.integer(), 1);
     for (int f = 0; f < 6; ++f) {
