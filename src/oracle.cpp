@@ -1,6 +1,42 @@
 #include "rdmesh/oracle.h"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+
 namespace rdmesh {
+
+int SurfaceTopology::orientation_of(const ComponentTopology& c) {
+  if (std::abs(c.signed_volume) < kFlatVolume * std::pow(c.area, 1.5)) return 0;
+  return c.signed_volume > 0.0 ? 1 : -1;
+}
+
+bool SurfaceTopology::matched_by(const MeshTopology& mesh) const {
+  if (mesh.components.size() != component_genus.size()) return false;
+  const bool oriented = component_orientation.size() == component_genus.size();
+  // Per genus: components in all, S's facing out and in; the mesh's facing out and in.
+  struct Count {
+    std::size_t all = 0, out = 0, in = 0;
+  };
+  std::map<int, std::array<Count, 2>> counts;
+  for (std::size_t k = 0; k < component_genus.size(); ++k) {
+    Count& c = counts[component_genus[k]][0];
+    ++c.all;
+    if (oriented && component_orientation[k] > 0) ++c.out;
+    if (oriented && component_orientation[k] < 0) ++c.in;
+  }
+  for (const ComponentTopology& m : mesh.components) {
+    Count& c = counts[m.genus()][1];
+    ++c.all;
+    if (m.signed_volume > 0.0) ++c.out;
+    if (m.signed_volume < 0.0) ++c.in;
+  }
+  return std::all_of(counts.begin(), counts.end(), [&](const auto& entry) {
+    const auto& [s, m] = entry.second;
+    return s.all == m.all && (!oriented || (m.out >= s.out && m.in >= s.in));
+  });
+}
 
 std::optional<SurfaceHit> SurfaceOracle::first_hit(const Segment3& segment) const {
   std::vector<SurfaceHit> hits;

@@ -638,10 +638,8 @@ class Refiner {
     stats_.vertex_budget = budget;
     estimate_ = estimate_vertex_count(oracle.area(), criteria.facet_size);
     deep_repair_allowance_ = std::max<std::size_t>(1000, estimate_ / 2);
-    if (const std::optional<SurfaceTopology> t = oracle.topology()) {
-      input_genera_ = t->component_genus;
-      std::sort(input_genera_.begin(), input_genera_.end());
-    }
+    if (std::optional<SurfaceTopology> t = oracle.topology(); t && !t->component_genus.empty())
+      input_topology_ = std::move(t);
   }
 
   // --- geometry of facets and duals --------------------------------------------------
@@ -2200,13 +2198,13 @@ class Refiner {
   // bounded and sharp edges (where these tests never settle) cannot run away.
   // True when facets were queued.
   bool repair_topology() {
-    if (!criteria_.manifold || input_genera_.empty() || topology_round_ >= kMaxTopologyRounds)
+    if (!criteria_.manifold || !input_topology_ || topology_round_ >= kMaxTopologyRounds)
       return false;
     // An abandoned manifold repair leaves a violation no topology repair can remove.
     if (stats_.manifold_repairs_abandoned > 0) return false;
     Snapshot snap = snapshot();
     const MeshTopology topo = analyze_topology(snap.mesh);
-    if (topo.closed() && topo.manifold() && topo.sorted_genera() == input_genera_) {
+    if (topo.closed() && topo.manifold() && input_topology_->matched_by(topo)) {
       // Refinement is over: this is the output, unless something is inserted after all.
       final_snapshot_ = std::move(snap);
       final_snapshot_insertions_ = stats_.insertions;
@@ -2775,7 +2773,7 @@ class Refiner {
   static constexpr double kCreaseSpacing = 0.5;
   static constexpr double kProtectionRatio = 0.7;
   static constexpr double kCreaseFloor = 1e-3;
-  std::vector<int> input_genera_;
+  std::optional<SurfaceTopology> input_topology_;  // S's, when the oracle knows it
   int topology_round_ = 0;
   // The input's narrow places (found at the first topology repair), the distance from the
   // facets (ε/kNarrowTolerance) beyond which their vertices are inserted, and the passes
@@ -3122,10 +3120,16 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
   q.oriented = topo.oriented();
   q.components = topo.components.size();
   q.component_genus = topo.sorted_genera();
+  q.components_facing_in = static_cast<std::size_t>(
+      std::count_if(topo.components.begin(), topo.components.end(),
+                    [](const ComponentTopology& c) { return c.signed_volume < 0.0; }));
   if (const std::optional<SurfaceTopology> input = oracle.topology()) {
     q.input_component_genus = input->component_genus;
     std::sort(q.input_component_genus.begin(), q.input_component_genus.end());
-    q.topology_matches_input = q.closed && q.manifold && q.component_genus == q.input_component_genus;
+    if (input->component_orientation.size() == input->component_genus.size())
+      q.input_components_facing_in = static_cast<std::size_t>(
+          std::count(input->component_orientation.begin(), input->component_orientation.end(), -1));
+    q.topology_matches_input = q.closed && q.manifold && input->matched_by(topo);
   }
   q.max_vertex_distance = max_vertex_distance(result.mesh, oracle, options.threads);
   if (result.status == Status::Converged && !(q.closed && q.manifold && q.oriented)) {

@@ -142,6 +142,7 @@ MeshTopology analyze_topology(const TriangleMesh& mesh) {
     const Vec3& b = mesh.vertices[tri[1]];
     const Vec3& d = mesh.vertices[tri[2]];
     c.signed_volume += dot(a, cross(b, d)) / 6.0;
+    c.area += 0.5 * norm(cross(b - a, d - a));
   }
 
   for (std::size_t i = 0; i < edges.size();) {

@@ -31,6 +31,7 @@ struct ComponentTopology {
   bool closed_manifold() const { return border_edges == 0 && non_manifold_edges == 0; }
   /// Signed volume enclosed (divergence theorem): > 0 when the normals point outward.
   double signed_volume = 0.0;
+  double area = 0.0;
 };
 
 /// Combinatorial summary of a mesh. Components are edge-connected sets of triangles;

@@ -155,8 +155,13 @@ struct Quality {
   bool oriented = false;
   std::size_t components = 0;
   std::vector<int> component_genus;  ///< sorted ascending
-  /// Known topology of the input, sorted (empty when unknown) and whether it matches.
+  /// Components whose normals point into the volume they enclose (negative signed volume).
+  std::size_t components_facing_in = 0;
+  /// Known topology of the input, sorted (empty when unknown), its components facing in
+  /// when the oracle knows (SurfaceTopology::component_orientation), and whether the output
+  /// matches it (SurfaceTopology::matched_by, on a closed manifold output).
   std::vector<int> input_component_genus;
+  std::optional<std::size_t> input_components_facing_in;
   std::optional<bool> topology_matches_input;
   /// Largest distance from an output vertex to S (through `SurfaceOracle::closest_point`).
   double max_vertex_distance = 0.0;

@@ -30,9 +30,29 @@ struct ClosestPoint {
   std::int64_t primitive = -1;
 };
 
-/// Topology of S when the oracle knows it: one genus per connected component.
+/// Topology of S when the oracle knows it: one genus per connected component, and the way
+/// each component faces.
 struct SurfaceTopology {
   std::vector<int> component_genus;
+  /// In step with component_genus, or empty (unknown): +1 where the component's normals
+  /// point out of the volume it encloses, −1 where they point into it (the wall of a cavity,
+  /// as a solid's boundary orients it), 0 where it encloses too little volume for a side to
+  /// mean anything (see orientation_of).
+  std::vector<int> component_orientation;
+
+  /// +1, −1 or 0 for a closed component of an input, as component_orientation has it: 0 when
+  /// |signed volume| < kFlatVolume × area^1.5 (a sphere's ratio is 0.094, a square plate's
+  /// 0.35 × thickness / side).
+  static int orientation_of(const ComponentTopology& c);
+  static constexpr double kFlatVolume = 1e-3;
+
+  /// Whether a mesh's components (closed manifold ones, as analyze_topology counts them)
+  /// match S's: as many of each genus and, where the orientations are known, for each
+  /// genus at least as many facing out and at least as many facing in as S has (S's flat
+  /// components match either side). A mesh component faces out when its signed volume is
+  /// positive. Genera alone miss what the two together catch: a component merged into
+  /// another whose count a spurious tiny component made up, facing the wrong way.
+  bool matched_by(const MeshTopology& mesh) const;
 };
 
 /// The surface S to be meshed, seen through queries only.

@@ -391,6 +391,7 @@ std::optional<SurfaceTopology> mesh_surface_topology(const TriangleMesh& mesh) {
   for (const ComponentTopology& c : topo.components) {
     if (!c.closed_manifold()) return std::nullopt;
     result.component_genus.push_back(c.genus());
+    result.component_orientation.push_back(SurfaceTopology::orientation_of(c));
   }
   return result;
 }

@@ -706,7 +706,10 @@ class ImplicitOracle final : public SurfaceOracle {
 
   std::optional<SurfaceTopology> topology() const override {
     SurfaceTopology topo;
-    for (const ImplicitShape& s : shapes_) topo.component_genus.push_back(s.genus());
+    for (const ImplicitShape& s : shapes_) {
+      topo.component_genus.push_back(s.genus());
+      topo.component_orientation.push_back(1);  // normals point out of each solid
+    }
     return topo;
   }
 

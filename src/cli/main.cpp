@@ -408,7 +408,10 @@ SurfaceRun mesh_input(const MeshArgs& args) {
         const rdmesh::MeshTopology rt = rdmesh::analyze_topology(*run.reference);
         if (rt.closed() && rt.manifold()) {
           rdmesh::SurfaceTopology topo;
-          topo.component_genus = rt.sorted_genera();
+          for (const rdmesh::ComponentTopology& c : rt.components) {
+            topo.component_genus.push_back(c.genus());
+            topo.component_orientation.push_back(rdmesh::SurfaceTopology::orientation_of(c));
+          }
           so.topology = topo;
         }
         reference_section = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},

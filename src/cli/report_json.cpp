@@ -72,6 +72,7 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                   {"oriented", q.oriented},
                   {"components", q.components},
                   {"component_genus", q.component_genus},
+                  {"components_facing_in", q.components_facing_in},
                   {"genus", out_genus},
                   {"topology_matches_input", q.topology_matches_input
                                                  ? json(*q.topology_matches_input)
@@ -91,10 +92,14 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
         guarantee(q.max_center_distance <= *c.facet_distance * (1 + kRelativeSlack),
                   q.max_center_distance, *c.facet_distance);
   guarantees["closed_oriented_manifold"] = {{"holds", q.closed && q.manifold && q.oriented}};
-  if (q.topology_matches_input)
+  if (q.topology_matches_input) {
     guarantees["topology"] = {{"holds", *q.topology_matches_input},
                               {"measured", q.component_genus},
-                              {"input", q.input_component_genus}};
+                              {"input", q.input_component_genus},
+                              {"measured_facing_in", q.components_facing_in}};
+    if (q.input_components_facing_in)
+      guarantees["topology"]["input_facing_in"] = *q.input_components_facing_in;
+  }
   // Vertices are computed on the input surface in double precision.
   guarantees["vertices_on_surface"] =
       guarantee(q.max_vertex_distance <= 1e-9 * diag, q.max_vertex_distance, 1e-9 * diag);

@@ -63,6 +63,48 @@ TEST(MeshImplicit, TwoDisjointSpheresGiveTwoComponents) {
   test::expect_certified("two spheres", result.mesh, *oracle, {.size = eps, .genera = {0, 0}});
 }
 
+// An oracle that answers as `o` does but claims another topology for its surface.
+class ClaimedTopology final : public test::ForwardingOracle {
+ public:
+  ClaimedTopology(const SurfaceOracle& o, SurfaceTopology claim)
+      : ForwardingOracle(o), claim_(std::move(claim)) {}
+  std::optional<SurfaceTopology> topology() const override { return claim_; }
+
+ private:
+  SurfaceTopology claim_;
+};
+
+// The topology check compares the side each component faces as well as the genera: two
+// spheres claimed to be a solid and the wall of a cavity are not what the (outward) facets
+// of two spheres show, in the refinement's check and in the report.
+TEST(MeshImplicit, TopologyCheckComparesTheSideEachComponentFaces) {
+  const auto spheres = make_implicit_oracle(
+      {ImplicitShape::sphere(1.0, {-1.6, 0, 0}), ImplicitShape::sphere(0.5, {1.2, 0.3, 0})});
+  ASSERT_EQ(spheres->topology()->component_orientation, (std::vector<int>{1, 1}));
+  const double eps = 0.15;
+  const Result truth = mesh(*spheres, eps);
+  ASSERT_EQ(truth.status, Status::Converged) << truth.reason;
+  ASSERT_TRUE(truth.quality.topology_matches_input.has_value());
+  EXPECT_TRUE(*truth.quality.topology_matches_input);
+  EXPECT_EQ(truth.quality.components_facing_in, 0u);
+  EXPECT_EQ(truth.quality.input_components_facing_in, std::optional<std::size_t>(0));
+
+  const ClaimedTopology cavity(*spheres, {.component_genus = {0, 0}, .component_orientation = {1, -1}});
+  const Result claimed = mesh(cavity, eps);
+  EXPECT_EQ(claimed.quality.component_genus, truth.quality.component_genus);
+  ASSERT_TRUE(claimed.quality.topology_matches_input.has_value());
+  EXPECT_FALSE(*claimed.quality.topology_matches_input);
+  EXPECT_EQ(claimed.quality.input_components_facing_in, std::optional<std::size_t>(1));
+
+  // Without orientations the genera decide, as they did alone before.
+  const ClaimedTopology genera(*spheres, {.component_genus = {0, 0}});
+  const Result unknown = mesh(genera, eps);
+  ASSERT_TRUE(unknown.quality.topology_matches_input.has_value());
+  EXPECT_TRUE(*unknown.quality.topology_matches_input);
+  EXPECT_FALSE(unknown.quality.input_components_facing_in.has_value());
+  EXPECT_EQ(unknown.mesh.vertices, truth.mesh.vertices);
+}
+
 TEST(MeshImplicit, EllipsoidWithDistanceCriterion) {
   const auto oracle = make_implicit_oracle({ImplicitShape::ellipsoid(1.0, 0.5, 0.3)});
   Criteria c;

@@ -285,44 +285,10 @@ TEST(MeshRealOrientation, TurnedTrianglesChangeNothing) {
 
 // The same oracle without its triangles (triangle_mesh() is null): the refiner has no voxel
 // grid then, and asks the oracle about every dual segment.
-class WithoutTriangles final : public SurfaceOracle {
+class WithoutTriangles final : public test::ForwardingOracle {
  public:
-  explicit WithoutTriangles(const SurfaceOracle& o) : o_(o) {}
-  Box3 bounding_box() const override { return o_.bounding_box(); }
-  std::optional<SurfaceHit> first_hit(const Segment3& s) const override { return o_.first_hit(s); }
-  std::optional<SurfaceHit> first_hit(const Ray3& r) const override { return o_.first_hit(r); }
-  void all_hits(const Segment3& s, std::vector<SurfaceHit>& hits) const override {
-    o_.all_hits(s, hits);
-  }
-  void all_crossings(const Segment3& s, std::vector<SurfaceHit>& hits,
-                     std::vector<char>& on_edge) const override {
-    o_.all_crossings(s, hits, on_edge);
-  }
-  ClosestPoint closest_point(const Vec3& p) const override { return o_.closest_point(p); }
-  std::vector<Vec3> initial_points(std::size_t n, std::uint64_t seed) const override {
-    return o_.initial_points(n, seed);
-  }
-  std::vector<Vec3> surface_samples(double spacing) const override {
-    return o_.surface_samples(spacing);
-  }
-  std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double r) const override {
-    return o_.nearest_sharp_crease_point(p, r);
-  }
-  std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
-    return o_.mirror_across_sharp_crease(p, scale);
-  }
-  std::vector<std::vector<Vec3>> protected_creases() const override {
-    return o_.protected_creases();
-  }
-  std::vector<Vec3> feature_samples(double spacing) const override {
-    return o_.feature_samples(spacing);
-  }
-  double area() const override { return o_.area(); }
-  std::optional<SurfaceTopology> topology() const override { return o_.topology(); }
-  std::string description() const override { return o_.description(); }
-
- private:
-  const SurfaceOracle& o_;
+  using ForwardingOracle::ForwardingOracle;
+  const TriangleMesh* triangle_mesh() const override { return nullptr; }
 };
 
 // The voxel grid of the input's triangles (src/surface_grid.h) only spares the oracle

@@ -15,6 +15,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
+#include "rdmesh/oracle.h"
 #include "test_support.h"
 
 namespace rdmesh {
@@ -245,6 +246,75 @@ TEST(TopologyComponents, TwoDisjointCubesAreTwoSpheres) {
   const std::vector<std::uint32_t> ids = component_ids(m);
   ASSERT_EQ(ids.size(), 24u);
   for (std::size_t t = 0; t < 24; ++t) EXPECT_EQ(ids[t], t < 12 ? 0u : 1u) << "triangle " << t;
+}
+
+// A box [0, x] × [0, y] × [0, z] from the unit cube, its normals outward.
+TriangleMesh box_of(double x, double y, double z, const Vec3& at = {}) {
+  TriangleMesh m = unit_cube();
+  for (Vec3& v : m.vertices) v = at + Vec3{v.x * x, v.y * y, v.z * z};
+  return m;
+}
+
+TriangleMesh reversed(TriangleMesh m) {
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  return m;
+}
+
+TEST(SurfaceTopologyMatch, OrientationOfAComponentIsTheSideItsVolumeLiesOn) {
+  const auto of = [](const TriangleMesh& m) {
+    const MeshTopology topo = analyze_topology(m);
+    EXPECT_EQ(topo.components.size(), 1u);
+    return SurfaceTopology::orientation_of(topo.components.at(0));
+  };
+  EXPECT_EQ(of(unit_cube({3, -2, 5})), 1);
+  EXPECT_EQ(of(reversed(unit_cube({3, -2, 5}))), -1);
+  EXPECT_NEAR(analyze_topology(unit_cube()).components[0].area, 6.0, 1e-12);
+  // A plate's volume over area^1.5 is about 0.35 × thickness / side: a hundredth is a
+  // side, a ten-thousandth is flat (either way out).
+  EXPECT_EQ(of(box_of(1, 1, 1e-2)), 1);
+  EXPECT_EQ(of(box_of(1, 1, 1e-4)), 0);
+  EXPECT_EQ(of(reversed(box_of(1, 1, 1e-4))), 0);
+  EXPECT_EQ(of(reversed(box_of(1, 1, 1e-2))), -1);
+}
+
+TEST(SurfaceTopologyMatch, GeneraAndTheSideEachComponentFaces) {
+  const TriangleMesh out = unit_cube(), far = unit_cube({5, 0, 0});
+  const TriangleMesh torus = grid_torus(24, 12);
+  SurfaceTopology s;
+  s.component_genus = {0, 0};
+  s.component_orientation = {1, -1};  // a solid and the wall of a cavity
+  const MeshTopology both_out = analyze_topology(concatenate(out, far));
+  const MeshTopology one_in = analyze_topology(concatenate(out, reversed(far)));
+  ASSERT_EQ(both_out.sorted_genera(), one_in.sorted_genera());
+  EXPECT_TRUE(s.matched_by(one_in));
+  EXPECT_FALSE(s.matched_by(both_out));  // genera equal, one component faces the wrong way
+  EXPECT_FALSE(s.matched_by(analyze_topology(out)));  // a component short
+  EXPECT_FALSE(s.matched_by(analyze_topology(concatenate(out, torus))));
+  // Orientations unknown: the genera decide, as before.
+  s.component_orientation.clear();
+  EXPECT_TRUE(s.matched_by(both_out));
+  EXPECT_TRUE(s.matched_by(one_in));
+  // A flat component of S matches either side.
+  s.component_orientation = {1, 0};
+  EXPECT_TRUE(s.matched_by(both_out));
+  EXPECT_TRUE(s.matched_by(one_in));
+  EXPECT_FALSE(s.matched_by(analyze_topology(concatenate(reversed(out), reversed(far)))));
+}
+
+TEST(SurfaceTopologyMatch, AMergeMadeUpForByASpuriousComponentIsCaught) {
+  // S: two spheres and a torus, all facing out. The mesh: one sphere merged into the torus
+  // (still genus 1) and a tiny inside-out tetrahedron making the count up: the genera agree.
+  SurfaceTopology s;
+  s.component_genus = {0, 0, 1};
+  s.component_orientation = {1, 1, 1};
+  TriangleMesh tiny = reversed(tetrahedron());
+  for (Vec3& v : tiny.vertices) v = 1e-3 * v + Vec3{9, 9, 9};
+  const MeshTopology merged =
+      analyze_topology(concatenate(concatenate(unit_cube(), grid_torus(24, 12)), tiny));
+  ASSERT_EQ(merged.sorted_genera(), (std::vector<int>{0, 0, 1}));
+  EXPECT_FALSE(s.matched_by(merged));
+  s.component_orientation.clear();
+  EXPECT_TRUE(s.matched_by(merged));  // what comparing the genera alone accepted
 }
 
 TEST(TopologyComponents, IdsAreNumberedInOrderOfFirstTriangle) {
