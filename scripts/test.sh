@@ -4,7 +4,7 @@
 # (RelWithDebInfo, build-asan/) and runs it again, leak detection on, any report fatal.
 #
 # Measured on the 2-core machine: the Release suite about 2 minutes, the sanitized one
-# about 10 (bones in --solid mode, 363k vertices, the slowest test: about 3 minutes
+# about 10 (bones in --solid mode, 283k vertices, the slowest test: about 3 minutes
 # sanitized); the whole CI run, with the install and both builds, about 30.
 # `--no-sanitizers` skips the sanitized pass. Other arguments go to ctest.
 set -euo pipefail

@@ -2360,10 +2360,13 @@ class Refiner {
   // Inserts the points of S farther than `tolerance` from the restricted facets around
   // their nearest vertex (farthest first, none within tolerance/2 of a vertex): the parts of
   // S that the facets do not follow, such as the wall of a tunnel whose mouth the facets
-  // close. True when something was inserted. For the lone points (`why` Lone) the distance
-  // looks past a lone nearest vertex to its neighbours' facets; the topology repair's rounds
-  // do not: on bones in --solid mode that made them end at a genus-2 component oriented
-  // against the solid (61k vertices instead of 363k, verify failing its orientation).
+  // close. True when something was inserted. For the lone points and the topology repair's
+  // rounds (`why` Lone or Topology) the distance looks past a lone nearest vertex to its
+  // neighbours' facets. (For the rounds it once ended bones in --solid mode at 61k vertices
+  // with a bone merged into another and an inside-out tetrahedron making the count up: the
+  // genera alone agreed. With the side each component faces compared too
+  // (SurfaceTopology::matched_by), bones converges with 283k vertices instead of 363k,
+  // verify --solid missing 28 restricted facets instead of 46.)
   bool follow(const std::vector<Vec3>& points, double tolerance, Reason why) {
     struct Far {
       double distance;
@@ -2375,7 +2378,8 @@ class Refiner {
     std::uint32_t nearest = 0;
     for (std::size_t k = 0; k < points.size(); ++k) {
       nearest = nearest_vertex(points[k], nearest, around);
-      const double d = distance_to_facets_around(points[k], nearest, around, why == Reason::Lone);
+      const double d = distance_to_facets_around(points[k], nearest, around,
+                                                 why == Reason::Lone || why == Reason::Topology);
       if (d > tolerance) far.push_back({d, k, by_id_[nearest]});
     }
     std::sort(far.begin(), far.end(), [](const Far& x, const Far& y) {
@@ -2768,7 +2772,8 @@ class Refiner {
   // 0.6–0.9 (0.7: the fewest non-manifold edges left, before the floor below was raised).
   // The floor: at ε/10^4 bones crowded at sharp corners of its smallest crossing loops
   // (0.02–0.09 long, the polyline turning by 130–160° there) and abandoned 22 manifold
-  // repairs; at ε/10^3 it converges (363k vertices). The other solid inputs measured
+  // repairs; at ε/10^3 it converges (363k vertices then, 283k since the topology repair
+  // looks past lone points). The other solid inputs measured
   // converge alike with either.
   static constexpr double kCreaseSpacing = 0.5;
   static constexpr double kProtectionRatio = 0.7;

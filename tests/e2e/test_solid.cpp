@@ -582,13 +582,14 @@ TEST(SolidCli, SolidNeedsAFile) {
 
 // bones: 26 overlapping bones, whose union (9 components, genera 0,...,0,1,2) has narrow
 // grooves where bones cross at shallow angles, and crossing loops far smaller than the size
-// where bones barely overlap. With the grooves protected the run converges (363k vertices
+// where bones barely overlap. With the grooves protected the run converges (283k vertices
 // at 1%, within the default budget for protected creases; the estimate from the area is
 // 2.5k): a closed oriented manifold with the solid's components and genera,
 // every angle >= 30 and every ball <= size as measured on the output, which Debian's
 // `tetgen -pYQ` accepts (it refuses self-intersecting facets). (The independent `verify
-// --solid` of this output, about 90 s: every check passes but `complete`, 46 facets missing
-// next to the 173 lone points.) Before the protection the run ended "not a closed manifold".
+// --solid` of this output, about 30 s without the Hausdorff distance: every check passes but
+// `complete`, 28 facets missing next to the 153 lone points.) Before the protection the run
+// ended "not a closed manifold".
 // The triangles of a TetGen .poly surface as rdmesh writes it (1-based nodes, one
 // polygon of three corners per facet; comments after '#').
 TriangleMesh read_poly_surface(const std::string& path) {
@@ -643,14 +644,15 @@ TEST(SolidReal, BonesMeshesToAClosedManifoldThatTetGenAccepts) {
   const auto tet = test::run_command("tetgen -pYQ " + quote(dir + "/bones.poly"));
   EXPECT_EQ(tet.exit_code, 0) << tet.output;
   // Oriented as the solid, checked against the exact boundary (a topology repair that once
-  // ended faster left a genus-2 component facing the other way). `complete` is not asked:
-  // 46 facets are missing next to 173 lone points (README).
+  // ended at 61k vertices left a component facing the other way, which the report's topology
+  // check now refuses). `complete` is not asked: 28 facets are missing next to 153 lone
+  // points (README).
   const TriangleMesh surface = read_poly_surface(dir + "/bones.poly");
   VerifyOptions o;
   o.size = report["criteria"]["facet_size"].get<double>();
   o.solid = true;
   o.hausdorff = false;
-  o.self_intersection = false;  // the slowest check at 363k vertices; SolidMode tests it
+  o.self_intersection = false;  // the slowest check at 283k vertices; SolidMode tests it
   const VerifyReport v = verify_mesh(surface, *make_aabb_oracle(solid_boundary_reference(
                                                   test::load_shared_mesh("bones.off"))), o);
   for (const CheckVerdict& c : v.checks)
