@@ -2408,32 +2408,19 @@ class Refiner {
   }
 
   // Marks (near[k] = 1) every sample k within ε of a vertex (squared distance ≤ ε²),
-  // looking from each sample at the vertices in the grid cells (of side ε) around it. The
-  // grid lives only during the call. False when it would be too fine to index (then
-  // nothing is marked).
-  bool mark_samples_near_vertices(std::vector<char>& near) {
-    const double h = criteria_.facet_size;
-    const Vec3 lo = clip_box_.min;
-    const Vec3 extent = clip_box_.max - clip_box_.min;
-    constexpr double kCells = 1 << 20;
-    if (!(extent.x / h < kCells && extent.y / h < kCells && extent.z / h < kCells)) return false;
-    const auto cell_of = [&](const Vec3& p) {
-      return std::array<std::int64_t, 3>{static_cast<std::int64_t>((p.x - lo.x) / h),
-                                         static_cast<std::int64_t>((p.y - lo.y) / h),
-                                         static_cast<std::int64_t>((p.z - lo.z) / h)};
-    };
-    const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return static_cast<std::uint64_t>(x) << 42 | static_cast<std::uint64_t>(y) << 21 |
-             static_cast<std::uint64_t>(z);
-    };
+  // looking from each sample at the vertices in the grid cells around it: cells of side ε,
+  // or coarser where the box is too large for the keys (grid_key.h), so that the vertices
+  // within ε of a sample lie in its cell's column and the eight around it, one cell up or
+  // down. The grid lives only during the call.
+  void mark_samples_near_vertices(std::vector<char>& near) {
+    const GridKey grid(clip_box_, criteria_.facet_size);
     // The vertices sorted by cell, and where each cell's run starts in that order (one
     // entry per non-empty cell, searched by bisection). There are several times fewer
     // vertices than samples, so this grid is the small one.
     std::vector<std::pair<std::uint64_t, Vec3>> vertices(by_id_.size());
     for (std::uint32_t k = 0; k < by_id_.size(); ++k) {
       const Vec3 p = to_vec(by_id_[k]->point());
-      const auto c = cell_of(p);
-      vertices[k] = {key(c[0], c[1], c[2]), p};
+      vertices[k] = {grid(p), p};
     }
     // (Which of a cell's vertices comes first does not matter: any one within ε will do.)
     std::sort(vertices.begin(), vertices.end(),
@@ -2450,12 +2437,13 @@ class Refiner {
     // sample's own column first.
     constexpr std::size_t npos = ~std::size_t{0};
     const auto find_near = [&](const Vec3& s) {
-      const auto c = cell_of(s);
+      const auto c = grid.at(s);
       for (const auto& [dx, dy] : {std::pair{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1},
                                   {-1, 1}, {1, -1}, {1, 1}}) {
         if (c[0] + dx < 0 || c[1] + dy < 0) continue;
-        const std::uint64_t first = key(c[0] + dx, c[1] + dy, std::max<std::int64_t>(c[2] - 1, 0));
-        const std::uint64_t last = key(c[0] + dx, c[1] + dy, c[2] + 1);
+        const std::uint64_t first =
+            GridKey::pack(c[0] + dx, c[1] + dy, std::max<std::int64_t>(c[2] - 1, 0));
+        const std::uint64_t last = GridKey::pack(c[0] + dx, c[1] + dy, c[2] + 1);
         auto it = std::lower_bound(
             runs.begin(), runs.end(), first,
             [](const std::pair<std::uint64_t, std::uint32_t>& r, std::uint64_t x) { return r.first < x; });
@@ -2487,7 +2475,6 @@ class Refiner {
         last = j;
       }
     });
-    return true;
   }
 
   // The finite neighbours of each vertex and the restricted facets around it (their
@@ -2601,12 +2588,13 @@ class Refiner {
     };
     // The first time, every sample is looked at: when there are more samples than
     // vertices, those within ε of a vertex are found from the vertices' side instead,
-    // through a grid of the samples (the same test, squared distance ≤ ε², as below), and
+    // through a grid of the vertices (the same test, squared distance ≤ ε², as below), and
     // only the others are listed and go on.
     if (all_uncovered_) {
       all_uncovered_ = false;
       std::vector<char> near;
-      const bool marked = samples_.size() > by_id_.size() && mark_samples_near_vertices(near);
+      const bool marked = samples_.size() > by_id_.size();
+      if (marked) mark_samples_near_vertices(near);
       uncovered_.clear();
       for (std::uint32_t k = 0; k < samples_.size(); ++k)
         if (!marked || !near[k]) uncovered_.push_back(k);
