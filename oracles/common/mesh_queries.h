@@ -109,9 +109,9 @@ class CreaseIndex {
   /// Builds the grid (call once, after the last add): cells as long as the mean crease
   /// segment, at least `min_cell`, counted from `origin`; and the index of the creases
   /// `mirror` reflects across, those with a wedge in [mirror_min_wedge_deg,
-  /// mirror_max_wedge_deg].
+  /// mirror_max_wedge_deg] (by default none: an index for nearest points and polylines only).
   void build(const Vec3& origin, double min_cell, double mirror_min_wedge_deg = 0.0,
-             double mirror_max_wedge_deg = kMirrorMaxWedgeDeg);
+             double mirror_max_wedge_deg = kNoMirror);
   std::size_t size() const { return segments_.size(); }
   /// The creases chained into polylines (a closed one ends where it starts), those with a
   /// segment narrower than `narrower_than_deg` (all by default).
@@ -119,7 +119,7 @@ class CreaseIndex {
       double narrower_than_deg = std::numeric_limits<double>::infinity()) const;
   /// The crease nearest to p within `radius` and its point nearest to p (ties: lowest id).
   std::optional<Nearest> nearest(const Vec3& p, double radius) const;
-  /// `p` mirrored across a crease narrower than kMirrorMaxWedgeDeg near it, brought onto
+  /// `p` mirrored across a crease in build's mirror range near it, brought onto
   /// the surface by `closest` (see SurfaceOracle::mirror_across_sharp_crease): the
   /// reflection in the wedge's bisector plane through the nearest crease point, for points
   /// within kMirrorReach × scale / sin(wedge) of it (where the other sheet is nearer than a
@@ -128,7 +128,8 @@ class CreaseIndex {
   /// Creases with a wedge outside build's mirror range are left alone.
   std::optional<Vec3> mirror(const SurfaceOracle& closest, const Vec3& p, double scale) const;
 
-  static constexpr double kMirrorMaxWedgeDeg = 40.0;
+  /// build's default upper end of the mirror range: below any wedge, so nothing is mirrored.
+  static constexpr double kNoMirror = -1.0;
   /// An input's own creases are mirrored across up to this wedge (MeshOracleBase). Measured
   /// on the shared meshes turned by 1.3e-7 to 5.2e-7 rad (4 turns of 11 meshes at 0.5% and
   /// 1% of the diagonal with a facet distance of 0.1%): up to 40 degrees, hand at 0.5%
@@ -151,7 +152,7 @@ class CreaseIndex {
   std::vector<std::array<Vec3, 2>> segments_;
   std::vector<double> wedge_deg_;
   std::vector<Vec3> mirror_normal_;  // unit normal of each crease's bisector plane
-  double mirror_min_wedge_deg_ = 0.0, mirror_max_wedge_deg_ = kMirrorMaxWedgeDeg;
+  double mirror_min_wedge_deg_ = 0.0, mirror_max_wedge_deg_ = kNoMirror;
   // The creases in the mirror range alone: where none lies within a query's radius, the
   // nearest crease is none of them, and mirror answers without the full search (most
   // creases of a CAD model are right angles, and most insertions ask).
