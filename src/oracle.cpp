@@ -12,6 +12,15 @@ int SurfaceTopology::orientation_of(const ComponentTopology& c) {
   return c.signed_volume > 0.0 ? 1 : -1;
 }
 
+SurfaceTopology SurfaceTopology::of(const MeshTopology& mesh) {
+  SurfaceTopology t;
+  for (const ComponentTopology& c : mesh.components) {
+    t.component_genus.push_back(c.genus());
+    t.component_orientation.push_back(orientation_of(c));
+  }
+  return t;
+}
+
 bool SurfaceTopology::matched_by(const MeshTopology& mesh) const {
   if (mesh.components.size() != component_genus.size()) return false;
   const bool oriented = component_orientation.size() == component_genus.size();

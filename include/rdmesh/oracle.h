@@ -46,6 +46,10 @@ struct SurfaceTopology {
   static int orientation_of(const ComponentTopology& c);
   static constexpr double kFlatVolume = 1e-3;
 
+  /// The genus and orientation_of each component of a closed manifold mesh (as S's when S is
+  /// that mesh).
+  static SurfaceTopology of(const MeshTopology& mesh);
+
   /// Whether a mesh's components (closed manifold ones, as analyze_topology counts them)
   /// match S's: as many of each genus and, where the orientations are known, for each
   /// genus at least as many facing out and at least as many facing in as S has (S's flat

@@ -387,13 +387,9 @@ std::vector<Vec3> mesh_surface_samples(const TriangleMesh& mesh, double spacing)
 
 std::optional<SurfaceTopology> mesh_surface_topology(const TriangleMesh& mesh) {
   const MeshTopology topo = analyze_topology(mesh);
-  SurfaceTopology result;
-  for (const ComponentTopology& c : topo.components) {
+  for (const ComponentTopology& c : topo.components)
     if (!c.closed_manifold()) return std::nullopt;
-    result.component_genus.push_back(c.genus());
-    result.component_orientation.push_back(SurfaceTopology::orientation_of(c));
-  }
-  return result;
+  return SurfaceTopology::of(topo);
 }
 
 void validate_mesh(const TriangleMesh& mesh, const std::string& who) {

@@ -406,14 +406,7 @@ SurfaceRun mesh_input(const MeshArgs& args) {
         const auto t_ref = Clock::now();
         run.reference = rdmesh::solid_boundary_reference(oriented.mesh);
         const rdmesh::MeshTopology rt = rdmesh::analyze_topology(*run.reference);
-        if (rt.closed() && rt.manifold()) {
-          rdmesh::SurfaceTopology topo;
-          for (const rdmesh::ComponentTopology& c : rt.components) {
-            topo.component_genus.push_back(c.genus());
-            topo.component_orientation.push_back(rdmesh::SurfaceTopology::orientation_of(c));
-          }
-          so.topology = topo;
-        }
+        if (rt.closed() && rt.manifold()) so.topology = rdmesh::SurfaceTopology::of(rt);
         reference_section = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},
                              {"triangles", run.reference->triangles.size()},
                              {"closed_manifold", rt.closed() && rt.manifold()},

@@ -286,6 +286,11 @@ TEST(SurfaceTopologyMatch, GeneraAndTheSideEachComponentFaces) {
   const MeshTopology both_out = analyze_topology(concatenate(out, far));
   const MeshTopology one_in = analyze_topology(concatenate(out, reversed(far)));
   ASSERT_EQ(both_out.sorted_genera(), one_in.sorted_genera());
+  const SurfaceTopology of = SurfaceTopology::of(one_in);
+  EXPECT_EQ(of.component_genus, (std::vector<int>{0, 0}));
+  EXPECT_EQ(of.component_orientation, (std::vector<int>{1, -1}));
+  EXPECT_TRUE(of.matched_by(one_in));
+  EXPECT_FALSE(of.matched_by(both_out));
   EXPECT_TRUE(s.matched_by(one_in));
   EXPECT_FALSE(s.matched_by(both_out));  // genera equal, one component faces the wrong way
   EXPECT_FALSE(s.matched_by(analyze_topology(out)));  // a component short
