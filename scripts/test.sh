@@ -2,6 +2,8 @@
 # Installs the dependencies, builds rdmesh with its tests (Release) and runs every test with
 # ctest; then builds the same suite with AddressSanitizer and UndefinedBehaviorSanitizer
 # (RelWithDebInfo, build-asan/) and runs it again, leak detection on, any report fatal.
+# Between the two, the Release build's outputs are checked against the committed hashes
+# (scripts/output-hashes.sh, about a minute).
 #
 # Measured on the 2-core machine: the Release suite about 2 minutes, the sanitized one
 # about 10 (bones in --solid mode, 283k vertices, the slowest test: about 3 minutes
@@ -22,6 +24,8 @@ bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRDMESH_BUILD_TESTS=ON -DRDMESH_BUILD_BENCHMARKS=ON
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" ${args[@]+"${args[@]}"}
+echo "== the output-hash check (the regression outputs, byte for byte, at one and two threads)"
+bash scripts/output-hashes.sh --build build
 if [ "$sanitize" != none ]; then
   echo "== the tests again under AddressSanitizer and UndefinedBehaviorSanitizer"
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRDMESH_SANITIZE=ON \
