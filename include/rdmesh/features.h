@@ -1,0 +1,105 @@
+#pragma once
+/// \file features.h
+/// Piecewise-smooth surfaces: the feature curves of an input triangle mesh (its sharp
+/// edges, its border, its non-manifold edges and the polylines a user gives), the corners
+/// where they end, branch or turn sharply, and the smooth patches between them; and the
+/// labels an output mesh carries (the patch of each facet, the curves as chains of output
+/// vertices) into the writers.
+/// \cite Cheng, Dey, Ramos. Delaunay refinement for piecewise smooth complexes. SODA 2007.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rdmesh/geometry.h"
+#include "rdmesh/mesh.h"
+
+namespace rdmesh {
+
+/// A polyline: its points in order (a closed one repeats its first point at the end).
+using Polyline = std::vector<Vec3>;
+
+/// What counts as a feature.
+struct FeatureOptions {
+  /// An edge of two triangles is sharp when their normals are more than this many degrees
+  /// apart (a dihedral angle below 180° − angle_deg). In (0, 180).
+  double angle_deg = 60.0;
+  /// Whether sharp edges are features (false: only borders, non-manifold edges and the
+  /// user's polylines are).
+  bool sharp_edges = true;
+  /// The user's feature polylines (read_polylines), each point on the input within rounding.
+  std::vector<Polyline> polylines;
+  /// A curve vertex where the curve turns by more than this many degrees is a corner.
+  double corner_turn_deg = 60.0;
+};
+
+/// One feature curve: a chain of input edges between two corners, or a closed loop of
+/// them without a corner.
+struct FeatureCurve {
+  enum class Kind : std::uint8_t { Sharp, Border, NonManifold, User };
+  /// Input vertex ids along the curve, in order; a closed curve repeats its first at the end.
+  std::vector<std::uint32_t> vertices;
+  bool closed = false;
+  Kind kind = Kind::Sharp;  ///< of its edges (a curve is made of edges of one kind)
+  /// The patches the curve bounds, ascending: one for a border, two for a sharp or user
+  /// curve between two patches (one when both sides are the same patch), three or more at a
+  /// non-manifold edge.
+  std::vector<std::uint32_t> patches;
+};
+
+/// The topology of one patch: a connected set of triangles joined across non-feature edges.
+struct PatchTopology {
+  std::size_t triangles = 0;
+  int euler_characteristic = 0;  ///< V − E + F of the patch alone
+  std::size_t border_loops = 0;  ///< closed chains of the patch's border edges
+  /// (2 − χ − border_loops) / 2, for an orientable patch.
+  int genus = 0;
+  double area = 0.0;
+};
+
+/// The features of a triangle mesh and the patches between them.
+struct FeatureSet {
+  /// The input, with vertices added where the user's polylines cross its edges (and its
+  /// triangles split there), so that every feature curve runs along edges of this mesh;
+  /// the input itself when there are no polylines.
+  TriangleMesh mesh;
+  std::vector<std::uint32_t> triangle_patch;  ///< #F of `mesh`: the patch of each triangle
+  std::vector<FeatureCurve> curves;
+  std::vector<std::uint32_t> corners;  ///< vertex ids of `mesh`, ascending
+  std::vector<PatchTopology> patches;
+  std::size_t sharp_edges = 0;         ///< edges of each kind (an edge counts once)
+  std::size_t border_edges = 0;
+  std::size_t non_manifold_edges = 0;
+  std::size_t user_edges = 0;
+  /// Whether the input has any feature at all (false: one patch per component, no curve).
+  bool empty() const { return curves.empty(); }
+};
+
+/// Finds the feature curves, corners and patches of `mesh` (indexed, oriented consistently
+/// per component as far as the mesh allows; the sharpness of an edge is measured with its
+/// two triangles' normals made consistent first, so a triangle turned against its
+/// neighbours makes no crease).
+/// \throws InvalidInputError when a polyline point lies off the input (naming the polyline
+///         and the point), or when `options.angle_deg` is outside (0, 180).
+FeatureSet detect_features(const TriangleMesh& mesh, const FeatureOptions& options);
+
+/// Reads CGAL's polylines format: one polyline a line, `n x1 y1 z1 … xn yn zn`, blank
+/// lines and lines starting with `#` ignored.
+/// \throws IoError when the file cannot be read; InvalidInputError naming the line when a
+///         line cannot be parsed (a count that is not a positive integer, fewer
+///         coordinates than it says, more, a non-finite number).
+std::vector<Polyline> read_polylines(const std::string& path);
+
+/// What an output surface carries besides its triangles, for the writers: the patch of
+/// each facet and the feature curves as chains of output vertices. Simulation users apply
+/// boundary conditions by these ids.
+struct SurfaceLabels {
+  std::vector<std::uint32_t> facet_patch;  ///< #F: the patch of each output triangle, 0-based
+  /// Each feature curve as output vertex ids in order (closed: first repeated at the end).
+  std::vector<std::vector<std::uint32_t>> curves;
+  /// The number of patches (ids run 0..patches-1; a patch may have no facet).
+  std::size_t patches = 0;
+};
+
+}  // namespace rdmesh
