@@ -12,6 +12,7 @@ option(RDMESH_BUILD_TESTS "Build the test suite" ON)
 option(RDMESH_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(RDMESH_EXPENSIVE_CHECKS "Turn on expensive internal checks" OFF)
 option(RDMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RDMESH_UNITY_REFINE "Compile the refinement's files as one translation unit" ON)
 
 option(RDMESH_FUZZ "Build the libFuzzer targets (clang only; implies the sanitizers)" OFF)
 if(RDMESH_FUZZ)
@@ -46,8 +47,43 @@ endif()
 set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
 # ---------------------------------------------------------------------------------------
-# rdmesh::core — the engine. CGAL-heavy code is kept to refine.cpp and io.cpp.
+# The refinement (src/refine/, see refiner.h for its layers): the only code that sees CGAL's
+# triangulation. Its files are compiled as one unity translation unit: CGAL's headers are
+# parsed once, and the hot paths of the layers inline into each other as they did when the
+# refiner was one file.
+set(RDMESH_REFINE_SOURCES
+  src/refine/refiner.cpp
+  src/refine/facet_batch.cpp
+  src/refine/protection.cpp
+  src/refine/split.cpp
+  src/refine/manifold_repair.cpp
+  src/refine/coverage_repair.cpp
+  src/refine/follow.cpp
+  src/refine/feature_distance.cpp
+  src/refine/topology_repair.cpp
+  src/refine/lone_points.cpp
+  src/refine/extraction.cpp
+  src/refine/probes.cpp
+  src/refine/mesh_surface.cpp
+)
+add_library(rdmesh_refine OBJECT ${RDMESH_REFINE_SOURCES})
+target_include_directories(rdmesh_refine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                 ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rdmesh_refine PRIVATE CGAL::CGAL TBB::tbb)
+# CGAL compiles its Parallel_tag code only when told that TBB is linked: the refiner's
+# triangulation data structure (per-thread free lists, for the split's two halves; their
+# blocks come from src/page_arena.cpp).
+target_compile_definitions(rdmesh_refine PRIVATE CGAL_LINKED_WITH_TBB)
+target_compile_options(rdmesh_refine PRIVATE ${RDMESH_WARNINGS})
+set_target_properties(rdmesh_refine PROPERTIES UNITY_BUILD ${RDMESH_UNITY_REFINE}
+                                               UNITY_BUILD_BATCH_SIZE 0)
+if(RDMESH_EXPENSIVE_CHECKS)
+  target_compile_definitions(rdmesh_refine PRIVATE RDMESH_EXPENSIVE_CHECKS=1)
+endif()
+
+# rdmesh::core — the engine. CGAL-heavy code is kept to the refinement and io.cpp.
 add_library(rdmesh_core STATIC
+  $<TARGET_OBJECTS:rdmesh_refine>
   src/circumcenter.cpp
   src/page_arena.cpp
   src/surface_grid.cpp
@@ -58,7 +94,6 @@ add_library(rdmesh_core STATIC
   src/oracle.cpp
   src/certify.cpp
   src/criteria.cpp
-  src/refine.cpp
   src/crease_protection.cpp
   src/io.cpp
   src/exact_checks.cpp
@@ -71,10 +106,8 @@ target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 # CGAL compiles its Parallel_tag code only when told that TBB is linked: the
-# self-intersection check's box intersection, and the refiner's triangulation data
-# structure (per-thread free lists, for the split's two halves; their blocks come from
-# src/page_arena.cpp).
-set_source_files_properties(src/exact_checks.cpp src/refine.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
+# self-intersection check's box intersection.
+set_source_files_properties(src/exact_checks.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
 target_compile_options(rdmesh_core PRIVATE ${RDMESH_WARNINGS})
 if(RDMESH_EXPENSIVE_CHECKS)
   target_compile_definitions(rdmesh_core PRIVATE RDMESH_EXPENSIVE_CHECKS=1)

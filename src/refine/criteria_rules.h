@@ -1,0 +1,136 @@
+#pragma once
+// The criteria a restricted facet must meet, one rule each (size, angle, distance), and
+// what a facet's dual meets: the facet's frame (its geometry in a canonical vertex order)
+// and the dual's crossing with S. A rule sees one facet and its surface Delaunay ball and
+// says by how much it fails (value / bound); the worst failure is the facet's priority.
+//
+// Owns: the bounds (squared, as the tests compare them). May not touch: the triangulation
+// or the queue; a rule decides, it never inserts.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "rdmesh/geometry.h"
+#include "rdmesh/mesh_surface.h"
+#include "refine/triangulation.h"
+
+namespace rdmesh::refine {
+
+// The geometry of one facet, its vertices taken in increasing id order so that the same
+// facet seen from either of its cells gives bit-identical numbers.
+struct FacetFrame {
+  std::array<Vertex_handle, 3> v;
+  std::array<Vec3, 3> p;
+  std::array<std::uint32_t, 3> ids;
+  Vec3 circumcenter;   // of the triangle, in its plane
+  Vec3 axis;           // unit normal of (p0, p1, p2): the dual lies on circumcenter + s·axis
+  double sq_circumradius = 0.0;
+  double sq_shortest_edge = 0.0;
+  bool well_conditioned = true;  // false for a nearly collinear triangle
+};
+
+// What the dual of a facet meets.
+struct DualResult {
+  bool restricted = false;
+  Vec3 center;         // surface Delaunay ball centre (the meeting point of largest ball)
+  double sq_radius = -1.0;
+  Vec3 normal;         // surface normal at `center`
+  std::size_t hits = 0;
+  bool queried = false;  // the dual met the box and the oracle was asked
+  bool skipped = false;  // the dual met the box, and the voxel grid showed it misses S
+  bool even = false;     // it met S an even number of times (not restricted by parity)
+};
+
+// Why a point is inserted (counted per reason in RefinementStats).
+enum class Reason {
+  Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Feature, Mirror, Crease
+};
+
+struct Badness {
+  bool bad = false;
+  double priority = 0.0;  // the largest ratio (value / bound) among the failed criteria
+  Reason reason = Reason::Size;
+  // Records a failure by `ratio`; the largest one names the reason (the first of equals).
+  void fail(double ratio, Reason why) {
+    if (!bad || ratio > priority) {
+      priority = ratio;
+      reason = why;
+    }
+    bad = true;
+  }
+};
+
+// Size: the ball's radius r against ε.
+class SizeRule {
+ public:
+  explicit SizeRule(double size) : sq_size_(size * size) {}
+  double sq_size() const { return sq_size_; }
+  void check(const DualResult& d, const FacetFrame&, Badness& b) const {
+    if (d.sq_radius > sq_size_) b.fail(std::sqrt(d.sq_radius / sq_size_), Reason::Size);
+  }
+
+ private:
+  double sq_size_;
+};
+
+// Angle: the facet's smallest angle against α (off when α = 0).
+class AngleRule {
+ public:
+  explicit AngleRule(double angle_deg) {
+    const double alpha = angle_deg * 3.14159265358979323846 / 180.0;
+    sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
+  }
+  void check(const DualResult&, const FacetFrame& f, Badness& b) const {
+    if (!(sq_sin_angle_ > 0.0)) return;
+    // Law of sines: shortest edge = 2R·sin(smallest angle).
+    const double sq_sin = f.sq_shortest_edge / (4.0 * f.sq_circumradius);
+    if (!(sq_sin >= sq_sin_angle_))
+      b.fail(sq_sin > 0.0 ? std::sqrt(sq_sin_angle_ / sq_sin) : kInfinity, Reason::Angle);
+  }
+
+ private:
+  double sq_sin_angle_ = 0.0;
+};
+
+// Distance: how far the facet's circumcentre lies from its ball centre, against δ (off
+// without a facet distance).
+class DistanceRule {
+ public:
+  explicit DistanceRule(const std::optional<double>& distance)
+      : sq_distance_(distance ? *distance * *distance : 0.0) {}
+  double sq_bound() const { return sq_distance_; }  // 0: off
+  void check(const DualResult& d, const FacetFrame& f, Badness& b) const {
+    if (!(sq_distance_ > 0.0)) return;
+    const double sq_d = squared_distance(d.center, f.circumcenter);
+    if (sq_d > sq_distance_) b.fail(std::sqrt(sq_d / sq_distance_), Reason::Distance);
+  }
+
+ private:
+  double sq_distance_;
+};
+
+// The three rules in the order their failures are compared.
+class FacetRules {
+ public:
+  explicit FacetRules(const Criteria& c)
+      : size_(c.facet_size), angle_(c.facet_angle_deg), distance_(c.facet_distance) {}
+  const SizeRule& size() const { return size_; }
+  const DistanceRule& distance() const { return distance_; }
+
+  Badness badness(const DualResult& d, const FacetFrame& f) const {
+    Badness b;
+    if (!d.restricted) return b;
+    size_.check(d, f, b);
+    angle_.check(d, f, b);
+    distance_.check(d, f, b);
+    return b;
+  }
+
+ private:
+  SizeRule size_;
+  AngleRule angle_;
+  DistanceRule distance_;
+};
+
+}  // namespace rdmesh::refine
