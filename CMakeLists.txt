@@ -128,11 +128,22 @@ target_link_libraries(rdmesh_tetgen PUBLIC rdmesh::core PRIVATE ${TETGEN_LIBRARY
 target_compile_options(rdmesh_tetgen PRIVATE ${RDMESH_WARNINGS})
 
 # ---------------------------------------------------------------------------------------
+# rdmesh::pipeline — one whole run from an input to a measured mesh (pipeline.h): what the
+# tool's `mesh` and `tet` do between their arguments and their outputs, for C++ callers and
+# the Python module. Public headers only, so no CGAL or Embree include here.
+add_library(rdmesh_pipeline STATIC src/pipeline.cpp)
+add_library(rdmesh::pipeline ALIAS rdmesh_pipeline)
+target_link_libraries(rdmesh_pipeline PUBLIC rdmesh::core
+                      PRIVATE rdmesh::verify rdmesh::oracle_embree rdmesh::oracle_aabb
+                              rdmesh::oracle_implicit rdmesh::oracle_solid)
+target_compile_options(rdmesh_pipeline PRIVATE ${RDMESH_WARNINGS})
+
+# ---------------------------------------------------------------------------------------
 # The command-line tool.
 add_executable(rdmesh src/cli/main.cpp src/cli/report_json.cpp)
 target_include_directories(rdmesh PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh PRIVATE rdmesh::core rdmesh::verify rdmesh::oracle_embree
-                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::oracle_solid rdmesh::tetgen
+target_link_libraries(rdmesh PRIVATE rdmesh::pipeline rdmesh::core rdmesh::verify
+                      rdmesh::oracle_implicit rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh PRIVATE ${RDMESH_WARNINGS})
 target_compile_definitions(rdmesh PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
@@ -142,8 +153,8 @@ target_compile_definitions(rdmesh PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
 add_library(rdmesh_cli_lib STATIC src/cli/main.cpp src/cli/report_json.cpp)
 target_compile_definitions(rdmesh_cli_lib PRIVATE RDMESH_CLI_NO_MAIN=1 RDMESH_VERSION="${PROJECT_VERSION}")
 target_include_directories(rdmesh_cli_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh::core rdmesh::verify rdmesh::oracle_embree
-                      rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh::oracle_solid rdmesh::tetgen
+target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh::pipeline rdmesh::core rdmesh::verify
+                      rdmesh::oracle_implicit rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh_cli_lib PRIVATE ${RDMESH_WARNINGS})
 set_target_properties(rdmesh_cli_lib PROPERTIES EXCLUDE_FROM_ALL TRUE)

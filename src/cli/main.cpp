@@ -21,14 +21,14 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
-#include <csignal>
-#include <fstream>
-
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -39,16 +39,13 @@
 
 #include "cli/report_json.h"
 #include "threads.h"
-#include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
-#include "rdmesh/exact_checks.h"
 #include "rdmesh/export.h"
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/io.h"
-#include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
+#include "rdmesh/pipeline.h"
 #include "rdmesh/random_surface.h"
-#include "rdmesh/solid.h"
 #include "rdmesh/verify.h"
 #include "rdmesh/tetgen_bridge.h"
 #include "rdmesh/tetgen_ready.h"
@@ -162,19 +159,6 @@ struct ExitError {
   std::string message;
 };
 
-// The analytic surfaces `--implicit` offers; the first is the default input.
-std::unique_ptr<rdmesh::SurfaceOracle> make_named_implicit(const std::string& name) {
-  using rdmesh::ImplicitShape;
-  if (name == "torus") return rdmesh::make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
-  if (name == "sphere") return rdmesh::make_implicit_oracle({ImplicitShape::sphere(1.0)});
-  if (name == "ellipsoid")
-    return rdmesh::make_implicit_oracle({ImplicitShape::ellipsoid(1.0, 0.6, 0.4)});
-  if (name == "two-spheres")
-    return rdmesh::make_implicit_oracle(
-        {ImplicitShape::sphere(1.0, {-1.5, 0, 0}), ImplicitShape::sphere(0.7, {1.5, 0, 0})});
-  return nullptr;
-}
-
 bool same_file(const std::string& a, const std::string& b) {
   std::error_code ec;
   if (std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec))
@@ -225,37 +209,12 @@ bool write_report(const std::string& where, const nlohmann::json& report) {
   return true;
 }
 
-// The reference surface of an independent check: the exact AABB oracle over the input
-// file, or a fresh analytic oracle (never the oracle that built the mesh).
-// The surface a mesh of `mesh_input` is checked against: the prepared input, or with --solid
-// the boundary of its solid computed by CGAL's autorefinement (not the oracle that meshed it).
-rdmesh::TriangleMesh solid_reference_of(const rdmesh::TriangleMesh& prepared) {
-  return rdmesh::solid_boundary_reference(rdmesh::orient_for_solid(prepared).mesh);
-}
-
-std::unique_ptr<rdmesh::SurfaceOracle> make_reference(const std::string& input,
-                                                      const std::string& implicit, bool solid) {
-  if (!input.empty()) {
-    rdmesh::PrepareOptions po;
-    po.solid = solid;
-    rdmesh::TriangleMesh prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(input), po).mesh;
-    return rdmesh::make_aabb_oracle(solid ? solid_reference_of(prepared) : std::move(prepared));
-  }
-  return make_named_implicit(implicit.empty() ? "torus" : implicit);
-}
-
-// What meshing the surface produced, and what the report needs to say about it.
+// A run of the mesher and what the CLI did after it, for the report.
 struct SurfaceRun {
-  std::vector<std::string> warnings;
-  rdmesh::Criteria criteria;
-  rdmesh::ReportInput info;
-  rdmesh::StageTimings stage;
-  rdmesh::ReportSettings settings;
-  rdmesh::Result result;
-  // The surface `--verify` checks against (empty for analytic surfaces): the prepared
-  // input, or with --solid the reference boundary of its solid.
-  std::optional<rdmesh::TriangleMesh> reference;
-  nlohmann::json solid;  // the report's "solid" section (null without --solid)
+  rdmesh::MeshJob job;
+  rdmesh::MeshJobResult meshed;
+  rdmesh::ReportOutput output;
+  const rdmesh::TriangleMesh& mesh() const { return meshed.result.mesh; }
 };
 
 void check_output_path(const MeshArgs& args) {
@@ -282,199 +241,43 @@ int check_criteria_only(const MeshArgs& args) {
   return kExitOk;
 }
 
-// The size ε that --size (and --relative) ask for on a surface of this bounding-box
-// diagonal: without --size, 1% of the diagonal, a size at which most shapes keep their
-// topology.
-double requested_size(const std::optional<double>& size, bool relative, double diagonal) {
-  return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;
+bool is_implicit_name(const std::string& name) {
+  return std::ranges::count(rdmesh::implicit_surface_names(), name) > 0;
 }
 
-// Self-crossings of a component shallower than this fraction of the size are meshed through.
-constexpr double kShallowCrossing = 1e-3;
-
-// A surface that crosses itself has no manifold to recover where its sheets cross; nor do
-// two components that meet (even only along shared edges or faces, as copies shifted along
-// an axis do, where no edge passes through another triangle's interior). Touching contacts
-// within one component, as zero-area seam triangles leave, are tolerated, and so are
-// crossings within a component shallower than a thousandth of the size everywhere (the
-// corner of a zero-area seam triangle rounded off its line makes its neighbours cross by
-// 1e-17): far below what the mesh resolves, they are meshed as a surface, with a warning
-// (returned).
-std::optional<std::string> refuse_self_intersection(const rdmesh::TriangleMesh& mesh,
-                                                    double size) {
-  const std::vector<std::uint32_t> component = rdmesh::component_ids(mesh);
-  const auto any = rdmesh::find_crossing_or_contact_between_groups(mesh, component);
-  if (!any) return std::nullopt;
-  const double shallow = kShallowCrossing * size;
-  const auto pair = component[any->first] != component[any->second]
-                        ? any
-                        : rdmesh::find_crossing_or_contact_between_groups(mesh, component, shallow);
-  const auto near = [&](std::uint32_t t) {
-    const auto& tri = mesh.triangles[t];
-    const rdmesh::Vec3 at =
-        (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
-    std::ostringstream s;
-    s << "(" << at.x << ", " << at.y << ", " << at.z << ")";
-    return s.str();
-  };
-  if (!pair) {
-    std::ostringstream w;
-    w << "the input surface crosses itself (triangles " << any->first << " and " << any->second
-      << " near " << near(any->first) << ", after merging duplicate points), but nowhere by "
-      << "more than " << shallow << " (" << kShallowCrossing
-      << " of the size): meshed as a surface; --solid meshes the boundary of the solid it "
-         "encloses";
-    return w.str();
-  }
-  const char* how = component[pair->first] == component[pair->second]
-                        ? "cross"
-                        : "of two different components meet";
-  std::ostringstream msg;
-  msg << "the input surface intersects itself: triangles " << pair->first << " and "
-      << pair->second << " (after merging duplicate points) " << how << " near "
-      << near(pair->first)
-      << "; to mesh the boundary of the solid it encloses (the union of the overlapping "
-         "parts), run again with --solid";
-  throw rdmesh::InvalidInputError(msg.str());
+// The analytic surface named by --implicit, refused before anything is done when unknown.
+void check_implicit_name(const std::string& name) {
+  if (!is_implicit_name(name))
+    throw ExitError{kExitUsage, "unknown --implicit surface '" + name +
+                                    "' (choose torus, sphere, ellipsoid or two-spheres)"};
 }
 
-// Loads the input (a file or an analytic surface), sets the criteria and meshes it.
+// The run the arguments ask for (without the progress and cancel callbacks).
+rdmesh::MeshJob job_of(const MeshArgs& args) {
+  rdmesh::MeshJob job;
+  job.input_path = args.input;
+  job.implicit = args.implicit;
+  job.size = args.size;
+  job.relative = args.relative;
+  job.angle_deg = args.angle;
+  job.distance = args.distance;
+  job.solid = args.solid;
+  job.keep_reference = args.verify;
+  job.options.seed = args.seed;
+  job.options.threads = args.threads;
+  job.options.max_vertices = args.max_vertices;
+  job.options.force = args.force;
+  return job;
+}
+
+// Meshes the input the arguments name, with a progress line, and stops on a signal or
+// over --max-memory.
 SurfaceRun mesh_input(const MeshArgs& args) {
+  if (args.input.empty()) check_implicit_name(args.implicit.empty() ? "torus" : args.implicit);
   SurfaceRun run;
-  rdmesh::ReportInput& info = run.info;
-  rdmesh::StageTimings& stage = run.stage;
-  std::unique_ptr<rdmesh::SurfaceOracle> oracle;
-
-  // --- load -----------------------------------------------------------------------------
-  auto t = Clock::now();
-  if (!args.input.empty()) {
-    rdmesh::PrepareOptions po;
-    po.solid = args.solid;
-    rdmesh::PreparedInput prepared = rdmesh::prepare_input(rdmesh::read_polygon_soup(args.input), po);
-    if (!args.solid) {
-      // The size, as the criteria below will set it, from the input's own box.
-      const double size = requested_size(args.size, args.relative,
-                                         rdmesh::bounding_box(prepared.mesh).diagonal());
-      if (auto warning = refuse_self_intersection(prepared.mesh, size))
-        run.warnings.push_back(std::move(*warning));
-    }
-    stage.load_s = seconds_since(t);
-    info.source = args.input;
-    info.mesh_topology = rdmesh::analyze_topology(prepared.mesh);
-    info.repairs = prepared.repairs;
-    info.vertices = prepared.mesh.vertices.size();
-    info.facets = prepared.mesh.triangles.size();
-    t = Clock::now();
-    rdmesh::EmbreeOracleOptions eo;
-    eo.threads = args.threads;
-    if (prepared.repairs.border_points_welded > 0)
-      run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
-                             " points on border edges were welded to a border point within "
-                             "1e-6 of the diagonal (a crack closed)");
-    if (args.solid) {
-      const double input_area = rdmesh::surface_area(prepared.mesh);
-      rdmesh::SolidOrientation oriented = rdmesh::orient_for_solid(std::move(prepared.mesh));
-      if (oriented.reoriented_triangles > 0)
-        run.warnings.push_back(std::to_string(oriented.reoriented_triangles) +
-                               " input triangles faced against their neighbours and were turned");
-      if (oriented.holes_closed > 0) {
-        std::ostringstream w;
-        w << oriented.holes_closed << (oriented.holes_closed == 1 ? " hole (" : " holes (")
-          << oriented.hole_edges << " border edges) closed by cones from their centroids, area "
-          << oriented.hole_area << " (" << 100.0 * oriented.hole_area / input_area
-          << "% of the input's): the surface meshed there is the cone, not the input";
-        run.warnings.push_back(w.str());
-      }
-      if (prepared.repairs.pinched_vertices_split > 0)
-        run.warnings.push_back(std::to_string(prepared.repairs.pinched_vertices_split) +
-                               " copies made of pinched vertices (fans of triangles that share "
-                               "only a point)");
-      if (prepared.repairs.opposite_triangle_pairs_removed > 0)
-        run.warnings.push_back(std::to_string(prepared.repairs.opposite_triangle_pairs_removed) +
-                               " pairs of input triangles on the same corners faced opposite "
-                               "ways (a wall inside the solid) and were removed");
-      for (std::size_t c = 0; c < oriented.flipped.size(); ++c)
-        if (oriented.flipped[c])
-          run.warnings.push_back(
-              "input component " + std::to_string(c) + " was turned the other way out: at " +
-              "nesting depth " + std::to_string(oriented.nesting_depth[c]) + " it bounds " +
-              (oriented.nesting_depth[c] % 2 == 0 ? "material (normals out)" : "a cavity (normals in)"));
-      rdmesh::SolidOracleOptions so;
-      so.embree = eo;
-      nlohmann::json reference_section;
-      try {
-        const auto t_ref = Clock::now();
-        run.reference = rdmesh::solid_boundary_reference(oriented.mesh);
-        const rdmesh::MeshTopology rt = rdmesh::analyze_topology(*run.reference);
-        if (rt.closed() && rt.manifold()) so.topology = rdmesh::SurfaceTopology::of(rt);
-        reference_section = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},
-                             {"triangles", run.reference->triangles.size()},
-                             {"closed_manifold", rt.closed() && rt.manifold()},
-                             {"components", rt.components.size()},
-                             {"component_genus", rt.sorted_genera()},
-                             {"seconds", seconds_since(t_ref)}};
-      } catch (const rdmesh::InvalidInputError& e) {
-        run.reference.reset();
-        run.warnings.push_back(std::string("the solid's topology is unknown: ") + e.what());
-        reference_section = {{"error", e.what()}};
-      }
-      const std::size_t pairs = oriented.intersecting_components.size();
-      auto solid_oracle = rdmesh::make_solid_oracle(std::move(oriented.mesh), so);
-      const rdmesh::SolidInputInfo& si = solid_oracle->solid_info();
-      run.solid = {{"winding_number", ">= 1/2"},
-                   {"input_triangles", si.triangles},
-                   {"buried_triangles", si.buried_triangles},
-                   {"partly_buried_triangles", si.partly_buried_triangles},
-                   {"flipped_components", oriented.flipped_components},
-                   {"reoriented_triangles", oriented.reoriented_triangles},
-                   {"holes_closed", oriented.holes_closed},
-                   {"hole_border_edges", oriented.hole_edges},
-                   {"hole_cone_area", oriented.hole_area},
-                   {"nesting_depth", oriented.nesting_depth},
-                   {"intersecting_component_pairs", pairs},
-                   {"boundary_area", si.boundary_area},
-                   {"groove_segments", si.groove_segments},
-                   {"reference", reference_section}};
-      oracle = std::move(solid_oracle);
-    } else {
-      for (std::size_t c = 0; c < info.mesh_topology->components.size(); ++c)
-        if (info.mesh_topology->components[c].signed_volume < 0)
-          run.warnings.push_back("input component " + std::to_string(c) +
-                                 " encloses a negative volume: its normals point inward (or it "
-                                 "bounds a cavity); the output is oriented as the input there");
-      if (args.verify) run.reference = prepared.mesh;
-      oracle = rdmesh::make_embree_oracle(std::move(prepared.mesh), eo);
-    }
-    stage.oracle_build_s = seconds_since(t);
-  } else {
-    const std::string name = args.implicit.empty() ? "torus" : args.implicit;
-    oracle = make_named_implicit(name);
-    if (!oracle)
-      throw ExitError{kExitUsage, "unknown --implicit surface '" + name +
-                                      "' (choose torus, sphere, ellipsoid or two-spheres)"};
-    stage.load_s = seconds_since(t);
-    info.source = "implicit:" + name;
-  }
-  info.description = oracle->description();
-  const rdmesh::Box3 box = oracle->bounding_box();
-  info.bbox_diagonal = box.diagonal();
-  info.area = oracle->area();
-  if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
-
-  // --- criteria -------------------------------------------------------------------------
-  rdmesh::Criteria criteria;
-  const double unit = args.relative ? info.bbox_diagonal : 1.0;
-  criteria.facet_size = requested_size(args.size, args.relative, info.bbox_diagonal);
-  criteria.facet_angle_deg = args.angle;
-  if (args.distance) criteria.facet_distance = *args.distance * unit;
-  rdmesh::validate_criteria(criteria, args.force);
-
-  rdmesh::Options options;
-  options.seed = args.seed;
-  options.threads = args.threads;
-  options.max_vertices = args.max_vertices;
-  options.force = args.force;
+  run.job = job_of(args);
   ProgressLine progress(!args.quiet);
+  rdmesh::Options& options = run.job.options;
   options.progress = [&](const rdmesh::Progress& p) { progress.update(p); };
   std::string stopped_because;
   options.cancel = [&] {
@@ -494,32 +297,19 @@ SurfaceRun mesh_input(const MeshArgs& args) {
     }
     return false;
   };
-
-  // --- mesh -----------------------------------------------------------------------------
-  t = Clock::now();
-  run.result = rdmesh::mesh_surface(*oracle, criteria, options);
-  stage.mesh_s = seconds_since(t);
+  run.meshed = rdmesh::run_mesh_job(run.job);
+  // The callbacks refer to this frame.
+  options.progress = nullptr;
+  options.cancel = nullptr;
   progress.clear();
   if (g_signal && stopped_because.empty())  // a signal after the refinement's last poll
     stopped_because = std::string("interrupted by ") + (g_signal == SIGINT ? "SIGINT" : "SIGTERM");
   if (!stopped_because.empty()) {
     // Interrupted or over the memory budget: nothing is written, not even the report.
     throw ExitError{g_signal ? 128 + static_cast<int>(g_signal) : kExitNotConverged,
-                    stopped_because + " after " + std::to_string(run.result.mesh.vertices.size()) +
+                    stopped_because + " after " + std::to_string(run.mesh().vertices.size()) +
                         " vertices; no output written"};
   }
-  run.criteria = criteria;
-  // In --solid mode the vertices' distance to the solid's boundary is measured against the
-  // exact reference boundary (as verify's on_surface) when there is one: the solid oracle's
-  // closest point judges buried or not with probes 1e-5 of the diagonal long, and took two
-  // of bones' vertices, on the boundary, for buried.
-  if (args.solid && run.reference && !run.result.mesh.vertices.empty())
-    run.result.quality.max_vertex_distance = rdmesh::max_vertex_distance(
-        run.result.mesh, *rdmesh::make_aabb_oracle(*run.reference), args.threads);
-
-  run.settings.relative = args.relative || !args.size;
-  run.settings.seed = args.seed;
-  run.settings.threads = args.threads;
   return run;
 }
 
@@ -552,17 +342,12 @@ int run_sample(const SampleArgs& args) {
   request.components = args.components;
   request.size_over_lfs = args.size;
   request.min_log10_scale = request.max_log10_scale = std::log10(args.scale);
-  const rdmesh::RandomSurface s = rdmesh::random_surface_from_seed(request, args.seed);
-  const auto oracle = rdmesh::make_implicit_oracle(s.shapes);
-  rdmesh::Criteria criteria;
-  criteria.facet_size = s.size;
-  const rdmesh::Result result = rdmesh::mesh_surface(*oracle, criteria);
+  const rdmesh::SampleMesh sample = rdmesh::mesh_random_sample(request, args.seed);
+  const rdmesh::RandomSurface& s = sample.surface;
+  const rdmesh::Result& result = sample.result;
   if (result.status != rdmesh::Status::Converged)
     return fail(kExitNotConverged, "the sample did not converge: " + result.reason);
-  const auto reference = rdmesh::make_implicit_oracle(s.shapes);
-  rdmesh::VerifyOptions vo;
-  vo.size = s.size;
-  const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(result.mesh, *reference, vo);
+  const rdmesh::VerifyReport& verdict = *sample.verdict;
   if (!verdict.passed())
     return fail(kExitInternal, "the sample failed verification: " + verdict.failed_names());
   try {
@@ -589,7 +374,7 @@ int run_sample(const SampleArgs& args) {
        {{"components", s.genera.size()},
         {"component_genus", s.genera},
         {"genus", args.genus},
-        {"min_angle_deg", criteria.facet_angle_deg},
+        {"min_angle_deg", result.criteria.facet_angle_deg},
         {"max_ball_radius", s.size},
         {"local_feature_size", s.local_feature_size},
         {"volume", s.volume},
@@ -616,8 +401,13 @@ int run_verify(const VerifyArgs& args) {
   const auto t = Clock::now();
   if (args.solid && args.input.empty())
     return fail(kExitUsage, "--solid needs the input file");
-  const auto reference = make_reference(args.input, args.implicit, args.solid);
-  if (!reference) return fail(kExitUsage, "unknown --implicit surface '" + args.implicit + "'");
+  if (!args.implicit.empty() && !is_implicit_name(args.implicit))
+    return fail(kExitUsage, "unknown --implicit surface '" + args.implicit + "'");
+  rdmesh::MeshJob job;
+  job.input_path = args.input;
+  job.implicit = args.implicit;
+  job.solid = args.solid;
+  const auto reference = rdmesh::make_reference_oracle(job);
   const rdmesh::PolygonSoup soup = rdmesh::read_polygon_soup(args.mesh);
   rdmesh::TriangleMesh mesh;
   mesh.vertices = soup.points;
@@ -634,7 +424,7 @@ int run_verify(const VerifyArgs& args) {
   }
   const double diag = reference->bounding_box().diagonal();
   rdmesh::VerifyOptions vo;
-  vo.size = requested_size(args.size, args.relative, diag);
+  vo.size = rdmesh::requested_facet_size(args.size, args.relative, diag);
   vo.angle_deg = args.angle;
   vo.hausdorff = !args.no_hausdorff;
   vo.solid = args.solid;
@@ -655,25 +445,10 @@ int run_verify(const VerifyArgs& args) {
   return verdict.passed() ? kExitOk : kExitChecksFailed;
 }
 
-// The report of the meshing itself; with --solid, what the input's triangles enclose.
-nlohmann::json make_surface_report(const SurfaceRun& run) {
-  nlohmann::json report = rdmesh::make_report(run.info, run.settings, run.result, run.stage);
-  if (!run.solid.is_null()) {
-    report["solid"] = run.solid;
-    // The input's own components, next to the solid's (report["input"]["components"]).
-    if (run.info.mesh_topology) {
-      std::vector<int> genera = run.info.mesh_topology->sorted_genera();
-      report["solid"]["input_components"] = genera.size();
-      report["solid"]["input_component_genus"] = genera;
-    }
-  }
-  return report;
-}
-
 rdmesh::TetgenReadiness check_readiness(SurfaceRun& run) {
   const auto t = Clock::now();
-  rdmesh::TetgenReadiness ready = rdmesh::check_tetgen_ready(run.result.mesh);
-  run.stage.checks_s = seconds_since(t);
+  rdmesh::TetgenReadiness ready = rdmesh::check_tetgen_ready(run.mesh());
+  run.output.checks_s = seconds_since(t);
   return ready;
 }
 
@@ -700,9 +475,9 @@ int finish(const MeshArgs& args, const nlohmann::json& report, const std::string
 
 // The input's warnings, in the report and (unless quiet) on standard error.
 void add_warnings(const MeshArgs& args, const SurfaceRun& run, nlohmann::json& report) {
-  report["warnings"] = run.warnings;
+  report["warnings"] = run.meshed.warnings;
   if (!args.quiet)
-    for (const std::string& w : run.warnings) std::cerr << "rdmesh: warning: " << w << "\n";
+    for (const std::string& w : run.meshed.warnings) std::cerr << "rdmesh: warning: " << w << "\n";
 }
 
 int surface_exit_code(const rdmesh::Result& result) {
@@ -724,35 +499,38 @@ int run_mesh(const MeshArgs& args) {
   if (!args.output.empty()) {
     write_or_fail([&] {
       if (rdmesh::is_supported_mesh_extension(args.output))
-        rdmesh::write_mesh(args.output, run.result.mesh);
+        rdmesh::write_mesh(args.output, run.mesh());
       else
-        rdmesh::write_surface(args.output, run.result.mesh);
+        rdmesh::write_surface(args.output, run.mesh());
     });
-    run.info.output = args.output;
+    run.output.path = args.output;
   }
-  run.stage.write_s = seconds_since(t);
+  run.output.write_s = seconds_since(t);
   if (!args.output.empty()) ready = check_readiness(run);
 
-  nlohmann::json report = make_surface_report(run);
+  nlohmann::json report = rdmesh::make_report(run.job, run.meshed, run.output);
   add_warnings(args, run, report);
   std::string tail;
   if (ready) {
     report["tetgen_ready"] = rdmesh::readiness_report(*ready);
     if (!ready->ready()) tail = "; NOT TetGen-ready: " + rdmesh::failed_readiness_items(*ready);
   }
-  int code = surface_exit_code(run.result);
+  int code = surface_exit_code(run.meshed.result);
   if (args.verify) {
     const auto t_verify = Clock::now();
-    if (args.input.empty() == false && !run.reference)
+    std::unique_ptr<rdmesh::SurfaceOracle> reference;
+    try {
+      reference = rdmesh::make_reference_oracle(run.job, run.meshed);
+    } catch (const rdmesh::InvalidInputError&) {
+      // Only a solid whose boundary could not be computed has no reference; a warning said why.
       throw ExitError{kExitInvalidInput, "--verify: there is no reference surface to check "
                                          "against (see the warnings)"};
-    const auto reference = run.reference ? rdmesh::make_aabb_oracle(*run.reference)
-                                         : make_reference(args.input, args.implicit, false);
+    }
     rdmesh::VerifyOptions vo;
-    vo.size = run.criteria.facet_size;
-    vo.angle_deg = run.criteria.facet_angle_deg;
+    vo.size = run.meshed.result.criteria.facet_size;
+    vo.angle_deg = run.meshed.result.criteria.facet_angle_deg;
     vo.solid = args.solid;
-    const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(run.result.mesh, *reference, vo);
+    const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(run.mesh(), *reference, vo);
     report["verify"] = rdmesh::verify_json(verdict);
     report["timings_s"]["verify"] = seconds_since(t_verify);
     if (!args.quiet) std::cerr << rdmesh::format_verdicts(verdict);
@@ -806,7 +584,7 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
   options.quiet = !tet.verbose;
   rdmesh::TetgenRun tetgen;
   tetgen.switches = rdmesh::tetgen_switches(options);
-  int code = surface_exit_code(run.result);
+  int code = surface_exit_code(run.meshed.result);
   std::string tail;
   if (!ready.ready()) {
     tetgen.error = "the surface is not TetGen-ready (" + rdmesh::failed_readiness_items(ready) +
@@ -814,17 +592,17 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
   } else {
     auto t = Clock::now();
     try {
-      const rdmesh::SolidRegions regions = rdmesh::find_solid_regions(run.result.mesh);
+      const rdmesh::SolidRegions regions = rdmesh::find_solid_regions(run.mesh());
       StdoutToStderr redirect;
-      tetgen.mesh = rdmesh::tetrahedralize(run.result.mesh, regions, options);
+      tetgen.mesh = rdmesh::tetrahedralize(run.mesh(), regions, options);
     } catch (const rdmesh::TetgenError& e) {
       tetgen.error = e.what();
       tetgen.error_code = e.code();
     }
-    run.stage.tetgen_s = seconds_since(t);
+    run.output.tetgen_s = seconds_since(t);
     if (tetgen.mesh) {
       tetgen.quality = rdmesh::measure_tet_mesh(*tetgen.mesh);
-      tetgen.boundary = rdmesh::compare_boundary(run.result.mesh, *tetgen.mesh);
+      tetgen.boundary = rdmesh::compare_boundary(run.mesh(), *tetgen.mesh);
     }
     if (tetgen.mesh && !tetgen.boundary->preserved()) {
       // -Y promises the surface as it is; a mesh with another boundary is not written.
@@ -835,12 +613,12 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
     } else if (tetgen.mesh) {
       t = Clock::now();
       write_or_fail([&] { rdmesh::write_tet_mesh(args.output, *tetgen.mesh); });
-      run.stage.write_s = seconds_since(t);
-      run.info.output = args.output;
+      run.output.write_s = seconds_since(t);
+      run.output.path = args.output;
       tail = "; " + std::to_string(tetgen.quality->tetrahedra) + " tetrahedra, boundary preserved";
     }
   }
-  nlohmann::json report = make_surface_report(run);
+  nlohmann::json report = rdmesh::make_report(run.job, run.meshed, run.output);
   add_warnings(args, run, report);
   report["tetgen_ready"] = rdmesh::readiness_report(ready);
   report["tetgen"] = rdmesh::tetgen_report(tetgen);

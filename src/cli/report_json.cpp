@@ -14,11 +14,54 @@ nlohmann::json guarantee(bool holds, double measured, double bound) {
   return {{"holds", holds}, {"measured", measured}, {"bound", bound}};
 }
 
+// The "solid" section: what solid mode did, the solid's reference boundary, and the input's
+// own components next to the solid's (report["input"]["components"]).
+nlohmann::json solid_report(const SolidSummary& solid,
+                            const std::optional<MeshTopology>& input_topology) {
+  using nlohmann::json;
+  json reference;
+  if (solid.reference) {
+    const SolidReferenceSummary& r = *solid.reference;
+    reference = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},
+                 {"triangles", r.triangles},
+                 {"closed_manifold", r.closed_manifold},
+                 {"components", r.components},
+                 {"component_genus", r.component_genus},
+                 {"seconds", r.seconds}};
+  } else {
+    reference = {{"error", solid.reference_error}};
+  }
+  const SolidInputInfo& si = solid.oracle;
+  json section = {{"winding_number", ">= 1/2"},
+                  {"input_triangles", si.triangles},
+                  {"buried_triangles", si.buried_triangles},
+                  {"partly_buried_triangles", si.partly_buried_triangles},
+                  {"flipped_components", solid.flipped_components},
+                  {"reoriented_triangles", solid.reoriented_triangles},
+                  {"holes_closed", solid.holes_closed},
+                  {"hole_border_edges", solid.hole_border_edges},
+                  {"hole_cone_area", solid.hole_cone_area},
+                  {"nesting_depth", solid.nesting_depth},
+                  {"intersecting_component_pairs", solid.intersecting_components.size()},
+                  {"boundary_area", si.boundary_area},
+                  {"groove_segments", si.groove_segments},
+                  {"reference", reference}};
+  if (input_topology) {
+    const std::vector<int> genera = input_topology->sorted_genera();
+    section["input_components"] = genera.size();
+    section["input_component_genus"] = genera;
+  }
+  return section;
+}
+
 }  // namespace
 
-nlohmann::json make_report(const ReportInput& input, const ReportSettings& settings,
-                           const Result& result, const StageTimings& stages) {
+nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
+                           const ReportOutput& output) {
   using nlohmann::json;
+  const InputSummary& input = run.input;
+  const Result& result = run.result;
+  const MeshJobTimings& stages = run.timings;
   const Quality& q = result.quality;
   const Criteria& c = result.criteria;
   const double diag = input.bbox_diagonal;
@@ -58,7 +101,8 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                    {"facet_angle_deg", c.facet_angle_deg},
                    {"facet_distance", c.facet_distance ? json(*c.facet_distance) : json(nullptr)},
                    {"manifold", c.manifold},
-                   {"given_relative_to_diagonal", settings.relative}};
+                   // The default size is a fraction of the diagonal too.
+                   {"given_relative_to_diagonal", job.relative || !job.size}};
 
   int out_genus = 0;
   for (int g : q.component_genus) out_genus += g;
@@ -137,27 +181,29 @@ nlohmann::json make_report(const ReportInput& input, const ReportSettings& setti
                   {"refinement", t.refinement_s},
                   {"extraction", t.extraction_s},
                   {"measurement", t.measurement_s},
-                  {"write", stages.write_s},
-                  {"tetgen_ready_check", stages.checks_s},
-                  {"tetgen", stages.tetgen_s},
+                  {"write", output.write_s},
+                  {"tetgen_ready_check", output.checks_s},
+                  {"tetgen", output.tetgen_s},
                   {"total", stages.load_s + stages.oracle_build_s + stages.mesh_s +
-                                stages.write_s + stages.checks_s + stages.tetgen_s}};
+                                output.write_s + output.checks_s + output.tetgen_s}};
 
-  return {{"rdmesh_version", RDMESH_VERSION},
+  json report = {{"rdmesh_version", RDMESH_VERSION},
           {"status", to_string(result.status)},
           {"converged", result.status == Status::Converged},
           {"reason", result.reason},
           {"input", in},
           {"criteria", criteria},
-          {"options", {{"seed", settings.seed}, {"threads", settings.threads}}},
+          {"options", {{"seed", job.options.seed}, {"threads", job.options.threads}}},
           {"output",
-           {{"path", input.output.empty() ? json(nullptr) : json(input.output)},
+           {{"path", output.path.empty() ? json(nullptr) : json(output.path)},
             {"vertices", result.mesh.vertices.size()},
             {"facets", result.mesh.triangles.size()}}},
           {"quality", quality},
           {"guarantees", guarantees},
           {"refinement", refinement},
           {"timings_s", timings}};
+  if (run.solid) report["solid"] = solid_report(*run.solid, input.mesh_topology);
+  return report;
 }
 
 nlohmann::json verify_json(const VerifyReport& v) {

@@ -11,37 +11,17 @@
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/mesh_surface.h"
+#include "rdmesh/pipeline.h"
 #include "rdmesh/verify.h"
 #include "rdmesh/tetgen_bridge.h"
 #include "rdmesh/tetgen_ready.h"
 
 namespace rdmesh {
 
-/// What the report says about the input.
-struct ReportInput {
-  std::string source;       ///< file path or "implicit:<name>"
-  std::string description;  ///< the oracle's description
-  std::string output;       ///< path written, empty if none
-  std::size_t vertices = 0;
-  std::size_t facets = 0;
-  std::optional<MeshTopology> mesh_topology;
-  std::optional<InputRepairs> repairs;
-  std::vector<int> component_genus;
-  double bbox_diagonal = 0.0;
-  double area = 0.0;
-};
-
-struct ReportSettings {
-  bool relative = false;
-  std::uint64_t seed = 0;
-  int threads = 0;
-};
-
-/// Wall time of the CLI's stages, seconds.
-struct StageTimings {
-  double load_s = 0.0;
-  double oracle_build_s = 0.0;
-  double mesh_s = 0.0;
+/// What the CLI did after the run: where it wrote the mesh, and how long its own stages
+/// took, seconds.
+struct ReportOutput {
+  std::string path;  ///< empty if none was written
   double write_s = 0.0;
   double checks_s = 0.0;  ///< the TetGen-ready checklist
   double tetgen_s = 0.0;
@@ -57,8 +37,12 @@ struct TetgenRun {
   int error_code = 0;  ///< TetGen's code, 0 when TetGen did not fail (or was not run)
 };
 
-nlohmann::json make_report(const ReportInput& input, const ReportSettings& settings,
-                           const Result& result, const StageTimings& stages);
+/// The report of a run of `job`: input, criteria, options, output, quality, guarantees,
+/// refinement, timings, and with `solid` the "solid" section (what the input's triangles
+/// enclose, next to the input's own components). Warnings and the sections of `verify` and
+/// TetGen are the caller's to add.
+nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
+                           const ReportOutput& output);
 
 /// The verdicts of `verify_mesh`: {"passed", "failed": [names], "checks": {name: {...}},
 /// measurements}.

@@ -1,0 +1,187 @@
+#pragma once
+/// \file pipeline.h
+/// One whole run, as `rdmesh mesh` makes it: read and prepare the input (a file, a mesh in
+/// memory, or a named analytic surface), refuse or warn about what cannot be meshed as
+/// given, build the oracle (Embree over the input, or with `solid` the boundary of the solid
+/// it encloses, with that boundary's independent reference), set the criteria from the
+/// input's bounding box, mesh, and measure. The command-line tool is a shell around
+/// `run_mesh_job`: it parses arguments, shows progress, writes files and the JSON report,
+/// and turns exceptions into exit codes. Target rdmesh::pipeline; no CGAL or Embree type here.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rdmesh/io.h"
+#include "rdmesh/mesh.h"
+#include "rdmesh/mesh_surface.h"
+#include "rdmesh/oracle.h"
+#include "rdmesh/random_surface.h"
+#include "rdmesh/solid.h"
+#include "rdmesh/verify.h"
+
+namespace rdmesh {
+
+/// The input and the settings of one run. The input is at most one of `input_path`,
+/// `input_mesh` and `implicit`; none of them means the analytic torus.
+struct MeshJob {
+  /// A triangle or polygon mesh file (.off .obj .ply .stl), read with read_polygon_soup.
+  std::string input_path;
+  /// A mesh given in memory, prepared as a file's soup is (points merged, duplicates
+  /// removed, validated).
+  std::optional<TriangleMesh> input_mesh;
+  /// An analytic surface by name, one of `implicit_surface_names()`.
+  std::string implicit;
+
+  /// ε, the largest surface Delaunay ball radius: a length, or with `relative` a fraction
+  /// of the input's bounding-box diagonal. Unset: 0.01 of the diagonal.
+  std::optional<double> size;
+  /// Read `size` and `distance` as fractions of the bounding-box diagonal.
+  bool relative = false;
+  /// α, the smallest facet angle, degrees, in [0, 30] (0 = off; above 30 with options.force).
+  double angle_deg = 30.0;
+  /// δ, Criteria::facet_distance: a length, or a fraction of the diagonal with `relative`.
+  std::optional<double> distance;
+
+  /// Mesh the boundary of the solid the input encloses (winding number ≥ 1/2) instead of
+  /// the input itself (solid.h); needs a mesh input (a file or `input_mesh`).
+  bool solid = false;
+  /// The knobs of mesh_surface (seed, threads, max_vertices, force, progress, cancel).
+  /// `threads` also bounds the oracle's build and the measurements; `force` also allows α
+  /// above 30°.
+  Options options;
+  /// Keep in the result the surface the mesh is checked against (MeshJobResult::reference)
+  /// in the plain mode too; with `solid` it is always kept when it could be computed.
+  bool keep_reference = false;
+};
+
+/// What the run found out about its input (the report's "input" section).
+struct InputSummary {
+  std::string source;       ///< the file path, "memory" for `input_mesh`, or "implicit:<name>"
+  std::string description;  ///< SurfaceOracle::description of the oracle meshed
+  /// Of the prepared mesh (mesh inputs only; 0 for an analytic surface).
+  std::size_t vertices = 0;
+  std::size_t facets = 0;
+  std::optional<MeshTopology> mesh_topology;  ///< of the prepared mesh (mesh inputs only)
+  std::optional<InputRepairs> repairs;        ///< what prepare_input did (mesh inputs only)
+  /// The genus of each component of the surface meshed, sorted, when the oracle knows it
+  /// (with `solid`: of the solid's boundary, from its reference).
+  std::vector<int> component_genus;
+  double bbox_diagonal = 0.0;  ///< of the oracle's bounding box
+  double area = 0.0;           ///< SurfaceOracle::area
+};
+
+/// Wall time of the run's stages, seconds.
+struct MeshJobTimings {
+  double load_s = 0.0;          ///< reading, preparing, the self-intersection check
+  double oracle_build_s = 0.0;  ///< orienting, the solid's reference, the oracle
+  double mesh_s = 0.0;          ///< mesh_surface
+};
+
+/// The solid's boundary computed by solid_boundary_reference, as the run found it.
+struct SolidReferenceSummary {
+  std::size_t triangles = 0;
+  bool closed_manifold = false;
+  std::size_t components = 0;
+  std::vector<int> component_genus;  ///< sorted
+  double seconds = 0.0;              ///< to compute it and its topology
+};
+
+/// What solid mode did with the input (the report's "solid" section).
+struct SolidSummary {
+  SolidInputInfo oracle;  ///< what the solid oracle found: buried triangles, boundary area, …
+  std::size_t flipped_components = 0;    ///< SolidOrientation::flipped_components
+  std::size_t reoriented_triangles = 0;  ///< turned to agree with their neighbours
+  std::size_t holes_closed = 0;          ///< by cones from their centroids
+  std::size_t hole_border_edges = 0;
+  double hole_cone_area = 0.0;
+  std::vector<int> nesting_depth;  ///< per input component (component_ids order)
+  /// Pairs of input components whose triangles meet, sorted.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_components;
+  /// The independent boundary; unset when CGAL could not compute it (then
+  /// `reference_error` says why, and the solid's topology is unknown to the refiner).
+  std::optional<SolidReferenceSummary> reference;
+  std::string reference_error;
+};
+
+/// The outcome of run_mesh_job.
+struct MeshJobResult {
+  /// The mesh, its status and its measured quality (`result.criteria`: the criteria used,
+  /// absolute). In solid mode `result.quality.max_vertex_distance` is measured against the
+  /// solid's reference when there is one (except in a cancelled run).
+  Result result;
+  InputSummary input;
+  /// What was repaired or tolerated on the way, in words, in the order found.
+  std::vector<std::string> warnings;
+  MeshJobTimings timings;
+  /// The surface the mesh is checked against, when kept: the prepared input (plain mode
+  /// with MeshJob::keep_reference), or the solid's boundary (solid mode). Never for an
+  /// analytic surface (make_reference_oracle builds a fresh one).
+  std::optional<TriangleMesh> reference;
+  /// Set in solid mode.
+  std::optional<SolidSummary> solid;
+};
+
+/// Runs `job`: loads and prepares the input, builds the oracle, sets the criteria from the
+/// input's bounding-box diagonal, meshes with mesh_surface, measures. Never prints.
+/// Reaching the vertex budget or a cancel request is a Status of `result.result`.
+/// \throws InvalidInputError when the job names more than one input, an unknown analytic
+///         surface, or `solid` without a mesh input; when the input cannot be meshed (see
+///         prepare_input, orient_for_solid); in the plain mode when it intersects itself
+///         (two components meet, or one crosses itself by more than 1e-3 × ε: the message
+///         suggests solid mode).
+/// \throws IoError when `input_path` cannot be read.
+/// \throws CriteriaError when the criteria are out of range (see mesh_surface).
+/// \throws OracleError when the oracle cannot be built.
+MeshJobResult run_mesh_job(const MeshJob& job);
+
+/// The surface a mesh of `job` is checked against (never the oracle that meshed it), built
+/// afresh from the job's input: the exact AABB oracle over the prepared input, or with
+/// `solid` over the solid's boundary by solid_boundary_reference; for an analytic surface a
+/// new analytic oracle. This is what `rdmesh verify` checks against.
+/// \throws as run_mesh_job for the input; InvalidInputError when the solid's boundary
+///         cannot be computed.
+std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job);
+
+/// The same surface for a finished run of `job`: the exact AABB oracle over
+/// `run.reference` when it was kept, else built afresh as above. This is what
+/// `rdmesh mesh --verify` checks against.
+/// \throws InvalidInputError when in solid mode the run could not compute the solid's
+///         boundary (`run.solid->reference_error`); else as make_reference_oracle(job).
+std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
+                                                     const MeshJobResult& run);
+
+/// The ε that `size` and `relative` ask for on a surface of this bounding-box diagonal
+/// (MeshJob::size): without a size, 0.01 of the diagonal, a size at which most shapes keep
+/// their topology.
+double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal);
+
+/// The names MeshJob::implicit accepts: torus (radii 1 and 0.4, the default input), sphere
+/// (radius 1), ellipsoid (semi-axes 1, 0.6, 0.4), two-spheres (radii 1 and 0.7, centres 3
+/// apart).
+const std::vector<std::string>& implicit_surface_names();
+
+/// A new oracle of the analytic surface `name` (one of implicit_surface_names()).
+/// \throws InvalidInputError for any other name.
+std::unique_ptr<SurfaceOracle> make_named_implicit_oracle(const std::string& name);
+
+/// A random certified mesh with known properties, as `rdmesh sample` writes it.
+struct SampleMesh {
+  RandomSurface surface;  ///< the surface drawn and what is known of it
+  Result result;          ///< its mesh at ε = surface.size, default angle (30°)
+  /// verify_mesh's verdict against a fresh analytic oracle of the surface (every check);
+  /// unset when the run did not converge.
+  std::optional<VerifyReport> verdict;
+};
+
+/// Draws a random surface from `seed` (random_surface_from_seed), meshes it at its size and
+/// verifies the mesh. Whether the sample is usable (converged, every check passed) is the
+/// caller's to judge.
+/// 	hrows InvalidInputError when the request is out of range.
+SampleMesh mesh_random_sample(const SurfaceRequest& request, std::uint64_t seed);
+
+}  // namespace rdmesh

@@ -1,0 +1,326 @@
+// One whole run (pipeline.h): what `rdmesh mesh` and `rdmesh tet` do between parsing their
+// arguments and writing their outputs.
+
+#include "rdmesh/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+
+#include "rdmesh/certify.h"
+#include "rdmesh/errors.h"
+#include "rdmesh/exact_checks.h"
+#include "rdmesh/implicit_oracle.h"
+#include "rdmesh/mesh_oracles.h"
+
+namespace rdmesh {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+bool has_mesh_input(const MeshJob& job) {
+  return !job.input_path.empty() || job.input_mesh.has_value();
+}
+
+// The analytic surface of a job without a mesh input: the torus unless it names another.
+std::string implicit_name(const MeshJob& job) {
+  return job.implicit.empty() ? "torus" : job.implicit;
+}
+
+void check_job(const MeshJob& job) {
+  const int inputs = int(!job.input_path.empty()) + int(job.input_mesh.has_value()) +
+                     int(!job.implicit.empty());
+  if (inputs > 1)
+    throw InvalidInputError("a mesh job takes one input: a file, a mesh in memory or an "
+                            "analytic surface, not several");
+  if (job.solid && !has_mesh_input(job))
+    throw InvalidInputError("solid mode needs a mesh input (the analytic surfaces are already "
+                            "the boundaries of their solids)");
+}
+
+// The job's mesh input as a soup: a mesh in memory goes through the same preparation as a
+// file's faces, so both are merged, cleaned and validated alike.
+PreparedInput prepare_job_input(const MeshJob& job) {
+  PolygonSoup soup;
+  if (job.input_mesh) {
+    soup.points = job.input_mesh->vertices;
+    soup.faces.reserve(job.input_mesh->triangles.size());
+    for (const auto& t : job.input_mesh->triangles) soup.faces.push_back({t[0], t[1], t[2]});
+  } else {
+    soup = read_polygon_soup(job.input_path);
+  }
+  PrepareOptions po;
+  po.solid = job.solid;
+  return prepare_input(std::move(soup), po);
+}
+
+// Self-crossings of a component shallower than this fraction of the size are meshed through.
+constexpr double kShallowCrossing = 1e-3;
+
+// A surface that crosses itself has no manifold to recover where its sheets cross; nor do
+// two components that meet (even only along shared edges or faces, as copies shifted along
+// an axis do, where no edge passes through another triangle's interior). Touching contacts
+// within one component, as zero-area seam triangles leave, are tolerated, and so are
+// crossings within a component shallower than a thousandth of the size everywhere (the
+// corner of a zero-area seam triangle rounded off its line makes its neighbours cross by
+// 1e-17): far below what the mesh resolves, they are meshed as a surface, with a warning
+// (returned).
+std::optional<std::string> refuse_self_intersection(const TriangleMesh& mesh, double size) {
+  const std::vector<std::uint32_t> component = component_ids(mesh);
+  const auto any = find_crossing_or_contact_between_groups(mesh, component);
+  if (!any) return std::nullopt;
+  const double shallow = kShallowCrossing * size;
+  const auto pair = component[any->first] != component[any->second]
+                        ? any
+                        : find_crossing_or_contact_between_groups(mesh, component, shallow);
+  const auto near = [&](std::uint32_t t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3 at = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+    std::ostringstream s;
+    s << "(" << at.x << ", " << at.y << ", " << at.z << ")";
+    return s.str();
+  };
+  if (!pair) {
+    std::ostringstream w;
+    w << "the input surface crosses itself (triangles " << any->first << " and " << any->second
+      << " near " << near(any->first) << ", after merging duplicate points), but nowhere by "
+      << "more than " << shallow << " (" << kShallowCrossing
+      << " of the size): meshed as a surface; --solid meshes the boundary of the solid it "
+         "encloses";
+    return w.str();
+  }
+  const char* how = component[pair->first] == component[pair->second]
+                        ? "cross"
+                        : "of two different components meet";
+  std::ostringstream msg;
+  msg << "the input surface intersects itself: triangles " << pair->first << " and "
+      << pair->second << " (after merging duplicate points) " << how << " near "
+      << near(pair->first)
+      << "; to mesh the boundary of the solid it encloses (the union of the overlapping "
+         "parts), run again with --solid";
+  throw InvalidInputError(msg.str());
+}
+
+// The warnings of what orient_for_solid and prepare_input's solid mode repaired.
+void warn_solid_repairs(const SolidOrientation& oriented, const InputRepairs& repairs,
+                        double input_area, std::vector<std::string>& warnings) {
+  if (oriented.reoriented_triangles > 0)
+    warnings.push_back(std::to_string(oriented.reoriented_triangles) +
+                       " input triangles faced against their neighbours and were turned");
+  if (oriented.holes_closed > 0) {
+    std::ostringstream w;
+    w << oriented.holes_closed << (oriented.holes_closed == 1 ? " hole (" : " holes (")
+      << oriented.hole_edges << " border edges) closed by cones from their centroids, area "
+      << oriented.hole_area << " (" << 100.0 * oriented.hole_area / input_area
+      << "% of the input's): the surface meshed there is the cone, not the input";
+    warnings.push_back(w.str());
+  }
+  if (repairs.pinched_vertices_split > 0)
+    warnings.push_back(std::to_string(repairs.pinched_vertices_split) +
+                       " copies made of pinched vertices (fans of triangles that share only a "
+                       "point)");
+  if (repairs.opposite_triangle_pairs_removed > 0)
+    warnings.push_back(std::to_string(repairs.opposite_triangle_pairs_removed) +
+                       " pairs of input triangles on the same corners faced opposite ways (a "
+                       "wall inside the solid) and were removed");
+  for (std::size_t c = 0; c < oriented.flipped.size(); ++c)
+    if (oriented.flipped[c])
+      warnings.push_back("input component " + std::to_string(c) +
+                         " was turned the other way out: at nesting depth " +
+                         std::to_string(oriented.nesting_depth[c]) + " it bounds " +
+                         (oriented.nesting_depth[c] % 2 == 0 ? "material (normals out)"
+                                                             : "a cavity (normals in)"));
+}
+
+// Solid mode: orients the prepared input by nesting depth, computes the solid's boundary
+// the independent way (its topology is what the refiner's topology repair aims at), and
+// builds the winding-number oracle.
+std::unique_ptr<SurfaceOracle> build_solid_oracle(PreparedInput prepared,
+                                                  const EmbreeOracleOptions& eo,
+                                                  MeshJobResult& run) {
+  const double input_area = surface_area(prepared.mesh);
+  SolidOrientation oriented = orient_for_solid(std::move(prepared.mesh));
+  warn_solid_repairs(oriented, prepared.repairs, input_area, run.warnings);
+  SolidSummary& summary = run.solid.emplace();
+  SolidOracleOptions so;
+  so.embree = eo;
+  try {
+    const auto t_ref = Clock::now();
+    run.reference = solid_boundary_reference(oriented.mesh);
+    const MeshTopology rt = analyze_topology(*run.reference);
+    if (rt.closed() && rt.manifold()) so.topology = SurfaceTopology::of(rt);
+    SolidReferenceSummary& ref = summary.reference.emplace();
+    ref.triangles = run.reference->triangles.size();
+    ref.closed_manifold = rt.closed() && rt.manifold();
+    ref.components = rt.components.size();
+    ref.component_genus = rt.sorted_genera();
+    ref.seconds = seconds_since(t_ref);
+  } catch (const InvalidInputError& e) {
+    run.reference.reset();
+    summary.reference.reset();
+    run.warnings.push_back(std::string("the solid's topology is unknown: ") + e.what());
+    summary.reference_error = e.what();
+  }
+  summary.flipped_components = oriented.flipped_components;
+  summary.reoriented_triangles = oriented.reoriented_triangles;
+  summary.holes_closed = oriented.holes_closed;
+  summary.hole_border_edges = oriented.hole_edges;
+  summary.hole_cone_area = oriented.hole_area;
+  summary.nesting_depth = oriented.nesting_depth;
+  summary.intersecting_components = oriented.intersecting_components;
+  auto solid_oracle = make_solid_oracle(std::move(oriented.mesh), so);
+  summary.oracle = solid_oracle->solid_info();
+  return solid_oracle;
+}
+
+// The plain mode: the Embree oracle over the prepared input, which must not cross itself.
+std::unique_ptr<SurfaceOracle> build_plain_oracle(PreparedInput prepared,
+                                                  const EmbreeOracleOptions& eo,
+                                                  const MeshJob& job, MeshJobResult& run) {
+  const MeshTopology& topology = *run.input.mesh_topology;
+  for (std::size_t c = 0; c < topology.components.size(); ++c)
+    if (topology.components[c].signed_volume < 0)
+      run.warnings.push_back("input component " + std::to_string(c) +
+                             " encloses a negative volume: its normals point inward (or it "
+                             "bounds a cavity); the output is oriented as the input there");
+  if (job.keep_reference) run.reference = prepared.mesh;
+  return make_embree_oracle(std::move(prepared.mesh), eo);
+}
+
+// Loads a mesh input, fills what the report says about it and builds its oracle.
+std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult& run) {
+  auto t = Clock::now();
+  PreparedInput prepared = prepare_job_input(job);
+  if (!job.solid) {
+    // The size, as the criteria will set it, from the input's own box.
+    const double size =
+        requested_facet_size(job.size, job.relative, bounding_box(prepared.mesh).diagonal());
+    if (auto warning = refuse_self_intersection(prepared.mesh, size))
+      run.warnings.push_back(std::move(*warning));
+  }
+  run.timings.load_s = seconds_since(t);
+  InputSummary& info = run.input;
+  info.source = job.input_mesh ? "memory" : job.input_path;
+  info.mesh_topology = analyze_topology(prepared.mesh);
+  info.repairs = prepared.repairs;
+  info.vertices = prepared.mesh.vertices.size();
+  info.facets = prepared.mesh.triangles.size();
+  t = Clock::now();
+  EmbreeOracleOptions eo;
+  eo.threads = job.options.threads;
+  if (prepared.repairs.border_points_welded > 0)
+    run.warnings.push_back(std::to_string(prepared.repairs.border_points_welded) +
+                           " points on border edges were welded to a border point within "
+                           "1e-6 of the diagonal (a crack closed)");
+  std::unique_ptr<SurfaceOracle> oracle =
+      job.solid ? build_solid_oracle(std::move(prepared), eo, run)
+                : build_plain_oracle(std::move(prepared), eo, job, run);
+  run.timings.oracle_build_s = seconds_since(t);
+  return oracle;
+}
+
+// The criteria the job asks for on a surface of this bounding-box diagonal.
+Criteria job_criteria(const MeshJob& job, double diagonal) {
+  Criteria criteria;
+  const double unit = job.relative ? diagonal : 1.0;
+  criteria.facet_size = requested_facet_size(job.size, job.relative, diagonal);
+  criteria.facet_angle_deg = job.angle_deg;
+  if (job.distance) criteria.facet_distance = *job.distance * unit;
+  validate_criteria(criteria, job.options.force);
+  return criteria;
+}
+
+}  // namespace
+
+double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal) {
+  return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;
+}
+
+const std::vector<std::string>& implicit_surface_names() {
+  static const std::vector<std::string> names = {"torus", "sphere", "ellipsoid", "two-spheres"};
+  return names;
+}
+
+std::unique_ptr<SurfaceOracle> make_named_implicit_oracle(const std::string& name) {
+  if (name == "torus") return make_implicit_oracle({ImplicitShape::torus(1.0, 0.4)});
+  if (name == "sphere") return make_implicit_oracle({ImplicitShape::sphere(1.0)});
+  if (name == "ellipsoid") return make_implicit_oracle({ImplicitShape::ellipsoid(1.0, 0.6, 0.4)});
+  if (name == "two-spheres")
+    return make_implicit_oracle(
+        {ImplicitShape::sphere(1.0, {-1.5, 0, 0}), ImplicitShape::sphere(0.7, {1.5, 0, 0})});
+  throw InvalidInputError("unknown analytic surface '" + name +
+                          "' (choose torus, sphere, ellipsoid or two-spheres)");
+}
+
+MeshJobResult run_mesh_job(const MeshJob& job) {
+  check_job(job);
+  MeshJobResult run;
+  std::unique_ptr<SurfaceOracle> oracle;
+  if (has_mesh_input(job)) {
+    oracle = load_mesh_input(job, run);
+  } else {
+    const auto t = Clock::now();
+    const std::string name = implicit_name(job);
+    oracle = make_named_implicit_oracle(name);
+    run.timings.load_s = seconds_since(t);
+    run.input.source = "implicit:" + name;
+  }
+  InputSummary& info = run.input;
+  info.description = oracle->description();
+  info.bbox_diagonal = oracle->bounding_box().diagonal();
+  info.area = oracle->area();
+  if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
+
+  const Criteria criteria = job_criteria(job, info.bbox_diagonal);
+  const auto t = Clock::now();
+  run.result = mesh_surface(*oracle, criteria, job.options);
+  run.timings.mesh_s = seconds_since(t);
+  // In solid mode the vertices' distance to the solid's boundary is measured against the
+  // exact reference boundary (as verify's on_surface) when there is one: the solid oracle's
+  // closest point judges buried or not with probes 1e-5 of the diagonal long, and took two
+  // of bones' vertices, on the boundary, for buried. A cancelled run is not measured: its
+  // caller wants it to stop.
+  if (job.solid && run.reference && !run.result.mesh.vertices.empty() &&
+      run.result.status != Status::Cancelled)
+    run.result.quality.max_vertex_distance = max_vertex_distance(
+        run.result.mesh, *make_aabb_oracle(*run.reference), job.options.threads);
+  return run;
+}
+
+std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job) {
+  check_job(job);
+  if (!has_mesh_input(job)) return make_named_implicit_oracle(implicit_name(job));
+  TriangleMesh prepared = prepare_job_input(job).mesh;
+  if (job.solid) prepared = solid_boundary_reference(orient_for_solid(std::move(prepared)).mesh);
+  return make_aabb_oracle(std::move(prepared));
+}
+
+std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
+                                                     const MeshJobResult& run) {
+  if (run.reference) return make_aabb_oracle(*run.reference);
+  if (run.solid)
+    throw InvalidInputError("there is no reference surface to check against: the solid's "
+                            "boundary could not be computed (" + run.solid->reference_error +
+                            ")");
+  return make_reference_oracle(job);
+}
+
+SampleMesh mesh_random_sample(const SurfaceRequest& request, std::uint64_t seed) {
+  SampleMesh sample;
+  sample.surface = random_surface_from_seed(request, seed);
+  Criteria criteria;
+  criteria.facet_size = sample.surface.size;
+  sample.result = mesh_surface(*make_implicit_oracle(sample.surface.shapes), criteria);
+  if (sample.result.status != Status::Converged) return sample;
+  VerifyOptions vo;
+  vo.size = sample.surface.size;
+  // A fresh oracle: verify trusts nothing of the run's.
+  sample.verdict =
+      verify_mesh(sample.result.mesh, *make_implicit_oracle(sample.surface.shapes), vo);
+  return sample;
+}
+
+}  // namespace rdmesh
