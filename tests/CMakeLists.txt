@@ -46,8 +46,10 @@ add_executable(rdmesh_e2e_tests
   e2e/test_verify.cpp
   e2e/test_tetgen.cpp
   e2e/test_solid.cpp
+  e2e/test_pipeline.cpp
 )
-target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support rdmesh::pipeline GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 add_dependencies(rdmesh_e2e_tests rdmesh)
 gtest_discover_tests(rdmesh_e2e_tests PROPERTIES LABELS e2e TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 
