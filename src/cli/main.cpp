@@ -116,21 +116,13 @@ double seconds_since(Clock::time_point t) {
 }
 
 struct MeshArgs {
-  std::string input;
-  std::string implicit;
+  // The input, the criteria and the run's options (seed, threads, budget, force), as given;
+  // the progress and cancel callbacks are set by mesh_input.
+  rdmesh::MeshJob job;
   std::string output;
-  std::optional<double> size;
-  bool relative = false;
-  double angle = 30.0;
-  std::optional<double> distance;
-  bool force = false;
-  std::optional<std::size_t> max_vertices;
   std::optional<double> max_memory_mib;
-  int threads = 0;
-  std::uint64_t seed = 0;
   bool quiet = false;
   bool verify = false;
-  bool solid = false;
   std::string report;
 };
 
@@ -218,26 +210,28 @@ struct SurfaceRun {
 };
 
 void check_output_path(const MeshArgs& args) {
-  if (!args.output.empty() && !args.input.empty() && same_file(args.input, args.output) &&
-      !args.force)
+  const rdmesh::MeshJob& job = args.job;
+  if (!args.output.empty() && !job.input_path.empty() && same_file(job.input_path, args.output) &&
+      !job.options.force)
     throw ExitError{kExitUsage, "the output '" + args.output +
                                     "' is the input file; choose another path (or --force)"};
-  if (!args.input.empty() && !args.implicit.empty())
+  if (!job.input_path.empty() && !job.implicit.empty())
     throw ExitError{kExitUsage, "give either an input file or --implicit, not both"};
-  if (args.solid && args.input.empty())
+  if (job.solid && job.input_path.empty())
     throw ExitError{kExitUsage, "--solid needs an input file (the analytic surfaces are "
                                 "already the boundaries of their solids)"};
 }
 
 // The dry run's check of the criteria (no input is read, so --relative is not applied).
 int check_criteria_only(const MeshArgs& args) {
-  if (args.size && !(*args.size > 0 && std::isfinite(*args.size)))
+  const rdmesh::MeshJob& job = args.job;
+  if (job.size && !(*job.size > 0 && std::isfinite(*job.size)))
     return fail(kExitInvalidCriteria, "the size must be positive and finite");
   rdmesh::Criteria c;
-  c.facet_size = args.size.value_or(1.0);
-  c.facet_angle_deg = args.angle;
-  if (args.distance) c.facet_distance = *args.distance;
-  rdmesh::validate_criteria(c, args.force);
+  c.facet_size = job.size.value_or(1.0);
+  c.facet_angle_deg = job.angle_deg;
+  if (job.distance) c.facet_distance = *job.distance;
+  rdmesh::validate_criteria(c, job.options.force);
   return kExitOk;
 }
 
@@ -252,30 +246,14 @@ void check_implicit_name(const std::string& name) {
                                     "' (choose torus, sphere, ellipsoid or two-spheres)"};
 }
 
-// The run the arguments ask for (without the progress and cancel callbacks).
-rdmesh::MeshJob job_of(const MeshArgs& args) {
-  rdmesh::MeshJob job;
-  job.input_path = args.input;
-  job.implicit = args.implicit;
-  job.size = args.size;
-  job.relative = args.relative;
-  job.angle_deg = args.angle;
-  job.distance = args.distance;
-  job.solid = args.solid;
-  job.keep_reference = args.verify;
-  job.options.seed = args.seed;
-  job.options.threads = args.threads;
-  job.options.max_vertices = args.max_vertices;
-  job.options.force = args.force;
-  return job;
-}
-
 // Meshes the input the arguments name, with a progress line, and stops on a signal or
 // over --max-memory.
 SurfaceRun mesh_input(const MeshArgs& args) {
-  if (args.input.empty()) check_implicit_name(args.implicit.empty() ? "torus" : args.implicit);
+  if (args.job.input_path.empty())
+    check_implicit_name(args.job.implicit.empty() ? "torus" : args.job.implicit);
   SurfaceRun run;
-  run.job = job_of(args);
+  run.job = args.job;
+  run.job.keep_reference = args.verify;
   ProgressLine progress(!args.quiet);
   rdmesh::Options& options = run.job.options;
   options.progress = [&](const rdmesh::Progress& p) { progress.update(p); };
@@ -529,7 +507,7 @@ int run_mesh(const MeshArgs& args) {
     rdmesh::VerifyOptions vo;
     vo.size = run.meshed.result.criteria.facet_size;
     vo.angle_deg = run.meshed.result.criteria.facet_angle_deg;
-    vo.solid = args.solid;
+    vo.solid = args.job.solid;
     const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(run.mesh(), *reference, vo);
     report["verify"] = rdmesh::verify_json(verdict);
     report["timings_s"]["verify"] = seconds_since(t_verify);
@@ -632,32 +610,32 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
 // The options `mesh` and `tet` share: the input, the criteria, the run.
 void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& output_help) {
   cmd->footer(kExitCodesHelp);
-  cmd->add_option("input", args.input,
+  cmd->add_option("input", args.job.input_path,
                   "Closed triangle mesh to remesh: .off, .obj, .ply or .stl (ASCII or binary). "
                   "Faces with more than 3 corners are triangulated. Without it, the built-in "
                   "torus (major radius 1, minor 0.4) is meshed.");
-  cmd->add_option("--implicit", args.implicit,
+  cmd->add_option("--implicit", args.job.implicit,
                   "Mesh an analytic surface instead of a file: torus, sphere (radius 1), "
                   "ellipsoid (semi-axes 1, 0.6, 0.4) or two-spheres (radii 1 and 0.7).");
   cmd->add_option("-o,--output", args.output, output_help);
-  cmd->add_option("--size", args.size,
+  cmd->add_option("--size", args.job.size,
                   "Largest surface Delaunay ball radius (epsilon), a length in the input's "
                   "units; a fraction of the bounding-box diagonal with --relative. "
                   "Default: 0.01 of the diagonal.");
-  cmd->add_flag("--relative", args.relative,
+  cmd->add_flag("--relative", args.job.relative,
                 "Read --size and --distance as fractions of the bounding-box diagonal.");
-  cmd->add_option("--angle", args.angle,
+  cmd->add_option("--angle", args.job.angle_deg,
                   "Smallest facet angle, degrees, in [0, 30] (0 turns it off); above 30 "
                   "termination is not guaranteed and --force is required.")
       ->capture_default_str();
-  cmd->add_option("--distance", args.distance,
+  cmd->add_option("--distance", args.job.distance,
                   "Largest distance between a facet's circumcentre and its surface Delaunay "
                   "ball centre, a length (a fraction of the diagonal with --relative); with "
                   "it, the input's creases and corners (edges turning by more than 30 "
                   "degrees) are also kept within 2.5 times this of the facets. Default: off.");
-  cmd->add_flag("--force", args.force,
+  cmd->add_flag("--force", args.job.options.force,
                 "Allow an angle above 30 degrees, and an output path equal to the input.");
-  cmd->add_option("--max-vertices", args.max_vertices,
+  cmd->add_option("--max-vertices", args.job.options.max_vertices,
                   "Vertex budget: stop there and write the mesh so far (exit 5). Default: 20 "
                   "times the estimate area / (2.6 size^2), at least 50000 (500000 for --solid "
                   "on an input whose sheets cross in narrow grooves), at most 15 million. "
@@ -666,12 +644,12 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "Memory budget, MiB of resident memory: above it the run stops, writes "
                   "nothing and exits 5. Default: none.")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", args.threads,
+  cmd->add_option("--threads", args.job.options.threads,
                   "Threads for the parallel phases (0 = all cores). The output is the same "
                   "for any value.")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", args.seed,
+  cmd->add_option("--seed", args.job.options.seed,
                   "Seed of the initial sample: the same seed gives the same output, byte for "
                   "byte.")
       ->capture_default_str();
@@ -681,7 +659,7 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "output with '-'.");
   cmd->add_flag("-q,--quiet", args.quiet,
                 "No progress line and no summary on standard error (errors still are).");
-  cmd->add_flag("--solid", args.solid,
+  cmd->add_flag("--solid", args.job.solid,
                 "Mesh the boundary of the solid the input encloses (winding number >= 1/2) "
                 "instead of the input surface itself: for inputs whose components overlap "
                 "or whose sheets pass through each other. Triangles facing against their "
@@ -810,10 +788,10 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
 
   if (!dry_run) install_signal_handlers();
   std::unique_ptr<tbb::global_control> limit;
-  if (args.threads > 0)
+  if (args.job.options.threads > 0)
     limit = std::make_unique<tbb::global_control>(
         tbb::global_control::max_allowed_parallelism,
-        static_cast<std::size_t>(rdmesh::capped_threads(args.threads)));
+        static_cast<std::size_t>(rdmesh::capped_threads(args.job.options.threads)));
   try {
     if (mesh->parsed()) return run_mesh(args);
     if (sample->parsed()) {
