@@ -3,7 +3,6 @@
 
 #include "rdmesh/pipeline.h"
 
-#include <algorithm>
 #include <chrono>
 #include <sstream>
 
@@ -31,8 +30,8 @@ std::string implicit_name(const MeshJob& job) {
 }
 
 void check_job(const MeshJob& job) {
-  const int inputs = int(!job.input_path.empty()) + int(job.input_mesh.has_value()) +
-                     int(!job.implicit.empty());
+  const int inputs = (job.input_path.empty() ? 0 : 1) + (job.input_mesh ? 1 : 0) +
+                     (job.implicit.empty() ? 0 : 1);
   if (inputs > 1)
     throw InvalidInputError("a mesh job takes one input: a file, a mesh in memory or an "
                             "analytic surface, not several");
