@@ -33,7 +33,8 @@ add_executable(rdmesh_unit_tests
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib rdmesh_oracle_common
                       GTest::gtest_main TBB::tbb)
 target_compile_definitions(rdmesh_unit_tests PRIVATE
-  RDMESH_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
+  RDMESH_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus"
+  RDMESH_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/unit/golden")
 # The dual-edge unit tests look at the refiner through an internal header.
 target_include_directories(rdmesh_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/oracles/common)
 gtest_discover_tests(rdmesh_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -248,6 +248,26 @@ TEST_F(Writers, GmshParsesBack) {
   EXPECT_TRUE(r.done());
 }
 
+// The surface writers' bytes, pinned: tests/unit/golden/nested_tetrahedra.* were written by
+// the writers as they were before the labelled overloads (commit 0b7c4d9) from this mesh:
+// a tetrahedron of legs 4 holding one of legs 1 (a hole), and a vertex no triangle uses.
+TEST(WritersGolden, UnlabelledOutputsKeepTheirBytes) {
+  TriangleMesh mesh =
+      test::concatenate(test::tetrahedron({0, 0, 0}, 4.0), test::tetrahedron({0.5, 0.5, 0.5}, 1.0));
+  mesh.vertices.push_back({9, 9, 9});
+  const std::string dir = test::temp_dir();
+  for (const char* ext : {".poly", ".smesh", ".mesh", ".vtp", ".msh"}) {
+    const std::string golden =
+        test::read_file((fs::path(RDMESH_GOLDEN_DIR) / (std::string("nested_tetrahedra") + ext)).string());
+    ASSERT_FALSE(golden.empty()) << ext;
+    const std::string out = (fs::path(dir) / (std::string("s") + ext)).string();
+    write_surface(out, mesh);
+    EXPECT_EQ(test::read_file(out), golden) << ext;
+    write_surface(out, mesh, find_solid_regions(mesh));
+    EXPECT_EQ(test::read_file(out), golden) << ext << " with the regions given";
+  }
+}
+
 TEST_F(Writers, RefusedWritesLeaveNoFile) {
   EXPECT_THROW(write_surface(path("s.off"), mesh), IoError);  // not a format of export.h
   EXPECT_THROW(write_surface(path("missing/s.poly"), mesh), IoError);
