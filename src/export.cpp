@@ -11,10 +11,14 @@
 #include "rdmesh/export.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <sstream>
+#include <utility>
 
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
@@ -32,6 +36,34 @@ std::ostringstream text_stream() {
   std::ostringstream os;
   os.precision(kDigits);
   return os;
+}
+
+// The uses of each edge by the triangles, to find the triangles along a curve edge.
+class EdgeUses {
+ public:
+  explicit EdgeUses(const TriangleMesh& mesh) : uses_(sorted_edge_uses(mesh.triangles)) {}
+
+  // The uses of the edge {a, b}: none when it is not an edge of the mesh.
+  std::span<const EdgeUse> of(std::uint32_t a, std::uint32_t b) const {
+    const std::pair<std::uint32_t, std::uint32_t> key = std::minmax(a, b);
+    const auto before = [](const EdgeUse& u, const std::pair<std::uint32_t, std::uint32_t>& k) {
+      return std::pair(u.lo, u.hi) < k;
+    };
+    const auto first = std::lower_bound(uses_.begin(), uses_.end(), key, before);
+    auto last = first;
+    while (last != uses_.end() && last->lo == key.first && last->hi == key.second) ++last;
+    return {first, last};
+  }
+
+ private:
+  std::vector<EdgeUse> uses_;  // ordered by (lo, hi, triangle, corner)
+};
+
+std::vector<int> patch_markers(const SurfaceLabels& labels) {
+  std::vector<int> marker(labels.facet_patch.size());
+  for (std::size_t t = 0; t < marker.size(); ++t)
+    marker[t] = static_cast<int>(labels.facet_patch[t]) + 1;
+  return marker;
 }
 
 // --------------------------------------------------------------------------------------
@@ -107,20 +139,22 @@ void tetgen_holes_and_regions(std::ostringstream& os, const SolidRegions& region
   }
 }
 
-std::string poly_text(const TriangleMesh& mesh, const SolidRegions& regions, bool smesh) {
+// `marker` is #F, `meaning` what a marker is (for the header line: "component", "patch").
+std::string poly_text(const TriangleMesh& mesh, const SolidRegions& regions,
+                      const std::vector<int>& marker, const char* meaning, bool smesh) {
   std::ostringstream os = text_stream();
   os << "# rdmesh surface: " << (smesh ? "TetGen .smesh" : "TetGen .poly")
-     << ", facet markers = component + 1\n";
+     << ", facet markers = " << meaning << " + 1\n";
   tetgen_nodes(os, mesh.vertices);
   os << "# Part 2 - facet list\n" << mesh.triangles.size() << " 1\n";
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tri = mesh.triangles[t];
-    const int marker = static_cast<int>(regions.component_of_triangle[t]) + 1;
     if (smesh) {
-      os << "3 " << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1 << ' ' << marker << '\n';
+      os << "3 " << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1 << ' ' << marker[t]
+         << '\n';
     } else {
       // One polygon, no facet hole, the boundary marker; then the polygon.
-      os << "1 0 " << marker << "\n3 " << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1
+      os << "1 0 " << marker[t] << "\n3 " << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1
          << '\n';
     }
   }
@@ -149,10 +183,51 @@ std::vector<int> component_markers(const SolidRegions& regions) {
   return marker;
 }
 
-std::string medit_surface_text(const TriangleMesh& mesh, const SolidRegions& regions) {
+// The curves' ends, ascending and once each: of every curve (`open_only` false), or of the
+// curves that are not closed (their corners).
+std::vector<std::uint32_t> curve_ends(const std::vector<std::vector<std::uint32_t>>& curves,
+                                      bool open_only) {
+  std::vector<std::uint32_t> ends;
+  for (const auto& curve : curves)
+    if (!open_only || curve.front() != curve.back()) {
+      ends.push_back(curve.front());
+      ends.push_back(curve.back());
+    }
+  std::sort(ends.begin(), ends.end());
+  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  return ends;
+}
+
+// The curves as Medit edges (reference curve + 1), all of them ridges, and the ends of the
+// open ones as corners. Ridges (MMG's MG_GEO) make MMG keep two normals along the curve,
+// whatever its own ridge angle (-ar) or -nr; the labels do not say which curves are sharp,
+// and a ridge along a border (which MMG makes a ridge itself) or a user's curve on a smooth
+// part only costs two close normals. Corners (MG_CRN) keep the curve ends in place; required
+// vertices and edges would forbid remeshing them, which is the user's call, not the mesh's.
+void medit_curves(std::ostringstream& os, const SurfaceLabels& labels) {
+  if (labels.curves.empty()) return;
+  std::size_t edges = 0;
+  for (const auto& curve : labels.curves) edges += curve.size() - 1;
+  os << "\nEdges\n" << edges << '\n';
+  for (std::size_t c = 0; c < labels.curves.size(); ++c)
+    for (std::size_t i = 0; i + 1 < labels.curves[c].size(); ++i)
+      os << labels.curves[c][i] + 1 << ' ' << labels.curves[c][i + 1] + 1 << ' ' << c + 1 << '\n';
+  // Ridges and corners list indices (1-based) into Edges and Vertices.
+  os << "\nRidges\n" << edges << '\n';
+  for (std::size_t e = 0; e < edges; ++e) os << e + 1 << '\n';
+  const std::vector<std::uint32_t> corners = curve_ends(labels.curves, true);
+  if (corners.empty()) return;
+  os << "\nCorners\n" << corners.size() << '\n';
+  for (std::uint32_t v : corners) os << v + 1 << '\n';
+}
+
+// `labels` null: the triangles' references are `reference` and there is no curve.
+std::string medit_surface_text(const TriangleMesh& mesh, const std::vector<int>& reference,
+                               const SurfaceLabels* labels) {
   std::ostringstream os = text_stream();
   medit_vertices(os, mesh.vertices);
-  medit_triangles(os, mesh.triangles, component_markers(regions));
+  medit_triangles(os, mesh.triangles, reference);
+  if (labels) medit_curves(os, *labels);
   os << "\nEnd\n";
   return os.str();
 }
@@ -164,9 +239,10 @@ void vtk_points(std::ostringstream& os, const std::vector<Vec3>& vertices) {
   os << "        </DataArray>\n      </Points>\n";
 }
 
-// Connectivity and offsets of cells of `n` corners each.
-template <std::size_t N>
-void vtk_cells(std::ostringstream& os, const std::vector<std::array<std::uint32_t, N>>& cells) {
+// Connectivity and offsets of cells, each a sequence of vertex ids (triangles, tetrahedra,
+// polylines).
+template <class Cells>
+void vtk_cells(std::ostringstream& os, const Cells& cells) {
   os << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   for (const auto& cell : cells) {
     os << "         ";
@@ -175,15 +251,26 @@ void vtk_cells(std::ostringstream& os, const std::vector<std::array<std::uint32_
   }
   os << "        </DataArray>\n"
         "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < cells.size(); ++i) os << "          " << (i + 1) * N << '\n';
+  std::size_t offset = 0;
+  for (const auto& cell : cells) os << "          " << (offset += cell.size()) << '\n';
   os << "        </DataArray>\n";
 }
 
+using CellArray = std::pair<const char*, std::vector<int>>;
+
+// Integer cell arrays, the first one the active scalars.
+void vtk_cell_data(std::ostringstream& os, const std::vector<CellArray>& arrays) {
+  os << "      <CellData Scalars=\"" << arrays.front().first << "\">\n";
+  for (const auto& [name, values] : arrays) {
+    os << "        <DataArray type=\"Int32\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (int v : values) os << "          " << v << '\n';
+    os << "        </DataArray>\n";
+  }
+  os << "      </CellData>\n";
+}
+
 void vtk_cell_ints(std::ostringstream& os, const char* name, const std::vector<int>& values) {
-  os << "      <CellData Scalars=\"" << name << "\">\n"
-     << "        <DataArray type=\"Int32\" Name=\"" << name << "\" format=\"ascii\">\n";
-  for (int v : values) os << "          " << v << '\n';
-  os << "        </DataArray>\n      </CellData>\n";
+  vtk_cell_data(os, {{name, values}});
 }
 
 std::string vtk_header(const char* type) {
@@ -191,72 +278,206 @@ std::string vtk_header(const char* type) {
          "\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <" + type + ">\n";
 }
 
-std::string vtp_text(const TriangleMesh& mesh, const SolidRegions& regions) {
+// `component` is #F. Without labels, the triangles and a `component` array; with them,
+// the curves as lines too. VTK numbers the cells of a PolyData piece Verts, Lines, Strips,
+// Polys in that order, and a cell array runs over all of them in that order: the lines'
+// values come first.
+std::string vtp_text(const TriangleMesh& mesh, const std::vector<std::uint32_t>& component,
+                     const SurfaceLabels* labels, const EdgeUses* edges) {
+  const std::size_t lines = labels ? labels->curves.size() : 0;
   std::ostringstream os = text_stream();
   os << vtk_header("PolyData") << "    <Piece NumberOfPoints=\"" << mesh.vertices.size()
-     << "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\""
-     << mesh.triangles.size() << "\">\n";
+     << "\" NumberOfVerts=\"0\" NumberOfLines=\"" << lines
+     << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << mesh.triangles.size() << "\">\n";
   vtk_points(os, mesh.vertices);
+  if (labels) {
+    os << "      <Lines>\n";
+    vtk_cells(os, labels->curves);
+    os << "      </Lines>\n";
+  }
   os << "      <Polys>\n";
   vtk_cells(os, mesh.triangles);
   os << "      </Polys>\n";
-  std::vector<int> component(mesh.triangles.size());
-  for (std::size_t t = 0; t < component.size(); ++t)
-    component[t] = static_cast<int>(regions.component_of_triangle[t]);
-  vtk_cell_ints(os, "component", component);
+  std::vector<int> component_cells;
+  // A curve runs along edges of one edge-connected component: that of its first edge.
+  for (std::size_t c = 0; c < lines; ++c)
+    component_cells.push_back(static_cast<int>(
+        component[edges->of(labels->curves[c][0], labels->curves[c][1]).front().triangle]));
+  for (std::uint32_t id : component) component_cells.push_back(static_cast<int>(id));
+  if (!labels) {
+    vtk_cell_ints(os, "component", component_cells);
+  } else {
+    std::vector<int> patch(lines, -1);
+    std::vector<int> curve(lines + mesh.triangles.size(), -1);
+    for (std::uint32_t p : labels->facet_patch) patch.push_back(static_cast<int>(p));
+    for (std::size_t c = 0; c < lines; ++c) curve[c] = static_cast<int>(c);
+    vtk_cell_data(os, {{"patch", patch}, {"curve", curve}, {"component", component_cells}});
+  }
   os << "    </Piece>\n  </PolyData>\n</VTKFile>\n";
   return os.str();
 }
 
-// Gmsh 4.1: one discrete surface entity per component (tag = component + 1), no physical
-// groups. Each node goes in the block of the first component that uses it (of entity 1 when
-// no triangle does); node and element tags are 1-based and dense.
-std::string msh_text(const TriangleMesh& mesh, const SolidRegions& regions) {
-  const std::size_t ncomp = regions.depth.size();
-  std::vector<std::uint32_t> owner(mesh.vertices.size(), std::numeric_limits<std::uint32_t>::max());
-  std::vector<Box3> box(ncomp);
+// The nodes of each Gmsh entity, by dimension (0, 1, 2) and tag − 1, ascending. Each node
+// goes on the entity of lowest dimension it lies on (Gmsh's own rule: a curve holds its
+// inner nodes, its end nodes are its bounding points'); among the surfaces, on that of the
+// first triangle using it; on surface 1 when no triangle does.
+std::array<std::vector<std::vector<std::uint32_t>>, 3> gmsh_nodes(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& surface_of_triangle,
+    std::size_t surfaces, const std::vector<std::uint32_t>& points,
+    const std::vector<std::vector<std::uint32_t>>& curves) {
+  std::vector<std::pair<int, std::size_t>> entity(mesh.vertices.size(), {-1, 0});
+  for (std::size_t i = 0; i < points.size(); ++i) entity[points[i]] = {0, i + 1};
+  for (std::size_t c = 0; c < curves.size(); ++c)
+    for (std::uint32_t v : curves[c])
+      if (entity[v].first < 0) entity[v] = {1, c + 1};
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::uint32_t v : mesh.triangles[t]) {
-      const std::uint32_t c = regions.component_of_triangle[t];
-      if (owner[v] == std::numeric_limits<std::uint32_t>::max()) owner[v] = c;
-      box[c].extend(mesh.vertices[v]);
-    }
-  std::vector<std::vector<std::uint32_t>> nodes(std::max<std::size_t>(ncomp, 1));
-  for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v)
-    nodes[owner[v] == std::numeric_limits<std::uint32_t>::max() ? 0 : owner[v]].push_back(v);
-  std::vector<std::vector<std::uint32_t>> elements(ncomp);
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    elements[regions.component_of_triangle[t]].push_back(t);
+    for (std::uint32_t v : mesh.triangles[t])
+      if (entity[v].first < 0) entity[v] = {2, surface_of_triangle[t] + 1};
+  std::array<std::vector<std::vector<std::uint32_t>>, 3> nodes;
+  nodes[0].resize(points.size());
+  nodes[1].resize(curves.size());
+  nodes[2].resize(std::max<std::size_t>(surfaces, 1));
+  for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v) {
+    const auto [dim, tag] = entity[v].first < 0 ? std::pair<int, std::size_t>{2, 1} : entity[v];
+    nodes[dim][tag - 1].push_back(v);
+  }
+  return nodes;
+}
 
+// The curves along each surface's triangles, as Gmsh's signed bounding curve tags: + when
+// the curve runs the way a triangle on that side runs along its edge (the surface's boundary
+// orientation), − otherwise; by tag, + first. A curve with the surface on both sides (a
+// crease inside one patch) is inside it, not on its boundary: listed with both signs, like
+// an OpenCASCADE seam, Gmsh finds the patch's boundary not a closed loop and cannot remesh
+// it (measured with Gmsh 4.8.4: Merge; CreateGeometry; Mesh 2); left out, it can, and the
+// curve keeps its own entity.
+std::vector<std::vector<long>> gmsh_bounding_curves(
+    const std::vector<std::uint32_t>& surface_of_triangle, std::size_t surfaces,
+    const std::vector<std::vector<std::uint32_t>>& curves, const EdgeUses* edges) {
+  std::vector<std::vector<long>> bounding(surfaces);
+  for (std::size_t c = 0; c < curves.size(); ++c)
+    for (std::size_t i = 0; i + 1 < curves[c].size(); ++i) {
+      const std::uint32_t a = curves[c][i];
+      for (const EdgeUse& use : edges->of(a, curves[c][i + 1])) {
+        const bool along = use.forward == (a == use.lo);
+        bounding[surface_of_triangle[use.triangle]].push_back(along ? long(c + 1) : -long(c + 1));
+      }
+    }
+  for (auto& tags : bounding) {
+    std::sort(tags.begin(), tags.end(), [](long x, long y) {
+      return std::abs(x) != std::abs(y) ? std::abs(x) < std::abs(y) : x > y;
+    });
+    tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
+    std::vector<long> one_side;
+    for (std::size_t i = 0; i < tags.size(); ++i) {
+      const bool pair_next = i + 1 < tags.size() && tags[i + 1] == -tags[i];
+      const bool pair_prev = i > 0 && tags[i - 1] == -tags[i];
+      if (!pair_next && !pair_prev) one_side.push_back(tags[i]);
+    }
+    tags = std::move(one_side);
+  }
+  return bounding;
+}
+
+// Gmsh 4.1 (see export.h for the layout). `surface_of_triangle` is #F, ids below `surfaces`;
+// without labels there is no point, no curve and no physical group: one surface entity per
+// component. Node and element tags are 1-based and dense: triangle t is element t + 1, the
+// curves' lines follow in curve order.
+std::string msh_text(const TriangleMesh& mesh,
+                     const std::vector<std::uint32_t>& surface_of_triangle, std::size_t surfaces,
+                     const SurfaceLabels* labels, const EdgeUses* edges) {
+  static const std::vector<std::vector<std::uint32_t>> kNoCurves;
+  const auto& curves = labels ? labels->curves : kNoCurves;
+  const std::size_t nv = mesh.vertices.size();
+  const std::vector<std::uint32_t> points = curve_ends(curves, false);
+  auto point_tag = [&](std::uint32_t v) {
+    return long(std::lower_bound(points.begin(), points.end(), v) - points.begin()) + 1;
+  };
+  const auto nodes = gmsh_nodes(mesh, surface_of_triangle, surfaces, points, curves);
+  const auto bounding = gmsh_bounding_curves(surface_of_triangle, surfaces, curves, edges);
+  std::vector<Box3> surface_box(surfaces);
+  std::vector<std::vector<std::uint32_t>> elements(surfaces);
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    elements[surface_of_triangle[t]].push_back(t);
+    for (std::uint32_t v : mesh.triangles[t])
+      surface_box[surface_of_triangle[t]].extend(mesh.vertices[v]);
+  }
+  std::size_t line_count = 0;
+  for (const auto& curve : curves) line_count += curve.size() - 1;
+
+  auto write_box = [](std::ostringstream& os, const Box3& box) {
+    if (box.empty())  // a patch without a facet: no extent
+      os << " 0 0 0 0 0 0";
+    else
+      os << ' ' << box.min.x << ' ' << box.min.y << ' ' << box.min.z << ' ' << box.max.x << ' '
+         << box.max.y << ' ' << box.max.z;
+  };
   std::ostringstream os = text_stream();
   os << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
-  os << "$Entities\n0 0 " << ncomp << " 0\n";
-  for (std::size_t c = 0; c < ncomp; ++c)
-    os << c + 1 << ' ' << box[c].min.x << ' ' << box[c].min.y << ' ' << box[c].min.z << ' '
-       << box[c].max.x << ' ' << box[c].max.y << ' ' << box[c].max.z << " 0 0\n";
+  if (labels) {
+    os << "$PhysicalNames\n" << curves.size() + surfaces << '\n';
+    for (std::size_t c = 0; c < curves.size(); ++c)
+      os << "1 " << c + 1 << " \"curve_" << c + 1 << "\"\n";
+    for (std::size_t p = 0; p < surfaces; ++p)
+      os << "2 " << p + 1 << " \"patch_" << p + 1 << "\"\n";
+    os << "$EndPhysicalNames\n";
+  }
+  os << "$Entities\n" << points.size() << ' ' << curves.size() << ' ' << surfaces << " 0\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3& p = mesh.vertices[points[i]];
+    os << i + 1 << ' ' << p.x << ' ' << p.y << ' ' << p.z << " 0\n";
+  }
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    Box3 box;
+    for (std::uint32_t v : curves[c]) box.extend(mesh.vertices[v]);
+    os << c + 1;
+    write_box(os, box);
+    os << " 1 " << c + 1 << " 2 " << point_tag(curves[c].front()) << ' '
+       << -point_tag(curves[c].back()) << '\n';
+  }
+  for (std::size_t s = 0; s < surfaces; ++s) {
+    os << s + 1;
+    write_box(os, surface_box[s]);
+    if (labels)
+      os << " 1 " << s + 1;
+    else
+      os << " 0";
+    os << ' ' << bounding[s].size();
+    for (long tag : bounding[s]) os << ' ' << tag;
+    os << '\n';
+  }
   os << "$EndEntities\n";
 
   std::size_t node_blocks = 0;
-  for (const auto& block : nodes) node_blocks += block.empty() ? 0 : 1;
-  os << "$Nodes\n"
-     << node_blocks << ' ' << mesh.vertices.size() << ' ' << (mesh.vertices.empty() ? 0 : 1) << ' '
-     << mesh.vertices.size() << '\n';
-  for (std::size_t c = 0; c < nodes.size(); ++c) {
-    if (nodes[c].empty()) continue;
-    os << "2 " << c + 1 << " 0 " << nodes[c].size() << '\n';
-    for (std::uint32_t v : nodes[c]) os << v + 1 << '\n';
-    for (std::uint32_t v : nodes[c])
-      os << mesh.vertices[v].x << ' ' << mesh.vertices[v].y << ' ' << mesh.vertices[v].z << '\n';
-  }
+  for (const auto& dim : nodes)
+    for (const auto& block : dim) node_blocks += block.empty() ? 0 : 1;
+  os << "$Nodes\n" << node_blocks << ' ' << nv << ' ' << (nv == 0 ? 0 : 1) << ' ' << nv << '\n';
+  for (int d = 0; d < 3; ++d)
+    for (std::size_t i = 0; i < nodes[d].size(); ++i) {
+      if (nodes[d][i].empty()) continue;
+      os << d << ' ' << i + 1 << " 0 " << nodes[d][i].size() << '\n';
+      for (std::uint32_t v : nodes[d][i]) os << v + 1 << '\n';
+      for (std::uint32_t v : nodes[d][i])
+        os << mesh.vertices[v].x << ' ' << mesh.vertices[v].y << ' ' << mesh.vertices[v].z << '\n';
+    }
   os << "$EndNodes\n";
 
-  // Element type 2 is the 3-node triangle.
+  // Element type 1 is the 2-node line, type 2 the 3-node triangle.
+  std::size_t element_blocks = curves.size();
+  for (const auto& block : elements) element_blocks += block.empty() ? 0 : 1;
+  const std::size_t ne = mesh.triangles.size() + line_count;
   os << "$Elements\n"
-     << ncomp << ' ' << mesh.triangles.size() << ' ' << (mesh.triangles.empty() ? 0 : 1) << ' '
-     << mesh.triangles.size() << '\n';
-  for (std::size_t c = 0; c < ncomp; ++c) {
-    os << "2 " << c + 1 << " 2 " << elements[c].size() << '\n';
-    for (std::uint32_t t : elements[c]) {
+     << element_blocks << ' ' << ne << ' ' << (ne == 0 ? 0 : 1) << ' ' << ne << '\n';
+  std::size_t line_tag = mesh.triangles.size();
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    os << "1 " << c + 1 << " 1 " << curves[c].size() - 1 << '\n';
+    for (std::size_t i = 0; i + 1 < curves[c].size(); ++i)
+      os << ++line_tag << ' ' << curves[c][i] + 1 << ' ' << curves[c][i + 1] + 1 << '\n';
+  }
+  for (std::size_t s = 0; s < surfaces; ++s) {
+    if (elements[s].empty()) continue;
+    os << "2 " << s + 1 << " 2 " << elements[s].size() << '\n';
+    for (std::uint32_t t : elements[s]) {
       const auto& tri = mesh.triangles[t];
       os << t + 1 << ' ' << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1 << '\n';
     }
@@ -446,13 +667,98 @@ void write_surface(const std::string& path, const TriangleMesh& mesh, const Soli
     throw IoError("cannot write '" + path + "': the regions were found on another mesh");
   std::string text;
   if (ext == ".poly" || ext == ".smesh")
-    text = poly_text(mesh, regions, ext == ".smesh");
+    text = poly_text(mesh, regions, component_markers(regions), "component", ext == ".smesh");
   else if (ext == ".mesh")
-    text = medit_surface_text(mesh, regions);
+    text = medit_surface_text(mesh, component_markers(regions), nullptr);
   else if (ext == ".vtp")
-    text = vtp_text(mesh, regions);
+    text = vtp_text(mesh, regions.component_of_triangle, nullptr, nullptr);
   else
-    text = msh_text(mesh, regions);
+    text = msh_text(mesh, regions.component_of_triangle, regions.depth.size(), nullptr, nullptr);
+  write_text_file_atomically(path, text);
+}
+
+std::optional<std::string> check_surface_labels(const TriangleMesh& mesh,
+                                                const SurfaceLabels& labels) {
+  const std::size_t nf = mesh.triangles.size();
+  const std::size_t nv = mesh.vertices.size();
+  if (labels.facet_patch.size() != nf)
+    return "the labels give a patch to " + std::to_string(labels.facet_patch.size()) +
+           " facets, but the mesh has " + std::to_string(nf) + " triangles";
+  // Ids are written as id + 1 in int fields (Medit references, TetGen markers, Gmsh tags).
+  constexpr std::size_t kMaxIds = INT_MAX - 1;
+  if (labels.patches > kMaxIds) return "the labels have more patches than an int id holds";
+  if (labels.curves.size() > kMaxIds) return "the labels have more curves than an int id holds";
+  for (std::size_t t = 0; t < nf; ++t)
+    if (labels.facet_patch[t] >= labels.patches)
+      return "triangle " + std::to_string(t) + " has patch " +
+             std::to_string(labels.facet_patch[t]) + ", but the labels have " +
+             std::to_string(labels.patches) + " patches";
+  const EdgeUses edges(mesh);
+  for (std::size_t c = 0; c < labels.curves.size(); ++c) {
+    const auto& curve = labels.curves[c];
+    const std::string name = "curve " + std::to_string(c);
+    if (curve.size() < 2)
+      return name + " has " + std::to_string(curve.size()) + " vertices (fewer than two)";
+    for (std::uint32_t v : curve)
+      if (v >= nv)
+        return name + " uses vertex " + std::to_string(v) + ", but the mesh has " +
+               std::to_string(nv) + " vertices";
+    for (std::size_t i = 0; i + 1 < curve.size(); ++i)
+      if (edges.of(curve[i], curve[i + 1]).empty() || curve[i] == curve[i + 1])
+        return name + " goes from vertex " + std::to_string(curve[i]) + " to vertex " +
+               std::to_string(curve[i + 1]) + ", which is not an edge of the mesh";
+  }
+  // Curves meet at their ends only, as the curves of a piecewise-smooth complex meet at its
+  // corners: Gmsh's curve entities are bounded by their end points, and a vertex inside a
+  // curve is inside its curve's entity alone.
+  constexpr std::size_t kNoCurve = std::numeric_limits<std::size_t>::max();
+  std::vector<char> is_end(nv, 0);
+  std::vector<std::size_t> inside(nv, kNoCurve);
+  for (const auto& curve : labels.curves) is_end[curve.front()] = is_end[curve.back()] = 1;
+  for (std::size_t c = 0; c < labels.curves.size(); ++c)
+    for (std::size_t i = 1; i + 1 < labels.curves[c].size(); ++i) {
+      const std::uint32_t v = labels.curves[c][i];
+      const std::string passes =
+          "curve " + std::to_string(c) + " passes through vertex " + std::to_string(v);
+      if (is_end[v]) return passes + ", where a curve ends (curves meet at their ends only)";
+      if (inside[v] == c) return passes + " twice";
+      if (inside[v] != kNoCurve)
+        return passes + ", which is inside curve " + std::to_string(inside[v]) +
+               " too (curves meet at their ends only)";
+      inside[v] = c;
+    }
+  return std::nullopt;
+}
+
+void write_surface(const std::string& path, const TriangleMesh& mesh,
+                   const SurfaceLabels& labels) {
+  if (!is_export_surface_extension(path))
+    throw IoError("cannot write '" + path + "': not a .poly, .smesh, .mesh, .vtp or .msh file");
+  check_mesh_writable(path, mesh);
+  if (mesh.triangles.empty()) throw IoError("cannot write '" + path + "': the mesh is empty");
+  if (const auto problem = check_surface_labels(mesh, labels))
+    throw IoError("cannot write '" + path + "': " + *problem);
+  const std::string ext = lowercase_extension(path);
+  std::string text;
+  if (ext == ".poly" || ext == ".smesh") {
+    // find_solid_regions would take an open component's inside for a solid all the same.
+    const MeshTopology topology = analyze_topology(mesh);
+    if (topology.border_edges > 0)
+      throw IoError("cannot write '" + path + "': the surface is open (" +
+                    std::to_string(topology.border_edges) +
+                    " border edges) and TetGen needs a closed surface to fill; write an open "
+                    "surface as .mesh, .vtp or .msh");
+    text = poly_text(mesh, find_solid_regions(mesh), patch_markers(labels), "patch",
+                     ext == ".smesh");
+  } else if (ext == ".mesh") {
+    text = medit_surface_text(mesh, patch_markers(labels), &labels);
+  } else {
+    const EdgeUses edges(mesh);
+    if (ext == ".vtp")
+      text = vtp_text(mesh, component_ids(mesh), &labels, &edges);
+    else
+      text = msh_text(mesh, labels.facet_patch, labels.patches, &labels, &edges);
+  }
   write_text_file_atomically(path, text);
 }
 

@@ -278,8 +278,11 @@ std::string tetgen_switches(const TetgenOptions& options) {
   return "pYA" + s + (options.quiet ? "Q" : "");
 }
 
-TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
-                       const TetgenOptions& options) {
+namespace {
+
+// `marker` is #F (when `regions` is of #F too): the facet markers.
+TetMesh tetrahedralize_with_markers(const TriangleMesh& surface, const SolidRegions& regions,
+                                    const std::vector<int>& marker, const TetgenOptions& options) {
   if (const auto problem = check_tetgen_switches(options.switches))
     throw InvalidInputError(*problem);
   if (regions.component_of_triangle.size() != surface.triangles.size())
@@ -310,7 +313,7 @@ TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
     f.polygonlist[0].vertexlist = new int[3];
     for (int k = 0; k < 3; ++k)
       f.polygonlist[0].vertexlist[k] = static_cast<int>(surface.triangles[t][k]);
-    in.facetmarkerlist[t] = static_cast<int>(regions.component_of_triangle[t]) + 1;
+    in.facetmarkerlist[t] = marker[t];
   }
   in.numberofholes = static_cast<int>(regions.hole_components.size());
   if (in.numberofholes > 0) {
@@ -339,6 +342,33 @@ TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
     throw TetgenError(10, "TetGen rejected the switches '" + switches + "'");
 
   return run_tetgen_in_child(behavior, in);
+}
+
+}  // namespace
+
+TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
+                       const TetgenOptions& options) {
+  // As many markers as regions.component_of_triangle has entries; a mismatch with the
+  // triangles is refused before they are used.
+  std::vector<int> marker(regions.component_of_triangle.size());
+  for (std::size_t t = 0; t < marker.size(); ++t)
+    marker[t] = static_cast<int>(regions.component_of_triangle[t]) + 1;
+  return tetrahedralize_with_markers(surface, regions, marker, options);
+}
+
+TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
+                       const SurfaceLabels& labels, const TetgenOptions& options) {
+  for (const auto& tri : surface.triangles)
+    for (std::uint32_t v : tri)
+      if (v >= surface.vertices.size())
+        throw InvalidInputError("tetrahedralize: a triangle uses vertex " + std::to_string(v) +
+                                " of " + std::to_string(surface.vertices.size()));
+  if (const auto problem = check_surface_labels(surface, labels))
+    throw InvalidInputError("tetrahedralize: " + *problem);
+  std::vector<int> marker(surface.triangles.size());
+  for (std::size_t t = 0; t < marker.size(); ++t)
+    marker[t] = static_cast<int>(labels.facet_patch[t]) + 1;
+  return tetrahedralize_with_markers(surface, regions, marker, options);
 }
 
 TetQuality measure_tet_mesh(const TetMesh& mesh) {

@@ -58,6 +58,17 @@ std::string tetgen_switches(const TetgenOptions& options);
 TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
                        const TetgenOptions& options = {});
 
+/// Same, with the facet markers patch + 1 (`labels.facet_patch`), so that the boundary
+/// faces' markers are the patches of the surface's triangles they are (TetGen copies a
+/// facet's marker to its faces, and `-Y` keeps each triangle one face). The curves play no
+/// part. `options` has no default, so that `tetrahedralize(s, r, {})` stays the call
+/// above.
+/// \pre `regions == find_solid_regions(surface)`.
+/// \throws InvalidInputError when `check_surface_labels(surface, labels)` finds a problem,
+///         or `check_tetgen_switches` does; TetgenError as above.
+TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
+                       const SurfaceLabels& labels, const TetgenOptions& options);
+
 /// Quality of a tetrahedral mesh. The radius-edge ratio is circumradius / shortest edge
 /// (√6/4 ≈ 0.612 for the regular tetrahedron); the dihedral angles are the six per
 /// tetrahedron, histogram in 10° bins [0, 10), [10, 20), …, [170, 180].

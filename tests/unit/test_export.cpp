@@ -1,12 +1,16 @@
-// The writers for other tools (each file parsed back), the regions and holes of nested
-// components, the TetGen-ready checklist (each item failed by a constructed bad mesh), and the
-// TetGen bridge on exact polyhedra (volumes, boundary, its error path).
+// The writers for other tools (each file parsed back; their bytes pinned; with a surface's
+// patches and curves, closed and open), the regions and holes of nested components, the
+// TetGen-ready checklist (each item failed by a constructed bad mesh), and the TetGen bridge
+// on exact polyhedra (volumes, boundary, markers, its error path).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "rdmesh/errors.h"
@@ -257,8 +261,8 @@ TEST(WritersGolden, UnlabelledOutputsKeepTheirBytes) {
   mesh.vertices.push_back({9, 9, 9});
   const std::string dir = test::temp_dir();
   for (const char* ext : {".poly", ".smesh", ".mesh", ".vtp", ".msh"}) {
-    const std::string golden =
-        test::read_file((fs::path(RDMESH_GOLDEN_DIR) / (std::string("nested_tetrahedra") + ext)).string());
+    const std::string name = "nested_tetrahedra" + std::string(ext);
+    const std::string golden = test::read_file((fs::path(RDMESH_GOLDEN_DIR) / name).string());
     ASSERT_FALSE(golden.empty()) << ext;
     const std::string out = (fs::path(dir) / (std::string("s") + ext)).string();
     write_surface(out, mesh);
@@ -277,6 +281,556 @@ TEST_F(Writers, RefusedWritesLeaveNoFile) {
   bad = mesh;
   bad.vertices[0].x = std::nan("");
   EXPECT_THROW(write_surface(path("nan.vtp"), bad, regions), IoError);
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// --- Labelled surfaces: patches and feature curves ----------------------------------------
+
+struct Labelled {
+  TriangleMesh mesh;
+  SurfaceLabels labels;
+};
+
+// The box [0, 1] × [0, 2] × [0, 3] (test::box: vertex k has x, y, z from bits 0, 1, 2 of k;
+// triangles 2f and 2f + 1 make face f): one patch per face, its 12 edges as 12 one-edge
+// curves, a third of them run from the higher id to the lower.
+Labelled labelled_box() {
+  Labelled b{test::box({0, 0, 0}, {1, 2, 3}), {}};
+  for (std::uint32_t t = 0; t < 12; ++t) b.labels.facet_patch.push_back(t / 2);
+  b.labels.patches = 6;
+  for (std::uint32_t bit : {1u, 2u, 4u})
+    for (std::uint32_t v = 0; v < 8; ++v)
+      if (!(v & bit))
+        b.labels.curves.push_back(v % 3 == 0 ? std::vector<std::uint32_t>{v | bit, v}
+                                             : std::vector<std::uint32_t>{v, v | bit});
+  return b;
+}
+
+// The unit square as two triangles, an open surface, one patch, its border one closed curve.
+Labelled labelled_square() {
+  Labelled s;
+  s.mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  s.labels.facet_patch = {0, 0};
+  s.labels.patches = 1;
+  s.labels.curves = {{0, 1, 2, 3, 0}};
+  return s;
+}
+
+// The unit square as four triangles around its centre (vertex 4), open: patch 0 has no
+// facet, the four triangles are patch 1; curve 0 is the border, closed from corner 0 back to
+// it, curve 1 runs from the centre to corner 0 (a crease with patch 1 on both sides).
+Labelled labelled_fan() {
+  Labelled s;
+  s.mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 0}};
+  s.mesh.triangles = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
+  s.labels.facet_patch = {1, 1, 1, 1};
+  s.labels.patches = 2;
+  s.labels.curves = {{0, 1, 2, 3, 0}, {4, 0}};
+  return s;
+}
+
+// The box and the fan, apart: two components, the fan's ids after the box's.
+Labelled labelled_box_and_fan() {
+  Labelled a = labelled_box();
+  Labelled b = labelled_fan();
+  for (Vec3& v : b.mesh.vertices) v = v + Vec3{5, 0, 0};
+  const auto shift = std::uint32_t(a.mesh.vertices.size());
+  Labelled both{test::concatenate(a.mesh, b.mesh), a.labels};
+  for (std::uint32_t p : b.labels.facet_patch)
+    both.labels.facet_patch.push_back(p + std::uint32_t(a.labels.patches));
+  both.labels.patches += b.labels.patches;
+  for (auto curve : b.labels.curves) {
+    for (auto& v : curve) v += shift;
+    both.labels.curves.push_back(curve);
+  }
+  return both;
+}
+
+// What the files must hold, worked out from the labels by brute force.
+struct Expected {
+  std::vector<std::array<long, 3>> curve_edges;  // a, b, curve id, in curve order
+  std::vector<std::uint32_t> ends;               // every curve's two ends, ascending, once
+  std::vector<std::uint32_t> corners;            // the open curves' ends, ascending, once
+  std::vector<std::vector<long>> bounding;       // per patch: ±(curve + 1), sorted
+  std::vector<std::vector<long>> inside;         // per patch: curve + 1 of the curves in it
+  std::vector<int> inner_curve;                  // per vertex: the curve it is inside, or −1
+
+  explicit Expected(const Labelled& l)
+      : bounding(l.labels.patches),
+        inside(l.labels.patches),
+        inner_curve(l.mesh.vertices.size(), -1) {
+    const auto& curves = l.labels.curves;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const bool closed = curves[c].front() == curves[c].back();
+      for (std::uint32_t v : {curves[c].front(), curves[c].back()}) {
+        ends.push_back(v);
+        if (!closed) corners.push_back(v);
+      }
+      for (std::size_t i = 0; i + 1 < curves[c].size(); ++i) {
+        const std::uint32_t a = curves[c][i], b = curves[c][i + 1];
+        curve_edges.push_back({a, b, long(c)});
+        for (std::size_t t = 0; t < l.mesh.triangles.size(); ++t)
+          for (int k = 0; k < 3; ++k) {
+            const auto& tri = l.mesh.triangles[t];
+            if (tri[k] == a && tri[(k + 1) % 3] == b)
+              bounding[l.labels.facet_patch[t]].push_back(long(c + 1));
+            if (tri[k] == b && tri[(k + 1) % 3] == a)
+              bounding[l.labels.facet_patch[t]].push_back(-long(c + 1));
+          }
+      }
+    }
+    for (auto* v : {&ends, &corners}) {
+      std::sort(v->begin(), v->end());
+      v->erase(std::unique(v->begin(), v->end()), v->end());
+    }
+    // A curve with the patch on both sides is inside it, not on its boundary.
+    for (std::size_t p = 0; p < bounding.size(); ++p) {
+      auto& b = bounding[p];
+      std::vector<long> one_side;
+      for (long tag : b)
+        if (std::count(b.begin(), b.end(), -tag) == 0)
+          one_side.push_back(tag);
+        else if (tag > 0)
+          inside[p].push_back(tag);
+      std::sort(one_side.begin(), one_side.end());
+      one_side.erase(std::unique(one_side.begin(), one_side.end()), one_side.end());
+      b = one_side;
+    }
+    for (std::size_t c = 0; c < curves.size(); ++c)
+      for (std::uint32_t v : curves[c])
+        if (!std::binary_search(ends.begin(), ends.end(), v) && inner_curve[v] < 0)
+          inner_curve[v] = int(c);
+  }
+};
+
+// The text between <tag ...> and </tag>.
+std::string xml_section(const std::string& xml, const std::string& tag) {
+  const std::size_t open = xml.find("<" + tag);
+  const std::size_t close = xml.find("</" + tag + ">");
+  if (open == std::string::npos || close == std::string::npos) return {};
+  return xml.substr(open, close - open);
+}
+
+long xml_attribute(const std::string& xml, const std::string& name) {
+  const std::size_t at = xml.find(name + "=\"");
+  return at == std::string::npos ? -1 : std::stol(xml.substr(at + name.size() + 2));
+}
+
+void expect_medit_labels(const Labelled& l, const std::string& file) {
+  const Expected want(l);
+  Reader r{test::file_tokens(file)};
+  EXPECT_EQ(r.word(), "MeshVersionFormatted");
+  EXPECT_EQ(r.integer(), 2);
+  EXPECT_EQ(r.word(), "Dimension");
+  EXPECT_EQ(r.integer(), 3);
+  std::set<std::string> seen;
+  while (!r.done()) {
+    const std::string keyword = r.word();
+    if (keyword == "End") break;
+    EXPECT_TRUE(seen.insert(keyword).second) << keyword << " twice";
+    const long n = r.integer();
+    if (keyword == "Vertices") {
+      ASSERT_EQ(n, long(l.mesh.vertices.size()));
+      for (const Vec3& v : l.mesh.vertices) {
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(r.real(), v[k]);
+        EXPECT_EQ(r.integer(), 0);
+      }
+    } else if (keyword == "Triangles") {
+      ASSERT_EQ(n, long(l.mesh.triangles.size()));
+      for (std::size_t t = 0; t < l.mesh.triangles.size(); ++t) {
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(r.integer(), long(l.mesh.triangles[t][k] + 1));
+        EXPECT_EQ(r.integer(), long(l.labels.facet_patch[t] + 1)) << "triangle " << t;
+      }
+    } else if (keyword == "Edges") {
+      ASSERT_EQ(n, long(want.curve_edges.size()));
+      for (const auto& [a, b, c] : want.curve_edges) {
+        EXPECT_EQ(r.integer(), a + 1);
+        EXPECT_EQ(r.integer(), b + 1);
+        EXPECT_EQ(r.integer(), c + 1) << "edge " << a << "-" << b;
+      }
+    } else if (keyword == "Ridges") {
+      ASSERT_EQ(n, long(want.curve_edges.size()));
+      for (long e = 1; e <= n; ++e) EXPECT_EQ(r.integer(), e);
+    } else if (keyword == "Corners") {
+      ASSERT_EQ(n, long(want.corners.size()));
+      for (std::uint32_t v : want.corners) EXPECT_EQ(r.integer(), long(v + 1));
+    } else {
+      ADD_FAILURE() << "unexpected keyword " << keyword;
+      return;
+    }
+  }
+  EXPECT_TRUE(r.done());
+  EXPECT_EQ(seen.count("Corners"), want.corners.empty() ? 0u : 1u);
+  EXPECT_EQ(seen.count("Edges"), 1u);
+}
+
+void expect_vtp_labels(const Labelled& l, const std::string& file) {
+  const std::string xml = test::read_file(file);
+  const std::size_t nl = l.labels.curves.size(), nf = l.mesh.triangles.size();
+  EXPECT_EQ(xml_attribute(xml, "NumberOfLines"), long(nl));
+  EXPECT_EQ(xml_attribute(xml, "NumberOfPolys"), long(nf));
+  EXPECT_EQ(xml_attribute(xml, "NumberOfVerts"), 0);
+  EXPECT_EQ(xml_attribute(xml, "NumberOfStrips"), 0);
+  const std::string lines = xml_section(xml, "Lines");
+  const std::vector<double> connectivity = vtk_array(lines, "connectivity");
+  const std::vector<double> offsets = vtk_array(lines, "offsets");
+  ASSERT_EQ(offsets.size(), nl);
+  ASSERT_EQ(offsets.empty() ? 0.0 : offsets.back(), double(connectivity.size()));
+  for (std::size_t c = 0; c < nl; ++c) {
+    const std::size_t begin = c == 0 ? 0 : std::size_t(offsets[c - 1]);
+    std::vector<std::uint32_t> polyline;
+    for (std::size_t i = begin; i < std::size_t(offsets[c]); ++i)
+      polyline.push_back(std::uint32_t(connectivity[i]));
+    EXPECT_EQ(polyline, l.labels.curves[c]) << "curve " << c;
+  }
+  const std::string polys = xml_section(xml, "Polys");
+  const std::vector<double> triangles = vtk_array(polys, "connectivity");
+  ASSERT_EQ(triangles.size(), 3 * nf);
+  for (std::size_t t = 0; t < nf; ++t)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(triangles[3 * t + k], l.mesh.triangles[t][k]);
+  // Cell arrays run over the lines, then the polys.
+  const std::string cells = xml_section(xml, "CellData");
+  const std::vector<double> patch = vtk_array(cells, "patch");
+  const std::vector<double> curve = vtk_array(cells, "curve");
+  const std::vector<double> component = vtk_array(cells, "component");
+  ASSERT_EQ(patch.size(), nl + nf);
+  ASSERT_EQ(curve.size(), nl + nf);
+  ASSERT_EQ(component.size(), nl + nf);
+  const std::vector<std::uint32_t> of_triangle = component_ids(l.mesh);
+  for (std::size_t c = 0; c < nl; ++c) {
+    EXPECT_EQ(patch[c], -1.0);
+    EXPECT_EQ(curve[c], double(c));
+    // The curve's first vertex is on a triangle of its component.
+    bool on = false;
+    for (std::size_t t = 0; t < nf; ++t)
+      for (std::uint32_t v : l.mesh.triangles[t])
+        on = on || (v == l.labels.curves[c][0] && of_triangle[t] == component[c]);
+    EXPECT_TRUE(on) << "curve " << c << " in component " << component[c];
+  }
+  for (std::size_t t = 0; t < nf; ++t) {
+    EXPECT_EQ(patch[nl + t], double(l.labels.facet_patch[t])) << "triangle " << t;
+    EXPECT_EQ(curve[nl + t], -1.0);
+    EXPECT_EQ(component[nl + t], double(of_triangle[t]));
+  }
+}
+
+// A Gmsh 4.1 ASCII file, parsed whole.
+struct GmshFile {
+  struct Entity {
+    std::vector<double> place;  // x y z for a point, the box otherwise
+    std::vector<long> physicals, bounding;
+  };
+  struct Element {
+    int dim = 0;
+    long entity = 0;
+    int type = 0;
+    std::vector<long> nodes;
+  };
+  std::map<std::pair<long, long>, std::string> names;  // (dim, tag)
+  std::map<long, Entity> entities[4];
+  std::map<long, std::pair<int, long>> node_entity;
+  std::map<long, Vec3> node_place;
+  std::map<long, Element> elements;
+
+  explicit GmshFile(const std::string& file) {
+    Reader r{test::file_tokens(file)};
+    EXPECT_EQ(r.word(), "$MeshFormat");
+    EXPECT_EQ(r.word(), "4.1");
+    EXPECT_EQ(r.integer(), 0);
+    EXPECT_EQ(r.integer(), 8);
+    EXPECT_EQ(r.word(), "$EndMeshFormat");
+    std::string section = r.word();
+    if (section == "$PhysicalNames") {
+      for (long n = r.integer(); n > 0; --n) {
+        const long dim = r.integer(), tag = r.integer();
+        EXPECT_TRUE(names.emplace(std::pair(dim, tag), r.word()).second);
+      }
+      EXPECT_EQ(r.word(), "$EndPhysicalNames");
+      section = r.word();
+    }
+    EXPECT_EQ(section, "$Entities");
+    long count[4];
+    for (long& n : count) n = r.integer();
+    for (int dim = 0; dim < 4; ++dim)
+      for (long i = 0; i < count[dim]; ++i) {
+        const long tag = r.integer();
+        Entity e;
+        for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) e.place.push_back(r.real());
+        for (long n = r.integer(); n > 0; --n) e.physicals.push_back(r.integer());
+        if (dim > 0)
+          for (long n = r.integer(); n > 0; --n) e.bounding.push_back(r.integer());
+        EXPECT_TRUE(entities[dim].emplace(tag, e).second) << "entity " << dim << " " << tag;
+      }
+    EXPECT_EQ(r.word(), "$EndEntities");
+    EXPECT_EQ(r.word(), "$Nodes");
+    const long blocks = r.integer(), nodes = r.integer();
+    r.integer();
+    r.integer();
+    for (long b = 0; b < blocks; ++b) {
+      const int dim = int(r.integer());
+      const long entity = r.integer();
+      EXPECT_TRUE(entities[dim].count(entity)) << "nodes on a missing entity";
+      EXPECT_EQ(r.integer(), 0);
+      std::vector<long> tags(r.integer());
+      for (long& tag : tags) tag = r.integer();
+      for (long tag : tags) {
+        EXPECT_TRUE(node_entity.emplace(tag, std::pair(dim, entity)).second) << "node " << tag;
+        node_place[tag] = {r.real(), r.real(), r.real()};
+      }
+    }
+    EXPECT_EQ(long(node_entity.size()), nodes);
+    EXPECT_EQ(r.word(), "$EndNodes");
+    EXPECT_EQ(r.word(), "$Elements");
+    const long element_blocks = r.integer(), element_count = r.integer();
+    r.integer();
+    r.integer();
+    for (long b = 0; b < element_blocks; ++b) {
+      Element e;
+      e.dim = int(r.integer());
+      e.entity = r.integer();
+      EXPECT_TRUE(entities[e.dim].count(e.entity)) << "elements on a missing entity";
+      e.type = int(r.integer());
+      const int corners = e.type == 1 ? 2 : e.type == 2 ? 3 : 0;
+      EXPECT_NE(corners, 0) << "element type " << e.type;
+      for (long n = r.integer(); n > 0; --n) {
+        const long tag = r.integer();
+        e.nodes.resize(corners);
+        for (long& node : e.nodes) node = r.integer();
+        EXPECT_TRUE(elements.emplace(tag, e).second) << "element " << tag;
+      }
+    }
+    EXPECT_EQ(long(elements.size()), element_count);
+    EXPECT_EQ(r.word(), "$EndElements");
+    EXPECT_TRUE(r.done());
+  }
+
+  // Whether the entity (dim, tag) is `of` or on its boundary, recursively.
+  bool in_closure(std::pair<int, long> entity, std::pair<int, long> of) const {
+    if (entity == of) return true;
+    if (of.first == 0) return false;
+    for (long b : entities[of.first].at(of.second).bounding)
+      if (in_closure(entity, {of.first - 1, std::abs(b)})) return true;
+    return false;
+  }
+};
+
+void expect_gmsh_labels(const Labelled& l, const std::string& file) {
+  const Expected want(l);
+  const GmshFile g(file);
+  const auto& curves = l.labels.curves;
+  const std::size_t np = l.labels.patches, nc = curves.size();
+  ASSERT_EQ(g.entities[0].size(), want.ends.size());
+  ASSERT_EQ(g.entities[1].size(), nc);
+  ASSERT_EQ(g.entities[2].size(), np);
+  EXPECT_TRUE(g.entities[3].empty());
+  EXPECT_EQ(g.names.size(), np + nc);
+  auto point_tag = [&](std::uint32_t v) {
+    return long(std::lower_bound(want.ends.begin(), want.ends.end(), v) - want.ends.begin()) + 1;
+  };
+  for (std::size_t i = 0; i < want.ends.size(); ++i) {
+    const auto& point = g.entities[0].at(long(i + 1));
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(point.place[k], l.mesh.vertices[want.ends[i]][k]);
+    EXPECT_TRUE(point.physicals.empty());
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    const auto& curve = g.entities[1].at(long(c + 1));
+    EXPECT_EQ(g.names.at({1, long(c + 1)}), "\"curve_" + std::to_string(c + 1) + "\"");
+    EXPECT_EQ(curve.physicals, std::vector<long>{long(c + 1)});
+    EXPECT_EQ(curve.bounding,
+              (std::vector<long>{point_tag(curves[c].front()), -point_tag(curves[c].back())}))
+        << "curve " << c;
+    for (std::uint32_t v : curves[c])
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_LE(curve.place[k], l.mesh.vertices[v][k]);
+        EXPECT_GE(curve.place[3 + k], l.mesh.vertices[v][k]);
+      }
+  }
+  for (std::size_t p = 0; p < np; ++p) {
+    const auto& surface = g.entities[2].at(long(p + 1));
+    EXPECT_EQ(g.names.at({2, long(p + 1)}), "\"patch_" + std::to_string(p + 1) + "\"");
+    EXPECT_EQ(surface.physicals, std::vector<long>{long(p + 1)});
+    std::vector<long> bounding = surface.bounding;
+    std::sort(bounding.begin(), bounding.end());
+    EXPECT_EQ(bounding, want.bounding[p]) << "patch " << p;
+  }
+  // Nodes: once each, at their place, on the lowest entity they lie on.
+  ASSERT_EQ(g.node_entity.size(), l.mesh.vertices.size());
+  for (std::uint32_t v = 0; v < l.mesh.vertices.size(); ++v) {
+    ASSERT_TRUE(g.node_entity.count(v + 1)) << "node " << v + 1;
+    EXPECT_EQ(g.node_place.at(v + 1), l.mesh.vertices[v]);
+    const auto [dim, tag] = g.node_entity.at(v + 1);
+    if (std::binary_search(want.ends.begin(), want.ends.end(), v)) {
+      EXPECT_EQ(dim, 0) << "vertex " << v;
+      EXPECT_EQ(tag, point_tag(v));
+    } else if (want.inner_curve[v] >= 0) {
+      EXPECT_EQ(dim, 1) << "vertex " << v;
+      EXPECT_EQ(tag, want.inner_curve[v] + 1);
+    } else {
+      EXPECT_EQ(dim, 2) << "vertex " << v;
+      bool on_its_triangle = false;
+      for (std::size_t t = 0; t < l.mesh.triangles.size(); ++t)
+        for (std::uint32_t u : l.mesh.triangles[t])
+          on_its_triangle = on_its_triangle || (u == v && l.labels.facet_patch[t] + 1 == tag);
+      EXPECT_TRUE(on_its_triangle) << "vertex " << v << " on surface " << tag;
+    }
+  }
+  // Elements: triangle t is element t + 1 in its patch's entity; the lines follow, in curve
+  // order, in their curve's entity; every node on the element's entity or its boundary.
+  const std::size_t nf = l.mesh.triangles.size();
+  ASSERT_EQ(g.elements.size(), nf + want.curve_edges.size());
+  for (std::size_t t = 0; t < nf; ++t) {
+    const auto& e = g.elements.at(long(t + 1));
+    EXPECT_EQ(e.dim, 2);
+    EXPECT_EQ(e.type, 2);
+    EXPECT_EQ(e.entity, long(l.labels.facet_patch[t] + 1)) << "triangle " << t;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(e.nodes[k], long(l.mesh.triangles[t][k] + 1));
+  }
+  for (std::size_t i = 0; i < want.curve_edges.size(); ++i) {
+    const auto& e = g.elements.at(long(nf + i + 1));
+    const auto& [a, b, c] = want.curve_edges[i];
+    EXPECT_EQ(e.dim, 1);
+    EXPECT_EQ(e.type, 1);
+    EXPECT_EQ(e.entity, c + 1);
+    EXPECT_EQ(e.nodes, (std::vector<long>{a + 1, b + 1})) << "line " << i;
+  }
+  // (A curve inside a patch is embedded in it: its nodes are the patch's too.)
+  for (const auto& [tag, e] : g.elements)
+    for (long node : e.nodes) {
+      const auto on = g.node_entity.at(node);
+      bool in = g.in_closure(on, {e.dim, e.entity});
+      if (e.dim == 2)
+        for (long c : want.inside[e.entity - 1]) in = in || g.in_closure(on, {1, c});
+      EXPECT_TRUE(in) << "element " << tag << ": node " << node << " off its entity's closure";
+    }
+}
+
+class LabelledWriters : public testing::Test {
+ protected:
+  std::string dir = test::temp_dir();
+  std::string path(const std::string& name) const { return (fs::path(dir) / name).string(); }
+};
+
+TEST_F(LabelledWriters, MeditVtpAndGmshCarryPatchesAndCurves) {
+  const std::pair<const char*, Labelled> cases[] = {{"box", labelled_box()},
+                                                    {"square", labelled_square()},
+                                                    {"fan", labelled_fan()},
+                                                    {"box_and_fan", labelled_box_and_fan()}};
+  for (const auto& [name, l] : cases) {
+    SCOPED_TRACE(name);
+    write_surface(path(std::string(name) + ".mesh"), l.mesh, l.labels);
+    expect_medit_labels(l, path(std::string(name) + ".mesh"));
+    write_surface(path(std::string(name) + ".vtp"), l.mesh, l.labels);
+    expect_vtp_labels(l, path(std::string(name) + ".vtp"));
+    write_surface(path(std::string(name) + ".msh"), l.mesh, l.labels);
+    expect_gmsh_labels(l, path(std::string(name) + ".msh"));
+  }
+}
+
+TEST_F(LabelledWriters, GmshBoundingCurvesOfTheFan) {
+  // Spelled out: the border runs counter-clockwise with the triangles (+1); the crease has
+  // patch 1 on both sides, so it is inside it, not on its boundary; patch 0 has no facet and
+  // no boundary. Points: vertex 0 (tag 1) and the centre (tag 2).
+  const Labelled l = labelled_fan();
+  write_surface(path("f.msh"), l.mesh, l.labels);
+  const GmshFile g(path("f.msh"));
+  EXPECT_TRUE(g.entities[2].at(1).bounding.empty());
+  EXPECT_EQ(g.entities[2].at(2).bounding, (std::vector<long>{1}));
+  EXPECT_EQ(g.entities[1].at(1).bounding, (std::vector<long>{1, -1}));  // closed
+  EXPECT_EQ(g.entities[1].at(2).bounding, (std::vector<long>{2, -1}));  // centre to corner 0
+  EXPECT_EQ(g.entities[0].size(), 2u);
+  EXPECT_EQ(g.node_entity.at(2), (std::pair<int, long>{1, 1}));  // inside the border curve
+}
+
+TEST_F(LabelledWriters, TetgenMarkersArePatches) {
+  const Labelled l = labelled_box();
+  for (const char* ext : {".poly", ".smesh"}) {
+    write_surface(path(std::string("b") + ext), l.mesh, l.labels);
+    Reader r{test::file_tokens(path(std::string("b") + ext))};
+    ASSERT_EQ(r.integer(), 8);
+    for (int i = 0; i < 3 + 8 * 4; ++i) r.word();  // the node list
+    ASSERT_EQ(r.integer(), 12);
+    EXPECT_EQ(r.integer(), 1);
+    for (std::size_t t = 0; t < 12; ++t) {
+      long marker = 0;
+      if (std::string(ext) == ".poly") {
+        EXPECT_EQ(r.integer(), 1);
+        EXPECT_EQ(r.integer(), 0);
+        marker = r.integer();
+        EXPECT_EQ(r.integer(), 3);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(r.integer(), long(l.mesh.triangles[t][k] + 1));
+      } else {
+        EXPECT_EQ(r.integer(), 3);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(r.integer(), long(l.mesh.triangles[t][k] + 1));
+        marker = r.integer();
+      }
+      EXPECT_EQ(marker, long(l.labels.facet_patch[t] + 1)) << ext << " triangle " << t;
+    }
+    EXPECT_EQ(r.integer(), 0);  // no hole
+    EXPECT_EQ(r.integer(), 1);  // one region
+    EXPECT_EQ(r.integer(), 1);
+    const Vec3 p{r.real(), r.real(), r.real()};
+    EXPECT_TRUE(is_inside_closed_surface(l.mesh, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}, p));
+  }
+  EXPECT_NE(test::read_file(path("b.poly")).find("facet markers = patch + 1"), std::string::npos);
+}
+
+TEST_F(LabelledWriters, TetgenFormatsRefuseAnOpenSurface) {
+  for (const Labelled& l : {labelled_square(), labelled_fan(), labelled_box_and_fan()})
+    for (const char* ext : {".poly", ".smesh"}) {
+      try {
+        write_surface(path(std::string("open") + ext), l.mesh, l.labels);
+        ADD_FAILURE() << ext << ": an open surface was written";
+      } catch (const IoError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("the surface is open (4 border edges)"), std::string::npos) << what;
+        EXPECT_NE(what.find("TetGen needs a closed surface"), std::string::npos) << what;
+      }
+    }
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST_F(LabelledWriters, LabelsThatDoNotFitAreRefusedAndNothingIsWritten) {
+  const Labelled good = labelled_box();
+  const std::pair<std::string, std::function<void(SurfaceLabels&)>> defects[] = {
+      {"give a patch to 11 facets, but the mesh has 12 triangles",
+       [](SurfaceLabels& s) { s.facet_patch.pop_back(); }},
+      {"triangle 3 has patch 6, but the labels have 6 patches",
+       [](SurfaceLabels& s) { s.facet_patch[3] = 6; }},
+      {"curve 2 uses vertex 8, but the mesh has 8 vertices",
+       [](SurfaceLabels& s) { s.curves[2].push_back(8); }},
+      {"curve 1 goes from vertex 0 to vertex 7, which is not an edge",
+       [](SurfaceLabels& s) { s.curves[1] = {0, 7}; }},
+      {"curve 1 goes from vertex 0 to vertex 0",
+       [](SurfaceLabels& s) { s.curves[1] = {0, 0}; }},
+      {"curve 0 has 1 vertices (fewer than two)", [](SurfaceLabels& s) { s.curves[0] = {3}; }},
+      // Curves meet at their ends only: 0 → 1 → 3 passes through 1, where curve 0 ends.
+      {"curve 12 passes through vertex 1, where a curve ends",
+       [](SurfaceLabels& s) { s.curves.push_back({0, 1, 3}); }},
+      {"curve 1 passes through vertex 1, which is inside curve 0 too",
+       [](SurfaceLabels& s) { s.curves = {{0, 1, 3}, {5, 1, 0}}; }},
+      {"curve 0 passes through vertex 1 twice",
+       [](SurfaceLabels& s) { s.curves = {{0, 1, 3, 1, 5}}; }},
+  };
+  for (const auto& [message, defect] : defects) {
+    SurfaceLabels bad = good.labels;
+    defect(bad);
+    ASSERT_TRUE(check_surface_labels(good.mesh, bad).has_value()) << message;
+    EXPECT_NE(check_surface_labels(good.mesh, bad)->find(message), std::string::npos)
+        << *check_surface_labels(good.mesh, bad);
+    for (const char* ext : {".poly", ".smesh", ".mesh", ".vtp", ".msh"}) {
+      try {
+        write_surface(path(std::string("bad") + ext), good.mesh, bad);
+        ADD_FAILURE() << ext << ": written with " << message;
+      } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+      }
+    }
+    EXPECT_THROW(tetrahedralize(good.mesh, find_solid_regions(good.mesh), bad, {}),
+                 InvalidInputError)
+        << message;
+  }
+  EXPECT_FALSE(check_surface_labels(good.mesh, good.labels).has_value());
   EXPECT_TRUE(fs::is_empty(dir));
 }
 
@@ -547,6 +1101,54 @@ TEST(TetgenBridge, SelfIntersectingSurfaceIsReportedNotACrash) {
   EXPECT_GT(tetrahedralize(test::tetrahedron(), find_solid_regions(test::tetrahedron()), {})
                 .tetrahedra.size(),
             0u);
+}
+
+// The markers of the boundary faces, by the places of their corners (sorted).
+std::map<std::array<std::array<double, 3>, 3>, int> markers_by_place(const TetMesh& tets) {
+  std::map<std::array<std::array<double, 3>, 3>, int> markers;
+  for (std::size_t f = 0; f < tets.boundary_faces.size(); ++f) {
+    std::array<std::array<double, 3>, 3> key;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = tets.vertices[tets.boundary_faces[f][k]];
+      key[k] = {p.x, p.y, p.z};
+    }
+    std::sort(key.begin(), key.end());
+    EXPECT_TRUE(markers.emplace(key, tets.boundary_face_marker[f]).second) << "face " << f;
+  }
+  return markers;
+}
+
+TEST(TetgenBridge, BoundaryMarkersArePatchesWithLabels) {
+  // The box with a patch per triangle (coplanar neighbours with different markers, which
+  // TetGen must keep apart), and the nested tetrahedra with patches across components.
+  Labelled box = labelled_box();
+  box.labels.patches = 12;
+  for (std::uint32_t t = 0; t < 12; ++t) box.labels.facet_patch[t] = t;
+  Labelled nested{nested_and_apart(), {}};
+  nested.labels.patches = 5;
+  for (std::uint32_t t = 0; t < nested.mesh.triangles.size(); ++t)
+    nested.labels.facet_patch.push_back(t * 7 % 5);
+  for (const Labelled& l : {box, nested}) {
+    const SolidRegions regions = find_solid_regions(l.mesh);
+    const TetMesh labelled = tetrahedralize(l.mesh, regions, l.labels, {});
+    const TetMesh plain = tetrahedralize(l.mesh, regions, {});
+    ASSERT_TRUE(compare_boundary(l.mesh, labelled).preserved());
+    const auto with_labels = markers_by_place(labelled);
+    const auto without = markers_by_place(plain);
+    ASSERT_EQ(with_labels.size(), l.mesh.triangles.size());
+    for (std::size_t t = 0; t < l.mesh.triangles.size(); ++t) {
+      std::array<std::array<double, 3>, 3> key;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = l.mesh.vertices[l.mesh.triangles[t][k]];
+        key[k] = {p.x, p.y, p.z};
+      }
+      std::sort(key.begin(), key.end());
+      ASSERT_TRUE(with_labels.count(key)) << "triangle " << t;
+      EXPECT_EQ(with_labels.at(key), int(l.labels.facet_patch[t]) + 1) << "triangle " << t;
+      EXPECT_EQ(without.at(key), int(regions.component_of_triangle[t]) + 1) << "triangle " << t;
+    }
+    EXPECT_EQ(labelled.tetrahedra.size(), plain.tetrahedra.size());
+  }
 }
 
 TEST(TetgenBridge, SwitchesAndErrorMeanings) {
