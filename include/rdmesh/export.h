@@ -113,7 +113,7 @@ std::optional<std::string> check_surface_labels(const TriangleMesh& mesh,
 ///   "patch_<patch + 1>" (dimension 2) and "curve_<curve + 1>" (dimension 1), physical tag
 ///   = entity tag. Triangle element tags are the facet index + 1, the lines follow.
 /// Written to a temporary file and renamed.
-/// 	hrows IoError on an unsupported extension, a write failure, an empty mesh, a mesh that
+/// \throws IoError on an unsupported extension, a write failure, an empty mesh, a mesh that
 ///         cannot be written faithfully (an index out of range, a non-finite coordinate),
 ///         labels that do not fit the mesh (`check_surface_labels`), or an open surface to
 ///         `.poly` / `.smesh` (TetGen needs closed components to fill).

@@ -64,8 +64,9 @@ TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
 /// part. `options` has no default, so that `tetrahedralize(s, r, {})` stays the call
 /// above.
 /// \pre `regions == find_solid_regions(surface)`.
-/// \throws InvalidInputError when `check_surface_labels(surface, labels)` finds a problem,
-///         or `check_tetgen_switches` does; TetgenError as above.
+/// \throws InvalidInputError when a triangle's index is out of range, when
+///         `check_surface_labels(surface, labels)` finds a problem, or when
+///         `check_tetgen_switches` does; TetgenError as above.
 TetMesh tetrahedralize(const TriangleMesh& surface, const SolidRegions& regions,
                        const SurfaceLabels& labels, const TetgenOptions& options);
 
