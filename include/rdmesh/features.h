@@ -102,4 +102,39 @@ struct SurfaceLabels {
   std::size_t patches = 0;
 };
 
+/// What the features of a run were, and what was measured of them on the output (the
+/// report's "features" section).
+struct FeatureQuality {
+  double angle_deg = 60.0;   ///< the sharp-edge threshold used
+  std::string feature_file;  ///< the user's polylines, if any
+  /// Of the input (after the polylines are laid into it).
+  std::size_t corners = 0;
+  std::size_t curves = 0;
+  std::size_t patches = 0;
+  std::size_t sharp_edges = 0;
+  std::size_t border_edges = 0;
+  std::size_t non_manifold_edges = 0;
+  std::size_t user_edges = 0;
+  /// Of the output: vertices on the curves (corners included), and the curve splits the
+  /// refinement made (where a point it meant to insert fell in a curve's protecting ball, a
+  /// curve edge was missing from its patches' facets, or a curve strayed from its chord).
+  std::size_t curve_vertices = 0;
+  std::size_t curve_splits = 0;
+  /// Distance from the input's curves (sampled every ε/50) to the nearest output edge:
+  /// mean and largest, absolute.
+  double curve_distance_mean = 0.0;
+  double curve_distance_max = 0.0;
+  /// Facets below the angle bound, each at a corner where the input itself makes an angle
+  /// below it (the angle bound holds elsewhere).
+  std::size_t facets_below_angle_at_features = 0;
+  /// Per patch: the input's topology and the output's, and whether they match.
+  struct Patch {
+    PatchTopology input;
+    PatchTopology output;
+    bool matches = false;
+  };
+  std::vector<Patch> per_patch;
+  bool patches_match = false;  ///< every patch's output topology equals the input's
+};
+
 }  // namespace rdmesh

@@ -47,6 +47,18 @@ struct MeshJob {
   /// δ, Criteria::facet_distance: a length, or a fraction of the diagonal with `relative`.
   std::optional<double> distance;
 
+  /// Piecewise-smooth inputs (features.h): the input's sharp edges (their two triangles'
+  /// normals more than this many degrees apart, in (0, 180)), its border edges, its
+  /// non-manifold edges and the polylines of `feature_file` are feature curves, protected:
+  /// the output has a vertex at every corner, every curve is a chain of output edges, and
+  /// each smooth patch between them is meshed on its own. An input without any feature is
+  /// meshed as without this (the same bytes). Unset (`--no-features`): every input is taken
+  /// as one smooth closed surface, and an open or non-manifold input is refused.
+  std::optional<double> features_angle_deg = 60.0;
+  /// A file of feature polylines in CGAL's format (read_polylines), each point on the input
+  /// within rounding; empty: none.
+  std::string feature_file;
+
   /// Mesh the boundary of the solid the input encloses (winding number ≥ 1/2) instead of
   /// the input itself (solid.h); needs a mesh input (a file or `input_mesh`).
   bool solid = false;
@@ -181,7 +193,7 @@ struct SampleMesh {
 /// Draws a random surface from `seed` (random_surface_from_seed), meshes it at its size and
 /// verifies the mesh. Whether the sample is usable (converged, every check passed) is the
 /// caller's to judge.
-/// 	hrows InvalidInputError when the request is out of range.
+/// \throws InvalidInputError when the request is out of range.
 SampleMesh mesh_random_sample(const SurfaceRequest& request, std::uint64_t seed);
 
 }  // namespace rdmesh
