@@ -94,6 +94,7 @@ add_library(rdmesh_core STATIC
   src/oracle.cpp
   src/certify.cpp
   src/criteria.cpp
+  src/feature_curves.cpp
   src/crease_protection.cpp
   src/io.cpp
   src/exact_checks.cpp

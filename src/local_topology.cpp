@@ -67,7 +67,7 @@ MeshPatches::MeshPatches(const TriangleMesh& mesh) : mesh_(mesh) {
   owner_.assign(nt, 0);
 }
 
-PatchTopology MeshPatches::topology(std::uint32_t start, const Vec3& centre, double radius,
+LocalTopology MeshPatches::topology(std::uint32_t start, const Vec3& centre, double radius,
                                     std::vector<std::uint32_t>* triangles) {
   if (++stamp_ == 0) {  // the stamps wrapped: clear them
     for (auto* v : {&in_patch_, &counted_, &walked_, &owner_stamp_})
@@ -118,7 +118,7 @@ PatchTopology MeshPatches::topology(std::uint32_t start, const Vec3& centre, dou
     }
   chi -= inner_uses / 2;
   if (triangles) *triangles = patch_;
-  PatchTopology result;
+  LocalTopology result;
   result.euler_characteristic = static_cast<int>(chi);
   if (chi <= 0) result.handles = count_handles(result.euler_characteristic, result.border_loops);
   return result;
@@ -296,7 +296,7 @@ std::vector<NarrowPlace> narrow_places(const TriangleMesh& mesh, double radius) 
   MeshPatches patches(mesh);
   std::vector<std::uint32_t> triangles;
   for (const std::uint32_t seed : patches.spread_vertices(radius / 4.0)) {
-    const PatchTopology topology = patches.topology(seed, mesh.vertices[seed], radius, &triangles);
+    const LocalTopology topology = patches.topology(seed, mesh.vertices[seed], radius, &triangles);
     if (topology.handles <= 0) continue;
     NarrowPlace place{seed, topology.handles, {}};
     for (const std::uint32_t t : triangles)

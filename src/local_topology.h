@@ -17,7 +17,7 @@ namespace rdmesh {
 /// component. An annulus is a tunnel's wall, a hole through a wall, a tube or a thin spike
 /// leaving the ball, or a fold of a wrinkled surface: only the handles tell a tunnel. The
 /// mesh must outlive the object; one query at a time.
-struct PatchTopology {
+struct LocalTopology {
   int euler_characteristic = 1;
   /// loops of edges with no patch triangle across (counted with the handles)
   int border_loops = 0;
@@ -37,7 +37,7 @@ class MeshPatches {
   /// floods the rest of the mesh until at most one of its parts touching the patch is left
   /// growing, or until a budget of 64 triangles per patch triangle (at least 16384) is spent:
   /// then the parts still growing count as one (a handle that may not be there).
-  PatchTopology topology(std::uint32_t start, const Vec3& centre, double radius,
+  LocalTopology topology(std::uint32_t start, const Vec3& centre, double radius,
                          std::vector<std::uint32_t>* triangles = nullptr);
 
   /// The used vertex nearest to p (the smallest id on ties); UINT32_MAX when none is used.

@@ -14,10 +14,14 @@ int SurfaceTopology::orientation_of(const ComponentTopology& c) {
 
 SurfaceTopology SurfaceTopology::of(const MeshTopology& mesh) {
   SurfaceTopology t;
+  bool open = false;
   for (const ComponentTopology& c : mesh.components) {
     t.component_genus.push_back(c.genus());
-    t.component_orientation.push_back(orientation_of(c));
+    t.component_orientation.push_back(c.border_loops > 0 ? 0 : orientation_of(c));
+    t.component_border_loops.push_back(static_cast<int>(c.border_loops));
+    open |= c.border_loops > 0;
   }
+  if (!open) t.component_border_loops.clear();  // every component closed
   return t;
 }
 
@@ -28,15 +32,16 @@ bool SurfaceTopology::matched_by(const MeshTopology& mesh) const {
   struct Count {
     std::size_t all = 0, out = 0, in = 0;
   };
-  std::map<int, std::array<Count, 2>> counts;
+  const bool loops = component_border_loops.size() == component_genus.size();
+  std::map<std::pair<int, int>, std::array<Count, 2>> counts;  // by (genus, border loops)
   for (std::size_t k = 0; k < component_genus.size(); ++k) {
-    Count& c = counts[component_genus[k]][0];
+    Count& c = counts[{component_genus[k], loops ? component_border_loops[k] : 0}][0];
     ++c.all;
     if (oriented && component_orientation[k] > 0) ++c.out;
     if (oriented && component_orientation[k] < 0) ++c.in;
   }
   for (const ComponentTopology& m : mesh.components) {
-    Count& c = counts[m.genus()][1];
+    Count& c = counts[{m.genus(), static_cast<int>(m.border_loops)}][1];
     ++c.all;
     if (m.signed_volume > 0.0) ++c.out;
     if (m.signed_volume < 0.0) ++c.in;

@@ -173,6 +173,28 @@ MeshTopology analyze_topology(const TriangleMesh& mesh) {
   std::partial_sum(first.begin(), first.end(), first.begin());
   std::vector<std::uint32_t> by_component(mesh.triangles.size());
   for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) by_component[first[label[t]]++] = t;
+  // Border loops per component: the components of the graph of its border edges (looked
+  // at only when there are border edges).
+  if (topo.border_edges > 0) {
+    UnionFind loops(mesh.vertices.size());
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      const bool alone = (i == 0 || edges[i - 1].lo != edges[i].lo || edges[i - 1].hi != edges[i].hi) &&
+                         (i + 1 == edges.size() || edges[i + 1].lo != edges[i].lo || edges[i + 1].hi != edges[i].hi);
+      if (alone) loops.unite(edges[i].lo, edges[i].hi);
+    }
+    std::vector<std::uint32_t> counted(mesh.vertices.size(), UINT32_MAX);
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      const bool alone = (i == 0 || edges[i - 1].lo != edges[i].lo || edges[i - 1].hi != edges[i].hi) &&
+                         (i + 1 == edges.size() || edges[i + 1].lo != edges[i].lo || edges[i + 1].hi != edges[i].hi);
+      if (!alone) continue;
+      const std::uint32_t root = loops.find(edges[i].lo);
+      const std::uint32_t k = label[edges[i].triangle];
+      if (counted[root] == k) continue;
+      counted[root] = k;
+      ++topo.components[k].border_loops;
+    }
+  }
+
   std::vector<std::uint32_t> seen(mesh.vertices.size(), UINT32_MAX);
   std::size_t used = 0;
   for (std::uint32_t t : by_component) {

@@ -26,8 +26,12 @@ struct ComponentTopology {
   std::size_t border_edges = 0;       ///< edges in exactly one triangle
   std::size_t non_manifold_edges = 0; ///< edges in three or more triangles
   int euler_characteristic = 0;       ///< V − E + F of the component
-  /// Genus (2 − χ)/2; meaningful only when `closed_manifold()`.
-  int genus() const { return (2 - euler_characteristic) / 2; }
+  /// Closed chains of border edges (the components of the graph of its border edges): the
+  /// holes of a surface with boundary; 0 for a closed one.
+  std::size_t border_loops = 0;
+  /// Genus (2 − χ − border_loops)/2; meaningful only for a manifold (with or without
+  /// boundary).
+  int genus() const { return (2 - euler_characteristic - static_cast<int>(border_loops)) / 2; }
   bool closed_manifold() const { return border_edges == 0 && non_manifold_edges == 0; }
   /// Signed volume enclosed (divergence theorem): > 0 when the normals point outward.
   double signed_volume = 0.0;

@@ -129,6 +129,9 @@ struct RefinementStats {
   /// goes (intervals of size/10^3) and points still fell in its balls: protection gives up
   /// there, at that scale.
   std::size_t protected_points_inserted = 0;
+  /// Samples of the feature curves inserted (a piecewise-smooth surface, features.h): the
+  /// first ones and those of the curves' splits, counted once per patch along them.
+  std::size_t by_curve = 0;
   std::size_t oracle_queries = 0;
   /// Dual segments not asked of the oracle because a voxel grid of S's triangles showed
   /// that they miss S (mesh oracles only, SurfaceOracle::triangle_mesh).

@@ -39,6 +39,9 @@ struct SurfaceTopology {
   /// as a solid's boundary orients it), 0 where it encloses too little volume for a side to
   /// mean anything (see orientation_of).
   std::vector<int> component_orientation;
+  /// In step with component_genus, or empty (every component closed): the border loops of
+  /// each component of a surface with boundary (a patch of a piecewise-smooth surface).
+  std::vector<int> component_border_loops;
 
   /// +1, −1 or 0 for a closed component of an input, as component_orientation has it: 0 when
   /// |signed volume| < kFlatVolume × area^1.5 (a sphere's ratio is 0.094, a square plate's
@@ -46,14 +49,14 @@ struct SurfaceTopology {
   static int orientation_of(const ComponentTopology& c);
   static constexpr double kFlatVolume = 1e-3;
 
-  /// The genus and orientation_of each component of a closed manifold mesh (as S's when S is
-  /// that mesh).
+  /// The genus, orientation_of and border loops of each component of a manifold mesh (as
+  /// S's when S is that mesh); a component with a border has orientation 0.
   static SurfaceTopology of(const MeshTopology& mesh);
 
-  /// Whether a mesh's components (closed manifold ones, as analyze_topology counts them)
-  /// match S's: as many of each genus and, where the orientations are known, for each
-  /// genus at least as many facing out and at least as many facing in as S has (S's flat
-  /// components match either side). A mesh component faces out when its signed volume is
+  /// Whether a mesh's components (manifold ones, as analyze_topology counts them) match
+  /// S's: as many of each genus and number of border loops and, where the orientations are
+  /// known, for each genus at least as many facing out and at least as many facing in as S
+  /// has (S's flat components, and those with a border, match either side). A mesh component faces out when its signed volume is
   /// positive. Genera alone miss what the two together catch: a component merged into
   /// another whose count a spurious tiny component made up, facing the wrong way.
   bool matched_by(const MeshTopology& mesh) const;

@@ -44,7 +44,7 @@ struct DualResult {
 
 // Why a point is inserted (counted per reason in RefinementStats).
 enum class Reason {
-  Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Feature, Mirror, Crease
+  Size, Angle, Distance, Manifold, Coverage, Topology, Lone, Feature, Mirror, Crease, Curve
 };
 
 struct Badness {
@@ -74,6 +74,15 @@ class SizeRule {
   double sq_size_;
 };
 
+// Facets the angle bound does not apply to: at a corner where the input's own angle is
+// below it (a patch of a piecewise-smooth surface, patch.h).
+class AngleExemption {
+ public:
+  virtual ~AngleExemption() = default;
+  // `ids`: the facet's vertices (FacetFrame::ids).
+  virtual bool exempt(const std::array<std::uint32_t, 3>& ids) const = 0;
+};
+
 // Angle: the facet's smallest angle against α (off when α = 0).
 class AngleRule {
  public:
@@ -81,16 +90,20 @@ class AngleRule {
     const double alpha = angle_deg * 3.14159265358979323846 / 180.0;
     sq_sin_angle_ = std::sin(alpha) * std::sin(alpha);
   }
+  void set_exemption(const AngleExemption* e) { exemption_ = e; }
   void check(const DualResult&, const FacetFrame& f, Badness& b) const {
     if (!(sq_sin_angle_ > 0.0)) return;
     // Law of sines: shortest edge = 2R·sin(smallest angle).
     const double sq_sin = f.sq_shortest_edge / (4.0 * f.sq_circumradius);
-    if (!(sq_sin >= sq_sin_angle_))
+    if (!(sq_sin >= sq_sin_angle_)) {
+      if (exemption_ && exemption_->exempt(f.ids)) return;
       b.fail(sq_sin > 0.0 ? std::sqrt(sq_sin_angle_ / sq_sin) : kInfinity, Reason::Angle);
+    }
   }
 
  private:
   double sq_sin_angle_ = 0.0;
+  const AngleExemption* exemption_ = nullptr;
 };
 
 // Distance: how far the facet's circumcentre lies from its ball centre, against δ (off
@@ -117,6 +130,7 @@ class FacetRules {
       : size_(c.facet_size), angle_(c.facet_angle_deg), distance_(c.facet_distance) {}
   const SizeRule& size() const { return size_; }
   const DistanceRule& distance() const { return distance_; }
+  void set_angle_exemption(const AngleExemption* e) { angle_.set_exemption(e); }
 
   Badness badness(const DualResult& d, const FacetFrame& f) const {
     Badness b;

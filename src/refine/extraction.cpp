@@ -170,13 +170,15 @@ Snapshot take_snapshot(Refiner& refiner) {
   snap.max_sq_radius = max_sq_radius.load();
   snap.max_center_distance = max_center_distance.load();
   TriangleMesh& mesh = snap.mesh;
+  const PatchState* patch = refiner.patch();
   for (std::uint32_t id = 0; id < by_id.size(); ++id) {
     if (out_index[id] == UINT32_MAX) {
-      ++snap.lone;
+      if (!patch || !patch->is_far(id)) ++snap.lone;
       continue;
     }
     out_index[id] = static_cast<std::uint32_t>(mesh.vertices.size());
     mesh.vertices.push_back(to_vec(by_id[id]->point()));
+    snap.vertex_ids.push_back(id);
   }
   for (ExtractedFacet& e : facets)
     for (std::uint32_t& v : e.v) v = out_index[v];

@@ -31,9 +31,11 @@ struct ExtractedFacet {
 struct Snapshot {
   TriangleMesh mesh;
   HugeVector<ExtractedFacet> facets;  // parallel to mesh.triangles
+  std::vector<std::uint32_t> vertex_ids;  // parallel to mesh.vertices: the refiner's names
   double max_sq_radius = 0.0;
   double max_center_distance = 0.0;
-  std::size_t lone = 0;  // sample points in no restricted facet (not output vertices)
+  std::size_t lone = 0;  // sample points in no restricted facet (not output vertices;
+                         // a flat patch's far vertices are not counted)
 };
 
 // The restricted facets of `refiner`'s triangulation now (counting its queries in its stats).

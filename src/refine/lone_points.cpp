@@ -20,8 +20,9 @@ bool LonePointRepair::step() {
       if (j != i) in_facet[c->vertex(j)->info().id] = 1;
   });
   std::vector<Vec3> lone;
+  const PatchState* patch = host_.patch();  // a flat patch's far vertices are never in a facet
   for (std::uint32_t id = 0; id < tri.named(); ++id)
-    if (!in_facet[id]) lone.push_back(to_vec(tri.vertex(id)->point()));
+    if (!in_facet[id] && !(patch && patch->is_far(id))) lone.push_back(to_vec(tri.vertex(id)->point()));
   if (lone.empty()) return false;
   const std::vector<Vec3>& samples = host_.coverage().samples();
   // A sample's nearest vertex is within 1.3ε of it (the coverage pass), so only samples

@@ -38,9 +38,11 @@ bool ManifoldRepair::step() {
     collect_links(start, edges);
     host_.in_parallel(dirty_ids_.size(), 64, [&](std::size_t k) {
       thread_local std::vector<std::uint32_t> ends;
+      thread_local Expected expected;
       const std::uint32_t id = dirty_ids_[k];
       const std::span<const LinkPair> link(edges.data() + start[id], start[id + 1] - start[id]);
-      dirty_kinds_[k] = link_defect(link, ends).first;
+      expected_at(id, expected);
+      dirty_kinds_[k] = link_defect(link, ends, expected).first;
     });
   } else {
     const bool concurrent = host_.concurrent();
@@ -60,6 +62,15 @@ bool ManifoldRepair::step() {
     if (now.kind == ViolationKind::None) continue;
     if (now.kind != kind) {
       violations_.push({now.kind, id});
+      continue;
+    }
+    if (now.kind == ViolationKind::MissingCurveEdge) {
+      // A curve edge the patch's facets do not reach: it is split (its balls shrink, and a
+      // shorter edge is Delaunay sooner); at the floor it is left, and the output measured.
+      if (!host_.budget_left()) return true;
+      mark_dirty(v);
+      if (split_curve_edge(id, now.facet.a)) return true;
+      ++host_.stats().manifold_repairs_abandoned;
       continue;
     }
     const LinkEdge& worst = now.facet;
@@ -101,7 +112,8 @@ ManifoldRepair::Violation ManifoldRepair::violation(Vertex_handle v, LinkScratch
     link.push_back({std::min(other[0], other[1]), std::max(other[0], other[1]), c, i,
                     c->ball_sq_radius[i]});
   });
-  if (link.empty()) return {};
+  expected_at(v->info().id, scratch.expected);
+  if (link.empty() && scratch.expected.curve.empty()) return {};
   // A canonical order, so that sums over the link do not depend on the cells' layout.
   std::sort(link.begin(), link.end(), [](const LinkEdge& x, const LinkEdge& y) {
     return std::tie(x.a, x.b) < std::tie(y.a, y.b);
@@ -111,8 +123,9 @@ ManifoldRepair::Violation ManifoldRepair::violation(Vertex_handle v, LinkScratch
     if (x.sq_radius != y.sq_radius) return x.sq_radius > y.sq_radius;
     return std::tie(x.a, x.b) < std::tie(y.a, y.b);
   };
-  const auto [kind, w] = link_defect(link, ends);
+  const auto [kind, w] = link_defect(link, ends, scratch.expected);
   if (kind == ViolationKind::None) return {};
+  if (kind == ViolationKind::MissingCurveEdge) return {kind, {w, w, Cell_handle(), 0, 0.0}};
   if (kind == ViolationKind::SeveralFans)
     return {kind, *std::min_element(link.begin(), link.end(), larger)};
   std::optional<LinkEdge> best;
@@ -121,13 +134,37 @@ ManifoldRepair::Violation ManifoldRepair::violation(Vertex_handle v, LinkScratch
   return {kind, *best};
 }
 
+void ManifoldRepair::expected_at(std::uint32_t v, Expected& expected) const {
+  expected.curve.clear();
+  const PatchState* patch = host_.patch();
+  if (!patch || !patch->is_sample(v)) return;
+  thread_local std::vector<std::pair<std::uint32_t, int>> next;
+  patch->curves->neighbours(patch->patch, patch->sample_of[v], next);
+  for (const auto& [s, sides] : next)
+    if (patch->has_sample(s)) expected.curve.emplace_back(patch->vertex_of[s]->info().id, sides);
+  std::sort(expected.curve.begin(), expected.curve.end());
+}
+
+bool ManifoldRepair::split_curve_edge(std::uint32_t v, std::uint32_t w) {
+  PatchState& patch = *host_.patch();
+  const std::vector<FeatureCurves::Edge> edges =
+      patch.curves->edges_between(patch.patch, patch.sample(v), patch.sample(w));
+  bool split = false;
+  for (const FeatureCurves::Edge& e : edges) split |= patch.split(e);
+  return split;
+}
+
 // What is wrong with a vertex's link, given as its edges (a, b) (the two other vertices of
-// each restricted facet through it), in any order: an edge of the link's vertex w in three
-// or more facets or in one (the first such w by id), several fans, or nothing.
+// each restricted facet through it), in any order: an edge of the link's vertex w in more
+// facets than `expected` says (two, or a curve edge's sides) or in fewer (the first such w
+// by id), a curve edge in none (its other end w), several fans, or nothing.
 template <class Edges>
 std::pair<ManifoldRepair::ViolationKind, std::uint32_t> ManifoldRepair::link_defect(
-    const Edges& link, std::vector<std::uint32_t>& ends) {
-  if (link.empty()) return {ViolationKind::None, 0};
+    const Edges& link, std::vector<std::uint32_t>& ends, const Expected& expected) {
+  if (link.empty()) {
+    if (!expected.curve.empty()) return {ViolationKind::MissingCurveEdge, expected.curve.front().first};
+    return {ViolationKind::None, 0};
+  }
   // Fans: connected components of the link (facets sharing an edge through v).
   ends.clear();
   for (const auto& e : link) {
@@ -135,16 +172,20 @@ std::pair<ManifoldRepair::ViolationKind, std::uint32_t> ManifoldRepair::link_def
     ends.push_back(e.b);
   }
   std::sort(ends.begin(), ends.end());
-  // Degrees of the link vertices: each must be 2 (an edge in exactly two facets).
+  // Degrees of the link vertices: each must be 2 (an edge in exactly two facets), or for a
+  // curve edge the patch's sides along it.
   std::size_t names = 0;
   for (std::size_t i = 0; i < ends.size();) {
     std::size_t j = i;
     while (j < ends.size() && ends[j] == ends[i]) ++j;
-    if (j - i != 2)
-      return {j - i > 2 ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, ends[i]};
+    const std::size_t want = expected.curve.empty() ? 2 : static_cast<std::size_t>(expected.of(ends[i]));
+    if (j - i != want)
+      return {j - i > want ? ViolationKind::SingularEdge : ViolationKind::BorderEdge, ends[i]};
     ++names;
     i = j;
   }
+  for (const auto& [w, n] : expected.curve)
+    if (!std::binary_search(ends.begin(), ends.end(), w)) return {ViolationKind::MissingCurveEdge, w};
   // Every link vertex has degree 2: the link is a union of cycles; it must be one. Each
   // name appears twice in `ends`: its slot is its rank among the distinct names.
   std::vector<std::size_t> parent(names);
@@ -153,7 +194,16 @@ std::pair<ManifoldRepair::ViolationKind, std::uint32_t> ManifoldRepair::link_def
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
+  // (With curve edges, whose ends appear once or twice, the rank among the distinct names.)
+  thread_local std::vector<std::uint32_t> distinct;
+  if (!expected.curve.empty()) {
+    distinct.assign(ends.begin(), ends.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  }
   auto slot = [&](std::uint32_t id) {
+    if (!expected.curve.empty())
+      return static_cast<std::size_t>(std::lower_bound(distinct.begin(), distinct.end(), id) -
+                                      distinct.begin());
     return static_cast<std::size_t>(std::lower_bound(ends.begin(), ends.end(), id) -
                                     ends.begin()) / 2;
   };

@@ -64,7 +64,8 @@ class ManifoldRepair {
     double sq_radius;
   };
   // What is wrong at a vertex, most urgent first, and the facet to refine for it.
-  enum class ViolationKind { SingularEdge = 0, BorderEdge = 1, SeveralFans = 2, None = 3 };
+  // MissingCurveEdge (patch mode): a curve edge along the patch in none of its facets.
+  enum class ViolationKind { SingularEdge = 0, BorderEdge = 1, MissingCurveEdge = 2, SeveralFans = 3, None = 4 };
   struct Violation {
     ViolationKind kind = ViolationKind::None;
     LinkEdge facet{};
@@ -76,11 +77,22 @@ class ManifoldRepair {
       return std::tie(kind, vertex) > std::tie(o.kind, o.vertex);
     }
   };
+  // The facets each edge (v, w) must have: 2, or in patch mode the patch's sides along a
+  // curve edge; and the curve edges at v that must be there. A vertex's own scratch.
+  struct Expected {
+    std::vector<std::pair<std::uint32_t, int>> curve;  // (vertex id, facets), ascending
+    int of(std::uint32_t w) const {
+      for (const auto& [id, n] : curve)
+        if (id == w) return n;
+      return 2;
+    }
+  };
   // The scratch of violation(): the link of the vertex and its ends.
   struct LinkScratch {
     std::vector<Cell_handle> cells;
     std::vector<LinkEdge> link;  // sorted by (a, b)
     std::vector<std::uint32_t> ends;
+    Expected expected;
   };
   struct LinkPair {
     std::uint32_t a, b;
@@ -88,9 +100,14 @@ class ManifoldRepair {
 
   Violation violation(Vertex_handle v) { return violation(v, link_, false); }
   Violation violation(Vertex_handle v, LinkScratch& scratch, bool concurrent) const;
+  // Fills `expected` for vertex id v (empty outside patch mode, or off the curves).
+  void expected_at(std::uint32_t v, Expected& expected) const;
   template <class Edges>
   static std::pair<ViolationKind, std::uint32_t> link_defect(const Edges& link,
-                                                             std::vector<std::uint32_t>& ends);
+                                                             std::vector<std::uint32_t>& ends,
+                                                             const Expected& expected);
+  // Splits the curve edge (v, w) (patch mode); true when it was split.
+  bool split_curve_edge(std::uint32_t v, std::uint32_t w);
   void collect_links(std::vector<std::uint32_t>& start, HugeVector<LinkPair>& edges);
   Vec3 repair_point(Vertex_handle v, const LinkEdge& largest, const DualResult& largest_dual);
 

@@ -21,10 +21,23 @@ Refiner::Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Op
   }
 }
 
+Refiner::Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
+                 std::size_t budget, PatchState& patch)
+    : Refiner(oracle, criteria, options, budget, nullptr, false) {
+  patch_ = &patch;
+  rules_.set_angle_exemption(patch_);
+  if (const TriangleMesh* mesh = oracle.triangle_mesh()) {
+    own_grid_.emplace(*mesh, kGridCell * criteria.facet_size);
+    facets_.set_grid(&*own_grid_);
+  }
+}
+
 Refiner::Refiner(Refiner& parent, int region)
     : Refiner(parent.oracle_, parent.criteria_, parent.options_, parent.budget_,
               &parent.tri_.dt(), parent.facets_.parity()) {
   part_.region = region;
+  patch_ = parent.patch_;
+  if (patch_) rules_.set_angle_exemption(patch_);
   start_ = parent.start_;
   protection_.share(parent.protection_);
   facets_.set_grid(parent.facets_.grid());
@@ -49,7 +62,7 @@ Refiner::Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Op
   stats_.vertex_budget = budget;
 }
 
-void Refiner::run() {
+void Refiner::start() {
   start_ = std::chrono::steady_clock::now();
   const int threads = capped_threads(options_.threads);
   if (threads > 1) {
@@ -66,12 +79,48 @@ void Refiner::run() {
   insert_initial_sample();
   protection_.insert_samples(crease_points);
   timings_.initial_sample_s = elapsed();
+  started_ = true;
+}
+
+void Refiner::refine_more() {
+  const double t0 = elapsed();
   refine();
   examine_pending();  // the facets of the last batch, whatever ended the refinement
-  timings_.refinement_s = elapsed() - timings_.initial_sample_s;
+  timings_.refinement_s += elapsed() - t0;
+}
+
+void Refiner::insert_sample(std::uint32_t s) {
+  if (patch_->has_sample(s)) return;
+  const Vec3& p = patch_->curves->point(s);
+  // A neighbour along the curve that is here already is the hint.
+  Cell_handle hint = tri_.by_id().back()->cell();
+  std::vector<std::pair<std::uint32_t, int>> next;
+  patch_->curves->neighbours(patch_->patch, s, next);
+  for (const auto& [n, sides] : next)
+    if (patch_->has_sample(n)) {
+      hint = patch_->vertex_of[n]->cell();
+      break;
+    }
+  const Point point = to_point(p);
+  Delaunay::Locate_type lt;
+  int li, lj;
+  const Cell_handle start = tri_.dt().locate(point, lt, li, lj, hint);
+  if (lt == Delaunay::VERTEX) {  // a vertex there already: it is the sample
+    const Vertex_handle v = start->vertex(li);
+    patch_->record(v->info().id, s, v);
+    return;
+  }
+  tri_.find_conflicts<false>(point, start);
+  fill_hole(point, Reason::Curve);
+  const Vertex_handle v = tri_.by_id().back();
+  patch_->record(v->info().id, s, v);
 }
 
 void Refiner::insert_initial_sample() {
+  if (patch_) {
+    insert_patch_sample();
+    return;
+  }
   const std::vector<Vec3> points =
       oracle_.initial_points(options_.initial_points_per_component, options_.seed);
   Delaunay& dt = tri_.dt();
@@ -97,11 +146,62 @@ void Refiner::insert_initial_sample() {
     for (Vertex_handle v : tri_.by_id()) manifold_.mark_dirty(v);
 }
 
+// A patch's first sample: the oracle's initial points outside the curves' protecting balls,
+// then the samples of the curves along the patch; a flat patch (its points coplanar) gets
+// two vertices far off its plane on either side, so that the triangulation spans a volume.
+// Those are never in a restricted facet: every point of the patch is nearer to a sample of
+// it (within the patch's diagonal) than to them (ten diagonals off).
+void Refiner::insert_patch_sample() {
+  const std::vector<Vec3> points =
+      oracle_.initial_points(options_.initial_points_per_component, options_.seed);
+  Delaunay& dt = tri_.dt();
+  Cell_handle hint;
+  const auto add = [&](const Vec3& p) -> Vertex_handle {
+    const std::size_t before = dt.number_of_vertices();
+    const Vertex_handle v = dt.insert(to_point(p), hint);
+    if (dt.number_of_vertices() != before) tri_.name_next(v);
+    hint = v->cell();
+    return v;
+  };
+  for (const Vec3& p : points)
+    if (!patch_->curves->protecting(patch_->patch, p)) add(p);
+  for (const std::uint32_t s : patch_->curves->patch_samples(patch_->patch)) {
+    const Vertex_handle v = add(patch_->curves->point(s));
+    patch_->record(v->info().id, s, v);
+    ++stats_.by_curve;
+  }
+  if (dt.dimension() == 2) {
+    const Box3 box = oracle_.bounding_box();
+    // The plane of the sample: the normal of its first facet.
+    const auto f = *dt.finite_facets_begin();
+    const Point& a = f.first->vertex((f.second + 1) % 4)->point();
+    const Point& b = f.first->vertex((f.second + 2) % 4)->point();
+    const Point& c = f.first->vertex((f.second + 3) % 4)->point();
+    const Vec3 n = normalized(cross(to_vec(b) - to_vec(a), to_vec(c) - to_vec(a)));
+    const double reach = 10.0 * box.diagonal();
+    for (const double side : {1.0, -1.0}) {
+      const Vertex_handle v = add(box.center() + side * reach * n);
+      patch_->record(v->info().id, PatchState::kFar, v);
+    }
+  }
+  stats_.initial_points = tri_.named();
+  if (dt.dimension() < 3) {
+    std::ostringstream msg;
+    msg << "the first sample of patch " << patch_->patch << " (" << tri_.named()
+        << " points) spans no plane: the patch is degenerate";
+    throw InvalidInputError(msg.str());
+  }
+  for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it)
+    examine_and_queue(it->first, it->second);
+  if (criteria_.manifold)
+    for (Vertex_handle v : tri_.by_id()) manifold_.mark_dirty(v);
+}
+
 // --- the refinement loop -----------------------------------------------------------------
 
 bool Refiner::budget_left() {
   if (part_.active()) return part_.new_vertices.size() < part_.budget;
-  if (tri_.named() < budget_) return true;
+  if (vertices_used() < budget_) return true;
   status_ = Status::VertexLimitReached;
   std::ostringstream msg;
   msg << "stopped at the vertex budget of " << budget_ << " with " << queue_.size()
@@ -273,7 +373,15 @@ void Refiner::on_new_vertex(Vertex_handle v) {
 
 bool Refiner::insert(const Vec3& p, Cell_handle hint, Reason why, int facet) {
   split_instead_ = false;
-  if (const std::int64_t k = !part_.active() ? protection_.protecting(p) : -1; k >= 0) {
+  if (patch_ && !part_.active()) {
+    // A point in a curve edge's protecting ball splits the edge instead (in every patch
+    // along the curve); where the edge is at the floor, the point goes in after all.
+    if (const std::optional<FeatureCurves::Edge> e = patch_->curves->protecting(patch_->patch, p)) {
+      split_instead_ = patch_->split(*e);
+      if (split_instead_) return why == Reason::Coverage || why == Reason::Topology;
+      ++stats_.protected_points_inserted;
+    }
+  } else if (const std::int64_t k = !part_.active() ? protection_.protecting(p) : -1; k >= 0) {
     split_instead_ = protection_.split_near(p, k, hint);
     if (split_instead_) return why == Reason::Coverage || why == Reason::Topology;
     ++stats_.protected_points_inserted;  // the crease is split as finely as it goes
@@ -297,6 +405,7 @@ bool Refiner::insert(const Vec3& p, Cell_handle hint, Reason why, int facet) {
 bool Refiner::insert_owned(const Vec3& p, Cell_handle hint, Reason why, int facet) {
   if (hint->region != part_.region || hint->neighbor(facet)->region != part_.region) return false;
   if (protection_.protecting(p) >= 0) return false;
+  if (patch_ && patch_->curves->protecting(patch_->patch, p)) return false;
   const Point point = to_point(p);
   const Cell_handle start = tri_.conflict_start(point, hint, facet);
   if (start == Cell_handle() || !tri_.find_conflicts<true>(point, start, part_.region)) return false;
@@ -336,6 +445,7 @@ void Refiner::fill_hole(const Point& point, Reason why) {
     case Reason::Feature: ++stats_.by_feature; break;
     case Reason::Mirror: ++stats_.by_mirror; break;
     case Reason::Crease: ++stats_.crease_vertices; break;
+    case Reason::Curve: ++stats_.by_curve; break;
   }
   on_new_vertex(v);
 }

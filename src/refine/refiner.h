@@ -46,6 +46,7 @@
 #include "refine/follow.h"
 #include "refine/lone_points.h"
 #include "refine/manifold_repair.h"
+#include "refine/patch.h"
 #include "refine/protection.h"
 #include "refine/restricted_facets.h"
 #include "refine/split.h"
@@ -60,13 +61,27 @@ class Refiner {
   // `creases`: the oracle's protected_creases(), which the caller has asked for already.
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
           std::size_t budget, std::vector<std::vector<Vec3>> creases);
+  // The refiner of one patch of a piecewise-smooth surface (patch.h): `oracle` answers for
+  // the patch alone; `patch` maps its vertices to the curve samples and splits curves.
+  Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
+          std::size_t budget, PatchState& patch);
   // A part of a split (region 0 or 1) works on its parent's triangulation.
   Refiner(Refiner& parent, int region);
   Refiner(const Refiner&) = delete;
   Refiner& operator=(const Refiner&) = delete;
 
   // The whole refinement: the initial sample, the protected creases, the loop.
-  void run();
+  void run() {
+    start();
+    refine_more();
+  }
+  // The initial sample (with the patch's curve samples), its facets examined.
+  void start();
+  // The loop until nothing is bad (again after samples were inserted from outside), then
+  // the last batch's facets.
+  void refine_more();
+  // Inserts curve sample `s` of the patch (patch mode), unless it is a vertex already.
+  void insert_sample(std::uint32_t s);
   // The result: the extraction's mesh, the status and statistics (quality is measured by
   // the caller, mesh_surface).
   Result extract();
@@ -85,6 +100,12 @@ class Refiner {
   std::size_t estimate() const { return estimate_; }
   std::size_t budget() const { return budget_; }
   PartState& part() { return part_; }
+  // The patch this refiner meshes (patch.h), or null for a whole surface.
+  PatchState* patch() { return patch_; }
+  const PatchState* patch() const { return patch_; }
+  const Timings& timings() const { return timings_; }
+  Status status_now() const { return status_; }
+  const std::string& reason() const { return reason_; }
   Protection& protection() { return protection_; }
   ManifoldRepair& manifold() { return manifold_; }
   CoverageRepair& coverage() { return coverage_; }
@@ -160,6 +181,9 @@ class Refiner {
           std::size_t budget, Delaunay* shared, bool parity);
 
   void insert_initial_sample();
+  void insert_patch_sample();
+  // The number of vertices the budget counts: this triangulation's, or every patch's.
+  std::size_t vertices_used() const { return patch_ ? patch_->vertices() : tri_.named(); }
   void refine();
   void examine_and_queue(Cell_handle c, int i);
   void count(const Examined& e);
@@ -175,7 +199,7 @@ class Refiner {
   const Criteria criteria_;
   const Options& options_;
   const std::size_t budget_;
-  const FacetRules rules_;
+  FacetRules rules_;
   Triangulation tri_;
   RestrictedFacets facets_;
   // Voxel side, times ε: at 2ε the single bit test of SurfaceGrid::misses proves a quarter
@@ -192,6 +216,8 @@ class Refiner {
   FeatureDistanceRepair features_;
   TopologyRepair topology_;
   LonePointRepair lone_;
+  PatchState* patch_ = nullptr;  // patch mode (a part of a split reads its parent's)
+  bool started_ = false;
   bool split_instead_ = false;  // the last insert() split a crease instead
   bool split_done_ = false;
 

@@ -31,6 +31,7 @@ void add_stats(RefinementStats& to, const RefinementStats& s) {
   to.oracle_queries += s.oracle_queries;
   to.oracle_queries_skipped += s.oracle_queries_skipped;
   to.oracle_queries_spared += s.oracle_queries_spared;
+  to.by_curve += s.by_curve;
 }
 
 }  // namespace
@@ -94,7 +95,7 @@ void Split::once(int axis) {
     p.axis = axis;
     p.at = at;
     p.id_base = n0 + static_cast<std::uint32_t>(k) * kPartIds;
-    p.budget = (r.budget_ - std::min(r.budget_, tri.named())) / kParts;
+    p.budget = (r.budget_ - std::min(r.budget_, r.vertices_used())) / kParts;
     p.progress_base = tri.named();
     p.inserted = &inserted;
   }

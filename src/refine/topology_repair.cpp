@@ -21,7 +21,10 @@ bool TopologyRepair::step() {
   if (host_.stats().manifold_repairs_abandoned > 0) return false;
   Snapshot snap = host_.snapshot();
   const MeshTopology topo = analyze_topology(snap.mesh);
-  if (topo.closed() && topo.manifold() && input_->matched_by(topo)) {
+  // A patch of a piecewise-smooth surface has its border along its curves (patch.h): its
+  // border loops are compared with the input patch's, not required to be none.
+  const bool patch = host_.patch() != nullptr;
+  if ((patch || topo.closed()) && topo.manifold() && input_->matched_by(topo)) {
     // Refinement is over: this is the output, unless something is inserted after all.
     final_ = std::move(snap);
     final_insertions_ = host_.stats().insertions;
@@ -31,7 +34,7 @@ bool TopologyRepair::step() {
   // walls), where the restricted facets are likeliest to skip a handle: inserting there
   // changes the mesh in a few places, where refining every ball and sample of a round
   // changes it everywhere.
-  if (follow_narrow_places(snap)) return true;
+  if (!patch && follow_narrow_places(snap)) return true;
   ++round_;
   const double sq_size = host_.rules().size().sq_size();
   const double sq_floor = sq_size / std::pow(4.0, round_);
@@ -45,7 +48,7 @@ bool TopologyRepair::step() {
     const Vec3& a = snap.mesh.vertices[t[0]];
     const Vec3 n = normalized(cross(snap.mesh.vertices[t[1]] - a, snap.mesh.vertices[t[2]] - a));
     const bool suspicious = e.hits >= 2 || dot(n, e.surface_normal) < 0.5 ||
-                            topo.components[component[k]].signed_volume < 0.0;
+                            (!patch && topo.components[component[k]].signed_volume < 0.0);
     if (!suspicious) continue;
     const FacetFrame f = host_.facets().frame(e.cell, e.index);
     host_.enqueue(e.cell, e.index, std::sqrt(sq_radius / sq_size), f.ids, sq_radius, true);

@@ -539,7 +539,7 @@ TEST(MeshPatches, PatchesOfAPlaneAreDisks) {
     const std::uint32_t v = vertex(rng);
     const Vec3 centre = plane.vertices[v] + Vec3{offset(rng), offset(rng), 0.0};
     std::vector<std::uint32_t> triangles;
-    const PatchTopology t = patches.topology(v, centre, radius(rng), &triangles);
+    const LocalTopology t = patches.topology(v, centre, radius(rng), &triangles);
     ASSERT_EQ(t.euler_characteristic, 1)
         << "vertex " << v << ", " << triangles.size() << " triangles";
     EXPECT_EQ(t.handles, 0);
@@ -553,7 +553,7 @@ TEST(MeshPatches, HandlesOfATorus) {
   const TriangleMesh torus = grid_torus(96, 24, 2.0, 0.2);
   MeshPatches patches(torus);
   const Vec3& p = torus.vertices[0];
-  PatchTopology t = patches.topology(0, p, 0.1);  // a piece of the tube's wall
+  LocalTopology t = patches.topology(0, p, 0.1);  // a piece of the tube's wall
   EXPECT_EQ(t.euler_characteristic, 1);
   EXPECT_EQ(t.handles, 0);
   t = patches.topology(0, p, 0.6);  // the ball cuts the tube: the ring passes through it
@@ -582,7 +582,7 @@ TEST(MeshPatches, BallAcrossAThinEllipsoidHoldsNoHandle) {
   MeshPatches patches(spindle);
   const std::uint32_t v = patches.nearest_vertex({0.0, 0.15, 0.0}, 0.1);
   ASSERT_NE(v, UINT32_MAX);
-  const PatchTopology t = patches.topology(v, spindle.vertices[v], 0.5);
+  const LocalTopology t = patches.topology(v, spindle.vertices[v], 0.5);
   EXPECT_EQ(t.euler_characteristic, 0);
   EXPECT_EQ(t.border_loops, 2);
   EXPECT_EQ(t.handles, 0);

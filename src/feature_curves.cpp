@@ -1,0 +1,451 @@
+// The feature curves as the refinement protects them (see feature_curves.h).
+
+#include "feature_curves.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "rdmesh/errors.h"
+
+namespace rdmesh {
+
+namespace {
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return static_cast<std::uint64_t>(a) << 32 | b;
+}
+
+}  // namespace
+
+FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(size) {
+  const TriangleMesh& mesh = features.mesh;
+  if (!(size > 0.0)) throw InvalidInputError("feature curves: the size must be positive");
+  // The sides of each patch along each curve, from the triangles at its first edge.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> first_edges;  // -> curves
+  for (std::uint32_t c = 0; c < features.curves.size(); ++c) {
+    const auto& v = features.curves[c].vertices;
+    if (v.size() >= 2) first_edges[edge_key(v[0], v[1])].push_back(c);
+  }
+  std::vector<std::map<std::uint32_t, int>> sides(features.curves.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto it = first_edges.find(edge_key(mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3]));
+      if (it == first_edges.end()) continue;
+      for (const std::uint32_t c : it->second) ++sides[c][features.triangle_patch[t]];
+    }
+  std::unordered_map<std::uint32_t, int> corner_of;  // input vertex -> corner index
+  for (const std::uint32_t v : features.corners) {
+    corner_of.emplace(v, static_cast<int>(corners_.size()));
+    Corner k;
+    k.sample = static_cast<std::uint32_t>(samples_.size());
+    samples_.push_back({mesh.vertices[v], static_cast<int>(corners_.size()), {}});
+    corners_.push_back(k);
+  }
+  patch_bounds_.resize(features.patches.size());
+  Box3 box = bounding_box(mesh);
+  origin_ = box.min;
+  cell_ = size;
+  for (std::uint32_t c = 0; c < features.curves.size(); ++c) {
+    const FeatureCurve& fc = features.curves[c];
+    Curve curve;
+    curve.closed = fc.closed;
+    curve.patches = fc.patches;
+    for (const std::uint32_t v : fc.vertices) {
+      const Vec3& p = mesh.vertices[v];
+      curve.s.push_back(curve.points.empty() ? 0.0 : curve.s.back() + distance(curve.points.back(), p));
+      curve.points.push_back(p);
+    }
+    if (curve.points.size() < 2 || !(curve.s.back() > 0.0)) {
+      curves_.push_back(std::move(curve));  // a degenerate curve: no samples of its own
+      continue;
+    }
+    const auto first = corner_of.find(fc.vertices.front());
+    const auto last = corner_of.find(fc.vertices.back());
+    if (first != corner_of.end()) curve.start_corner = first->second;
+    if (last != corner_of.end()) curve.end_corner = last->second;
+    if (curve.closed && curve.start_corner < 0) curve.end_corner = -1;
+    for (const std::uint32_t p : curve.patches) {
+      const auto it = sides[c].find(p);
+      const int n = it == sides[c].end() ? 1 : std::min(it->second, 2);
+      curve.sides.push_back({c, n});
+      patch_bounds_[p].push_back({c, n});
+    }
+    if (curve.start_corner >= 0) corners_[curve.start_corner].ends.emplace_back(c, true);
+    if (curve.end_corner >= 0) corners_[curve.end_corner].ends.emplace_back(c, false);
+    curves_.push_back(std::move(curve));
+  }
+  // Each corner's reach: kCornerReach × ε, at most a third of its shortest curve (so that
+  // the shells of a curve's two corners leave a gap); its smallest angle between two curves
+  // along a common patch, from their directions at a third of the reach.
+  for (Corner& k : corners_) {
+    k.reach = kCornerReach * size;
+    for (const auto& [c, at_start] : k.ends) k.reach = std::min(k.reach, length(curves_[c]) / 3.0);
+    const Vec3& o = samples_[k.sample].p;
+    for (std::size_t i = 0; i < k.ends.size(); ++i)
+      for (std::size_t j = i + 1; j < k.ends.size(); ++j) {
+        const Curve& ci = curves_[k.ends[i].first];
+        const Curve& cj = curves_[k.ends[j].first];
+        bool common = false;
+        for (const std::uint32_t p : ci.patches)
+          common |= std::binary_search(cj.patches.begin(), cj.patches.end(), p);
+        if (!common) continue;
+        const double r = k.reach / 3.0;
+        const Vec3 di = normalized(point_at(ci, k.ends[i].second ? r : length(ci) - r) - o);
+        const Vec3 dj = normalized(point_at(cj, k.ends[j].second ? r : length(cj) - r) - o);
+        const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+        k.min_angle_deg = std::min(k.min_angle_deg, angle);
+      }
+  }
+  // The first samples: corners, each corner's shell at its reach on every curve there, then
+  // each curve uniformly between, at most kSpacing × ε apart.
+  const double spacing = kSpacing * size;
+  for (std::uint32_t c = 0; c < curves_.size(); ++c) {
+    Curve& curve = curves_[c];
+    if (curve.points.size() < 2 || !(length(curve) > 0.0)) continue;
+    const double L = length(curve);
+    double lo = 0.0, hi = L;
+    if (curve.start_corner >= 0) {
+      const Corner& k = corners_[curve.start_corner];
+      curve.samples.emplace(0.0, k.sample);
+      samples_[k.sample].along.emplace_back(c, 0.0);
+      if (const auto s = at_distance(curve, 0.0, L, k.reach)) {
+        lo = *s;
+        curve.samples.emplace(lo, add_sample(point_at(curve, lo), c, lo));
+      }
+    }
+    if (curve.end_corner >= 0) {
+      const Corner& k = corners_[curve.end_corner];
+      curve.samples.emplace(L, k.sample);
+      samples_[k.sample].along.emplace_back(c, L);
+      if (const auto s = at_distance(curve, L, lo, k.reach)) {
+        hi = *s;
+        curve.samples.emplace(hi, add_sample(point_at(curve, hi), c, hi));
+      }
+    }
+    if (curve.start_corner < 0 && curve.closed) {
+      // A loop without a corner: at least three samples, the first at the polyline's start.
+      const std::size_t n = std::max<std::size_t>(3, static_cast<std::size_t>(std::ceil(L / spacing)));
+      for (std::size_t k = 0; k < n; ++k) {
+        const double s = L * static_cast<double>(k) / static_cast<double>(n);
+        curve.samples.emplace(s, add_sample(point_at(curve, s), c, s));
+      }
+      continue;
+    }
+    if (curve.start_corner < 0) {  // an open curve without a corner at an end (cannot happen:
+      curve.samples.emplace(0.0, add_sample(point_at(curve, 0.0), c, 0.0));  // its ends are corners)
+    }
+    if (curve.end_corner < 0) curve.samples.emplace(L, add_sample(point_at(curve, L), c, L));
+    const double gap = hi - lo;
+    const std::size_t n = static_cast<std::size_t>(std::ceil(gap / spacing));
+    for (std::size_t k = 1; k < n; ++k) {
+      const double s = lo + gap * static_cast<double>(k) / static_cast<double>(n);
+      curve.samples.emplace(s, add_sample(point_at(curve, s), c, s));
+    }
+  }
+  for (std::uint32_t c = 0; c < curves_.size(); ++c) {
+    const std::vector<std::uint32_t> ch = chain(c);
+    for (std::size_t k = 0; k + 1 < ch.size(); ++k) add_ball(c, ch[k], ch[k + 1]);
+  }
+  for (std::uint32_t c = 0; c < curves_.size(); ++c) refine_chords(c);
+  splits_ = 0;  // the first sample's refinement is not a split
+}
+
+const std::vector<FeatureCurves::Bound>& FeatureCurves::bounds(std::uint32_t patch) const {
+  static const std::vector<Bound> none;
+  return patch < patch_bounds_.size() ? patch_bounds_[patch] : none;
+}
+
+Vec3 FeatureCurves::point_at(const Curve& c, double s) const {
+  if (s <= 0.0) return c.points.front();
+  if (s >= length(c)) return c.points.back();
+  const std::size_t k = static_cast<std::size_t>(
+      std::upper_bound(c.s.begin(), c.s.end(), s) - c.s.begin());  // c.s[k-1] <= s < c.s[k]
+  const double t = (s - c.s[k - 1]) / (c.s[k] - c.s[k - 1]);
+  return c.points[k - 1] + t * (c.points[k] - c.points[k - 1]);
+}
+
+std::optional<double> FeatureCurves::at_distance(const Curve& c, double from, double towards,
+                                                 double r) const {
+  // Walk the polyline's vertices between the two arclengths; the first segment where the
+  // distance from the point at `from` passes r holds the answer (by bisection on it).
+  const Vec3 o = point_at(c, from);
+  const bool forward = towards > from;
+  std::vector<double> stops{from};
+  for (const double s : c.s)
+    if (forward ? (s > from && s < towards) : (s < from && s > towards)) stops.push_back(s);
+  if (!forward) std::sort(stops.begin() + 1, stops.end(), std::greater<>());
+  stops.push_back(towards);
+  for (std::size_t k = 0; k + 1 < stops.size(); ++k) {
+    double a = stops[k], b = stops[k + 1];
+    if (distance(point_at(c, b), o) < r) continue;
+    for (int it = 0; it < 60; ++it) {
+      const double m = 0.5 * (a + b);
+      (distance(point_at(c, m), o) < r ? a : b) = m;
+    }
+    const double s = 0.5 * (a + b);
+    if (forward ? (s <= from || s >= towards) : (s >= from || s <= towards)) return std::nullopt;
+    return s;
+  }
+  return std::nullopt;
+}
+
+std::uint32_t FeatureCurves::add_sample(const Vec3& p, std::uint32_t curve, double s) {
+  samples_.push_back({p, -1, {{curve, s}}});
+  return static_cast<std::uint32_t>(samples_.size() - 1);
+}
+
+double FeatureCurves::arclength(std::uint32_t k, std::uint32_t c, bool end) const {
+  double best = -1.0;
+  for (const auto& [curve, s] : samples_[k].along)
+    if (curve == c) {
+      if (best < 0.0 || (end ? s > best : s < best)) best = s;
+    }
+  if (end && best == 0.0 && curves_[c].closed && curves_[c].start_corner < 0) return length(curves_[c]);
+  return best;
+}
+
+void FeatureCurves::add_ball(std::uint32_t curve, std::uint32_t a, std::uint32_t b) {
+  const Curve& c = curves_[curve];
+  const double sa = arclength(a, curve);
+  double sb = arclength(b, curve, true);
+  if (sb <= sa) sb = length(c);  // the closing edge of a loop
+  const Vec3 m = point_at(c, 0.5 * (sa + sb));
+  const double radius = std::max(distance(m, samples_[a].p), distance(m, samples_[b].p));
+  const std::uint32_t id = static_cast<std::uint32_t>(balls_.size());
+  balls_.push_back({{curve, a, b}, m, radius, true});
+  ball_of_edge_[(static_cast<std::uint64_t>(curve) << 44) ^ edge_key(a, b)] = id;
+  const auto cell = [&](double x, double o) { return static_cast<long>(std::floor((x - o) / cell_)); };
+  for (long x = cell(m.x - radius, origin_.x); x <= cell(m.x + radius, origin_.x); ++x)
+    for (long y = cell(m.y - radius, origin_.y); y <= cell(m.y + radius, origin_.y); ++y)
+      for (long z = cell(m.z - radius, origin_.z); z <= cell(m.z + radius, origin_.z); ++z)
+        grid_[static_cast<std::uint64_t>(x & 0x1FFFFF) << 42 | static_cast<std::uint64_t>(y & 0x1FFFFF) << 21 |
+              static_cast<std::uint64_t>(z & 0x1FFFFF)]
+            .push_back(id);
+}
+
+void FeatureCurves::kill_ball(std::uint32_t curve, std::uint32_t a, std::uint32_t b) {
+  const auto it = ball_of_edge_.find((static_cast<std::uint64_t>(curve) << 44) ^ edge_key(a, b));
+  if (it == ball_of_edge_.end()) return;
+  balls_[it->second].alive = false;
+  ball_of_edge_.erase(it);
+}
+
+std::uint64_t FeatureCurves::cell_key(const Vec3& p, int dx, int dy, int dz) const {
+  const long x = static_cast<long>(std::floor((p.x - origin_.x) / cell_)) + dx;
+  const long y = static_cast<long>(std::floor((p.y - origin_.y) / cell_)) + dy;
+  const long z = static_cast<long>(std::floor((p.z - origin_.z) / cell_)) + dz;
+  return static_cast<std::uint64_t>(x & 0x1FFFFF) << 42 | static_cast<std::uint64_t>(y & 0x1FFFFF) << 21 |
+         static_cast<std::uint64_t>(z & 0x1FFFFF);
+}
+
+std::vector<std::uint32_t> FeatureCurves::chain(std::uint32_t curve) const {
+  const Curve& c = curves_[curve];
+  std::vector<std::uint32_t> out;
+  for (const auto& [s, k] : c.samples) out.push_back(k);
+  if (c.closed && c.start_corner < 0 && !out.empty()) out.push_back(out.front());
+  return out;
+}
+
+std::vector<std::uint32_t> FeatureCurves::patch_samples(std::uint32_t patch) const {
+  std::vector<std::uint32_t> out;
+  for (const Bound& b : bounds(patch))
+    for (const auto& [s, k] : curves_[b.curve].samples) out.push_back(k);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<std::uint32_t> FeatureCurves::sample_patches(std::uint32_t sample) const {
+  std::vector<std::uint32_t> out;
+  for (const auto& [c, s] : samples_[sample].along)
+    out.insert(out.end(), curves_[c].patches.begin(), curves_[c].patches.end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+void FeatureCurves::neighbours(std::uint32_t patch, std::uint32_t sample,
+                               std::vector<std::pair<std::uint32_t, int>>& out) const {
+  out.clear();
+  const std::vector<Bound>& along = bounds(patch);
+  for (const auto& [c, s] : samples_[sample].along) {
+    const auto b = std::lower_bound(along.begin(), along.end(), c,
+                                    [](const Bound& x, std::uint32_t y) { return x.curve < y; });
+    if (b == along.end() || b->curve != c) continue;
+    const Curve& curve = curves_[c];
+    const bool loop = curve.closed && curve.start_corner < 0;
+    const auto it = curve.samples.find(s);
+    if (it == curve.samples.end()) continue;
+    // The sample before and after this one along the curve.
+    if (it != curve.samples.begin()) out.emplace_back(std::prev(it)->second, b->sides);
+    else if (loop) out.emplace_back(std::prev(curve.samples.end())->second, b->sides);
+    if (std::next(it) != curve.samples.end()) out.emplace_back(std::next(it)->second, b->sides);
+    else if (loop) out.emplace_back(curve.samples.begin()->second, b->sides);
+  }
+  std::sort(out.begin(), out.end());
+  // Two curves between the same samples: the edge carries the sides of both.
+  std::size_t w = 0;
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    if (w > 0 && out[w - 1].first == out[r].first) {
+      out[w - 1].second += out[r].second;
+      continue;
+    }
+    out[w++] = out[r];
+  }
+  out.resize(w);
+}
+
+int FeatureCurves::expected_facets(std::uint32_t patch, std::uint32_t a, std::uint32_t b) const {
+  int sides = 0;
+  for (const Edge& e : edges_between(patch, a, b))
+    for (const Bound& x : bounds(patch))
+      if (x.curve == e.curve) sides += x.sides;
+  return sides > 0 ? sides : 2;
+}
+
+std::optional<FeatureCurves::Edge> FeatureCurves::edge(std::uint32_t curve, std::uint32_t a,
+                                                       std::uint32_t b) const {
+  const auto it = ball_of_edge_.find((static_cast<std::uint64_t>(curve) << 44) ^ edge_key(a, b));
+  if (it == ball_of_edge_.end()) return std::nullopt;
+  return balls_[it->second].e;
+}
+
+std::vector<FeatureCurves::Edge> FeatureCurves::edges_between(std::uint32_t patch, std::uint32_t a,
+                                                              std::uint32_t b) const {
+  std::vector<Edge> out;
+  for (const auto& [c, s] : samples_[a].along) {
+    bool along = false;
+    for (const Bound& x : bounds(patch)) along |= x.curve == c;
+    if (!along) continue;
+    if (const auto e = edge(c, a, b)) {
+      bool seen = false;
+      for (const Edge& f : out) seen |= f.curve == e->curve;
+      if (!seen) out.push_back(*e);
+    }
+  }
+  return out;
+}
+
+std::optional<FeatureCurves::Edge> FeatureCurves::protecting(std::uint32_t patch, const Vec3& p) const {
+  const auto it = grid_.find(cell_key(p, 0, 0, 0));
+  if (it == grid_.end()) return std::nullopt;
+  const std::vector<Bound>& along = bounds(patch);
+  std::optional<Edge> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const std::uint32_t id : it->second) {
+    const Ball& ball = balls_[id];
+    if (!ball.alive) continue;
+    const double d = distance(p, ball.centre);
+    if (!(d < ball.radius) || d >= best_distance) continue;
+    const bool on_patch = std::binary_search(
+        along.begin(), along.end(), Bound{ball.e.curve, 0},
+        [](const Bound& x, const Bound& y) { return x.curve < y.curve; });
+    if (!on_patch) continue;
+    best = ball.e;
+    best_distance = d;
+  }
+  return best;
+}
+
+std::uint32_t FeatureCurves::insert_on(std::uint32_t curve, double s) {
+  Curve& c = curves_[curve];
+  const auto next = c.samples.upper_bound(s);
+  const std::uint32_t before = next == c.samples.begin() ? std::prev(c.samples.end())->second
+                                                         : std::prev(next)->second;
+  const std::uint32_t after = next == c.samples.end() ? c.samples.begin()->second : next->second;
+  const std::uint32_t k = add_sample(point_at(c, s), curve, s);
+  c.samples.emplace(s, k);
+  kill_ball(curve, before, after);
+  add_ball(curve, before, k);
+  add_ball(curve, k, after);
+  return k;
+}
+
+std::vector<std::uint32_t> FeatureCurves::split(const Edge& e) {
+  if (!edge(e.curve, e.a, e.b)) return {};
+  const Curve& c = curves_[e.curve];
+  const double sa = arclength(e.a, e.curve);
+  double sb = arclength(e.b, e.curve, true);
+  if (sb <= sa) sb = length(c);
+  if (sb - sa < kFloor * size_) return {};
+  const bool a_corner = samples_[e.a].corner >= 0 && sa == 0.0;
+  const bool b_corner = samples_[e.b].corner >= 0 && sb == length(c);
+  std::vector<std::uint32_t> added;
+  if (a_corner != b_corner) {
+    // The corner's shell halves on every curve there.
+    const Corner& k = corners_[samples_[a_corner ? e.a : e.b].corner];
+    const Vec3& o = samples_[k.sample].p;
+    const double r = 0.5 * distance(samples_[a_corner ? e.b : e.a].p, o);
+    for (const auto& [curve, at_start] : k.ends) {
+      const Curve& other = curves_[curve];
+      // This end's first sample after the corner.
+      const auto first = at_start ? std::next(other.samples.begin()) : std::prev(std::prev(other.samples.end()));
+      if (first == other.samples.end() || first->second == k.sample) continue;
+      if (!(distance(samples_[first->second].p, o) > r * (1.0 + 1e-9))) continue;
+      const double from = at_start ? 0.0 : length(other);
+      if (const auto s = at_distance(other, from, first->first, r)) added.push_back(insert_on(curve, *s));
+    }
+  } else {
+    added.push_back(insert_on(e.curve, 0.5 * (sa + sb)));
+  }
+  splits_ += added.size();
+  return added;
+}
+
+double FeatureCurves::chord_error(const Curve& c, double s0, double s1) const {
+  const Vec3 a = point_at(c, s0), b = point_at(c, s1);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < c.points.size(); ++k)
+    if (c.s[k] > s0 && c.s[k] < s1)
+      worst = std::max(worst, distance(c.points[k], closest_point_on_segment(c.points[k], a, b)));
+  return worst;
+}
+
+void FeatureCurves::refine_chords(std::uint32_t curve) {
+  // Splits until every edge of the curve is within kChord × ε of the input curve (or at the
+  // floor). Splits at a corner also split the corner's other curves; they are looked at
+  // when their turn comes, or were already within the bound.
+  for (bool again = true; again;) {
+    again = false;
+    const std::vector<std::uint32_t> ch = chain(curve);
+    const Curve& c = curves_[curve];
+    for (std::size_t k = 0; k + 1 < ch.size(); ++k) {
+      const double s0 = arclength(ch[k], curve);
+      double s1 = arclength(ch[k + 1], curve, true);
+      if (s1 <= s0) s1 = length(c);
+      if (chord_error(c, s0, s1) <= kChord * size_) continue;
+      if (!split({curve, ch[k], ch[k + 1]}).empty()) again = true;
+    }
+  }
+}
+
+bool FeatureCurves::at_small_corner(const std::array<std::uint32_t, 3>& samples, double angle_deg) const {
+  for (const Corner& k : corners_) {
+    if (!(k.min_angle_deg < angle_deg)) continue;
+    const Vec3& o = samples_[k.sample].p;
+    bool all = true;
+    for (const std::uint32_t s : samples) {
+      if (s == k.sample) continue;
+      bool on = false;
+      for (const auto& [c, x] : samples_[s].along)
+        for (const auto& [curve, at_start] : k.ends) on |= c == curve;
+      if (!on || distance(samples_[s].p, o) > k.reach * (1.0 + 1e-9)) {
+        all = false;
+        break;
+      }
+    }
+    if (all) return true;
+  }
+  return false;
+}
+
+std::size_t FeatureCurves::small_corners(double angle_deg) const {
+  return static_cast<std::size_t>(std::count_if(corners_.begin(), corners_.end(), [&](const Corner& k) {
+    return k.min_angle_deg < angle_deg;
+  }));
+}
+
+}  // namespace rdmesh

@@ -1,0 +1,168 @@
+#pragma once
+// The feature curves of a piecewise-smooth input as the refinement protects them (internal
+// to the engine; no CGAL). Each curve of a FeatureSet (a polyline along the input's edges)
+// is sampled; a corner is one sample shared by every curve that meets there; consecutive
+// samples of a curve form a curve edge, and each curve edge (a, b) has a protecting ball:
+// centred at the curve's point m halfway along it from a to b, radius max(|m − a|, |m − b|).
+// While no other sample of a patch lies in the balls of its curve edges, each curve point
+// halfway between two samples is nearer to them than to any other sample, so it lies in the
+// Voronoi face of (a, b): the edge is Delaunay, and the restricted facets of the patch reach
+// it (restricted_facets.h). The refinement keeps the balls empty: a point it would insert in
+// one splits the curve edge instead, which shrinks the balls there.
+//
+// Splits are made so that termination holds for any input angle: the samples around a
+// corner lie on concentric shells (the same distances from the corner on every curve that
+// meets there; a split next to a corner halves the shell's radius on each of them), so that
+// two curves meeting at a small angle see each other's samples in pairs, as an isosceles
+// trapezoid's corners, whose four points are cocircular: both curve edges stay Delaunay at
+// every scale (Shewchuk's concentric shells in Triangle). Splits stop at kFloor × ε.
+//
+// Owns: the samples (ids shared by every patch), the curve edges and their balls, the
+// corner shells. Knows nothing of the triangulations: the refiners insert the samples.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "rdmesh/features.h"
+#include "rdmesh/geometry.h"
+
+namespace rdmesh {
+
+class FeatureCurves {
+ public:
+  // The first samples of a curve are at most kSpacing × ε apart (Mesh_3's benchmark runs
+  // use edge_size = ε the same way): a facet on a curve edge of length s has a ball of
+  // radius at least s/2, within ε.
+  static constexpr double kSpacing = 1.0;
+  // Each curve edge stays within kChord × ε of the input curve between its ends (its
+  // largest distance to the input polyline's vertices there): a curved crease (a hole's
+  // rim, a fillet's edge) is followed to a hundredth of the size.
+  static constexpr double kChord = 0.01;
+  // Splits stop at edges of kFloor × ε.
+  static constexpr double kFloor = 1e-3;
+
+  // A curve edge: samples a, b consecutive on `curve`, a before b.
+  struct Edge {
+    std::uint32_t curve;
+    std::uint32_t a, b;
+  };
+  // How a patch lies along a curve: on one side (a border of the patch) or on both (a
+  // crease ending inside the patch).
+  struct Bound {
+    std::uint32_t curve;
+    int sides;
+  };
+
+  // Samples every curve of `features` at most kSpacing × size apart, corners first, each
+  // curve edge within kChord × size of the input curve.
+  FeatureCurves(const FeatureSet& features, double size);
+
+  std::size_t curve_count() const { return curves_.size(); }
+  std::size_t sample_count() const { return samples_.size(); }
+  std::size_t corner_count() const { return corners_.size(); }
+  const Vec3& point(std::uint32_t sample) const { return samples_[sample].p; }
+  bool is_corner(std::uint32_t sample) const { return samples_[sample].corner >= 0; }
+  std::size_t splits() const { return splits_; }
+
+  // The curves along patch `patch`, ascending.
+  const std::vector<Bound>& bounds(std::uint32_t patch) const;
+  // The patches along `curve`, ascending.
+  const std::vector<std::uint32_t>& patches(std::uint32_t curve) const { return curves_[curve].patches; }
+  // A curve's samples in order (a closed curve repeats its first at the end).
+  std::vector<std::uint32_t> chain(std::uint32_t curve) const;
+  // The samples on the curves along `patch`, each once, ascending.
+  std::vector<std::uint32_t> patch_samples(std::uint32_t patch) const;
+  // The patches a sample lies on through its curves (a corner: those of all its curves),
+  // ascending.
+  std::vector<std::uint32_t> sample_patches(std::uint32_t sample) const;
+  // The samples next to `sample` along the curves along `patch`, each with the number of
+  // facets of `patch` their edge must have (the sides), ascending by sample.
+  void neighbours(std::uint32_t patch, std::uint32_t sample,
+                  std::vector<std::pair<std::uint32_t, int>>& out) const;
+  // The facets of `patch` edge (a, b) of two samples must have: the sides of a curve edge,
+  // 2 for any other edge.
+  int expected_facets(std::uint32_t patch, std::uint32_t a, std::uint32_t b) const;
+
+  // The curve edge along `patch` whose protecting ball holds p strictly (the one whose
+  // centre is nearest), if any.
+  std::optional<Edge> protecting(std::uint32_t patch, const Vec3& p) const;
+  // Splits curve edge e: at a corner, the corner's shell halves on every curve there; else
+  // at the curve's point halfway. The new samples, or none when e is at the floor (or no
+  // longer an edge).
+  std::vector<std::uint32_t> split(const Edge& e);
+  // The curve edge (a, b) of `curve` if a and b are consecutive on it.
+  std::optional<Edge> edge(std::uint32_t curve, std::uint32_t a, std::uint32_t b) const;
+  // The curve edges along `patch` between a and b (usually one).
+  std::vector<Edge> edges_between(std::uint32_t patch, std::uint32_t a, std::uint32_t b) const;
+
+  // Whether a facet of three samples lies at a corner where the curves make an angle below
+  // `angle_deg` within kCornerReach × size of it (the angle bound does not hold there: the
+  // input's own angle is smaller).
+  bool at_small_corner(const std::array<std::uint32_t, 3>& samples, double angle_deg) const;
+  // The corners where two curves along a common patch meet at less than `angle_deg`.
+  std::size_t small_corners(double angle_deg) const;
+  static constexpr double kCornerReach = 1.0;
+
+ private:
+  struct Sample {
+    Vec3 p;
+    int corner = -1;  // its corner's index, or -1
+    // Per curve it lies on: (curve, arclength). A corner lies on several.
+    std::vector<std::pair<std::uint32_t, double>> along;
+  };
+  struct Curve {
+    std::vector<Vec3> points;  // the input polyline
+    std::vector<double> s;     // arclength at each point
+    bool closed = false;
+    int start_corner = -1, end_corner = -1;
+    std::map<double, std::uint32_t> samples;  // by arclength; a closed curve's end is its start
+    std::vector<std::uint32_t> patches;
+    std::vector<Bound> sides;  // per patch along it
+  };
+  struct Corner {
+    std::uint32_t sample;
+    // The ends of curves at the corner: (curve, at its start).
+    std::vector<std::pair<std::uint32_t, bool>> ends;
+    double min_angle_deg = 180.0;  // between two of its curves along a common patch
+    double reach = 0.0;            // kCornerReach × size, at most half its shortest curve
+  };
+  struct Ball {
+    Edge e;
+    Vec3 centre;
+    double radius;
+    bool alive;
+  };
+
+  double length(const Curve& c) const { return c.s.back(); }
+  Vec3 point_at(const Curve& c, double s) const;
+  // The arclength in (lo, hi) of curve c where the distance from its point at `from` reaches r
+  // first (walking from `from` towards `towards`), or nothing.
+  std::optional<double> at_distance(const Curve& c, double from, double towards, double r) const;
+  std::uint32_t add_sample(const Vec3& p, std::uint32_t curve, double s);
+  void add_ball(std::uint32_t curve, std::uint32_t a, std::uint32_t b);
+  void kill_ball(std::uint32_t curve, std::uint32_t a, std::uint32_t b);
+  // The arclength of sample k on curve c (a closed curve's start also ends it: `end`).
+  double arclength(std::uint32_t k, std::uint32_t c, bool end = false) const;
+  std::uint32_t insert_on(std::uint32_t curve, double s);
+  void refine_chords(std::uint32_t curve);
+  double chord_error(const Curve& c, double s0, double s1) const;
+  std::uint64_t cell_key(const Vec3& p, int dx, int dy, int dz) const;
+
+  double size_;
+  std::vector<Sample> samples_;
+  std::vector<Curve> curves_;
+  std::vector<Corner> corners_;
+  std::vector<std::vector<Bound>> patch_bounds_;
+  std::vector<Ball> balls_;
+  std::unordered_map<std::uint64_t, std::uint32_t> ball_of_edge_;  // (a, b) key -> ball
+  double cell_ = 1.0;
+  Vec3 origin_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+  std::size_t splits_ = 0;
+};
+
+}  // namespace rdmesh
