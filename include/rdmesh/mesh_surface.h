@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rdmesh/features.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/oracle.h"
 
@@ -179,6 +180,11 @@ struct Timings {
 
 struct Result {
   TriangleMesh mesh;
+  /// The patch of each facet and the feature curves as chains of output vertices, for a
+  /// piecewise-smooth surface (mesh_piecewise_smooth); empty otherwise.
+  SurfaceLabels labels;
+  /// What the features were and what was measured of them; unset for a smooth surface.
+  std::optional<FeatureQuality> features;
   Status status = Status::Converged;
   std::string reason;  ///< why the run stopped, in words
   Criteria criteria;   ///< the criteria used
@@ -196,6 +202,25 @@ struct Result {
 /// Reaching the budget or a cancel request is a Status, not an exception.
 Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
                     const Options& options = {});
+
+/// A piecewise-smooth surface to mesh: its features (detect_features), one oracle per patch
+/// answering for that patch's triangles alone and knowing its topology (components, genus,
+/// border loops), and one for the whole surface (for the measurements).
+struct PiecewiseSurface {
+  const FeatureSet* features = nullptr;
+  std::vector<const SurfaceOracle*> patches;  ///< one per patch of `features`
+  const SurfaceOracle* whole = nullptr;
+};
+
+/// Restricted Delaunay refinement of each patch of a piecewise-smooth surface on its own,
+/// the feature curves sampled first and protected (feature_curves.h): every corner is an
+/// output vertex, every curve a chain of output edges, every facet on one patch
+/// (Result::labels). The criteria hold on every patch; the angle bound but at corners where
+/// the input's own angle is below it (counted in FeatureQuality). The same output for any
+/// number of threads.
+/// 	hrows CriteriaError as mesh_surface; InvalidInputError when a patch is degenerate.
+Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& criteria,
+                             const Options& options = {});
 
 /// Vertices of an ideal mesh of a surface of `area` whose facets are equilateral with
 /// circumradius `facet_size` (every ball of radius exactly ε): area / ((3√3/2)·ε²).

@@ -458,8 +458,7 @@ Result Refiner::extract() {
   result.status = status_;
   result.reason = reason_;
   result.criteria = criteria_;
-  std::optional<Snapshot> last = topology_.take_current(stats_.insertions);
-  Snapshot snap = last ? std::move(*last) : snapshot();
+  Snapshot snap = final_snapshot();
   result.mesh = std::move(snap.mesh);
   stats_.lone_points = snap.lone;
   const double max_sq_radius = snap.max_sq_radius;

@@ -85,6 +85,13 @@ class Refiner {
   // The result: the extraction's mesh, the status and statistics (quality is measured by
   // the caller, mesh_surface).
   Result extract();
+  // The restricted facets at the end: the topology check's, when nothing was inserted
+  // since, else taken now (once; extract() takes them too).
+  Snapshot final_snapshot() {
+    std::optional<Snapshot> last = topology_.take_current(stats_.insertions);
+    return last ? std::move(*last) : snapshot();
+  }
+  std::size_t failed_insertions() const { return failed_insertions_; }
 
   // --- what the layers use ----------------------------------------------------------------
 

@@ -1,0 +1,369 @@
+// Piecewise-smooth surfaces: one refiner per patch, the feature curves shared (see
+// mesh_surface.h's mesh_piecewise_smooth, patch.h and feature_curves.h).
+//
+// Each patch is meshed as a restricted Delaunay triangulation of its own sample, against an
+// oracle of its own triangles: a Voronoi cell of one patch never reaches across a curve to
+// another, whatever the angle between them, so no facet joins two patches and no mirror is
+// needed at a sharp blade. What the patches share is the curves: their samples are in every
+// patch along them, and a split made for one patch is inserted into all of them. The
+// patches are refined in turn, then again those that a later patch's splits reached, until
+// none changes: the output depends on the patches' order only, never on the threads.
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "feature_curves.h"
+#include "rdmesh/certify.h"
+#include "rdmesh/errors.h"
+#include "rdmesh/mesh_surface.h"
+#include "refine/refiner.h"
+
+namespace rdmesh {
+
+namespace {
+
+using refine::PatchState;
+using refine::Refiner;
+using refine::Snapshot;
+
+// The patches' meshes joined: each curve sample one vertex, the facets labelled by patch,
+// in a canonical order (each triangle from its smallest index, triangles sorted).
+struct Joined {
+  TriangleMesh mesh;
+  std::vector<std::uint32_t> facet_patch;
+  std::vector<std::uint32_t> vertex_of_sample;  // by sample: its output vertex, or kNone
+};
+
+Joined join(const std::vector<Snapshot>& snaps, const std::vector<PatchState>& states,
+            std::size_t samples) {
+  Joined out;
+  out.vertex_of_sample.assign(samples, PatchState::kNone);
+  std::vector<std::array<std::uint32_t, 4>> facets;  // three vertices and the patch
+  for (std::uint32_t p = 0; p < snaps.size(); ++p) {
+    const Snapshot& snap = snaps[p];
+    std::vector<std::uint32_t> global(snap.mesh.vertices.size());
+    for (std::size_t k = 0; k < snap.mesh.vertices.size(); ++k) {
+      const std::uint32_t id = snap.vertex_ids[k];
+      if (states[p].is_sample(id)) {
+        std::uint32_t& v = out.vertex_of_sample[states[p].sample_of[id]];
+        if (v == PatchState::kNone) {
+          v = static_cast<std::uint32_t>(out.mesh.vertices.size());
+          out.mesh.vertices.push_back(snap.mesh.vertices[k]);
+        }
+        global[k] = v;
+        continue;
+      }
+      global[k] = static_cast<std::uint32_t>(out.mesh.vertices.size());
+      out.mesh.vertices.push_back(snap.mesh.vertices[k]);
+    }
+    for (const auto& t : snap.mesh.triangles) {
+      std::array<std::uint32_t, 3> v{global[t[0]], global[t[1]], global[t[2]]};
+      while (v[0] > v[1] || v[0] > v[2]) v = {v[1], v[2], v[0]};
+      facets.push_back({v[0], v[1], v[2], p});
+    }
+  }
+  std::sort(facets.begin(), facets.end());
+  for (const auto& f : facets) {
+    out.mesh.triangles.push_back({f[0], f[1], f[2]});
+    out.facet_patch.push_back(f[3]);
+  }
+  return out;
+}
+
+// Each curve as output vertices: its samples in order, cut where one is not an output
+// vertex or two consecutive ones are not an output edge (a curve edge the refinement had to
+// leave, which the measurements report).
+std::vector<std::vector<std::uint32_t>> curve_chains(const FeatureCurves& curves, const Joined& j) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  for (const auto& t : j.mesh.triangles)
+    for (int k = 0; k < 3; ++k) edges.emplace_back(std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  const auto is_edge = [&](std::uint32_t a, std::uint32_t b) {
+    return std::binary_search(edges.begin(), edges.end(), std::pair{std::min(a, b), std::max(a, b)});
+  };
+  std::vector<std::vector<std::uint32_t>> out;
+  for (std::uint32_t c = 0; c < curves.curve_count(); ++c) {
+    std::vector<std::uint32_t> chain;
+    for (const std::uint32_t s : curves.chain(c)) {
+      const std::uint32_t v = j.vertex_of_sample[s];
+      if (v == PatchState::kNone || (!chain.empty() && !is_edge(chain.back(), v))) {
+        if (chain.size() >= 2) out.push_back(chain);
+        chain.clear();
+        if (v == PatchState::kNone) continue;
+      }
+      chain.push_back(v);
+    }
+    if (chain.size() >= 2) out.push_back(chain);
+  }
+  return out;
+}
+
+void add_stats(RefinementStats& to, const RefinementStats& s) {
+  to.initial_points += s.initial_points;
+  to.insertions += s.insertions;
+  to.by_size += s.by_size;
+  to.by_angle += s.by_angle;
+  to.by_distance += s.by_distance;
+  to.by_manifold += s.by_manifold;
+  to.by_coverage += s.by_coverage;
+  to.by_topology += s.by_topology;
+  to.by_lone += s.by_lone;
+  to.by_feature += s.by_feature;
+  to.manifold_repairs_abandoned += s.manifold_repairs_abandoned;
+  to.shadow_repairs += s.shadow_repairs;
+  to.by_mirror += s.by_mirror;
+  to.split_parts += s.split_parts;
+  to.split_insertions += s.split_insertions;
+  to.lone_points += s.lone_points;
+  to.crease_vertices += s.crease_vertices;
+  to.crease_splits += s.crease_splits;
+  to.protected_points_inserted += s.protected_points_inserted;
+  to.by_curve += s.by_curve;
+  to.oracle_queries += s.oracle_queries;
+  to.oracle_queries_skipped += s.oracle_queries_skipped;
+  to.oracle_queries_spared += s.oracle_queries_spared;
+}
+
+PatchTopology topology_of(const TriangleMesh& mesh) {
+  const MeshTopology t = analyze_topology(mesh);
+  PatchTopology p;
+  p.triangles = t.triangles;
+  for (const ComponentTopology& c : t.components) {
+    p.euler_characteristic += c.euler_characteristic;
+    p.border_loops += c.border_loops;
+    p.area += c.area;
+  }
+  p.genus = (2 * static_cast<int>(t.components.size()) - p.euler_characteristic -
+             static_cast<int>(p.border_loops)) / 2;
+  return p;
+}
+
+}  // namespace
+
+Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& criteria,
+                             const Options& options) {
+  validate_criteria(criteria, options.force);
+  if (!surface.features || !surface.whole || surface.patches.size() != surface.features->patches.size())
+    throw InvalidInputError("mesh_piecewise_smooth: one oracle per patch is needed");
+  const FeatureSet& features = *surface.features;
+  const SurfaceOracle& whole = *surface.whole;
+  const Box3 box = whole.bounding_box();
+  if (box.empty() || !(box.diagonal() > 0.0))
+    throw InvalidInputError("the surface has an empty or degenerate bounding box");
+  const std::size_t estimate = estimate_vertex_count(whole.area(), criteria.facet_size);
+  const std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
+  if (estimate > budget) {
+    std::ostringstream msg;
+    msg << "a facet size of " << criteria.facet_size << " needs at least about " << estimate
+        << " vertices (surface area " << whole.area() << " / (2.6 × size²)), more than the budget of "
+        << budget << "; raise the size or --max-vertices";
+    throw CriteriaError(msg.str());
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto since = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+
+  FeatureCurves curves(features, criteria.facet_size);
+  const std::size_t n = features.patches.size();
+  std::vector<PatchState> states(n);
+  std::vector<std::unique_ptr<Refiner>> refiners(n);
+  std::vector<char> needs(n, 1);
+  std::size_t running = n;
+  // Progress counts every patch's vertices.
+  const auto total = [&] {
+    std::size_t v = 0;
+    for (const auto& r : refiners)
+      if (r) v += r->tri().named();
+    return v;
+  };
+  Options patch_options = options;
+  if (options.progress)
+    patch_options.progress = [&](const Progress& p) {
+      options.progress({total(), p.bad_facets, since()});
+    };
+  for (std::uint32_t p = 0; p < n; ++p) {
+    PatchState& s = states[p];
+    s.patch = p;
+    s.curves = &curves;
+    s.angle_deg = criteria.facet_angle_deg;
+    s.vertices = total;
+    s.split = [&, p](const FeatureCurves::Edge& e) {
+      (void)p;
+      const std::vector<std::uint32_t> added = curves.split(e);
+      for (const std::uint32_t sample : added)
+        for (const std::uint32_t q : curves.sample_patches(sample)) {
+          refiners[q]->insert_sample(sample);
+          if (q != running) needs[q] = 1;
+        }
+      return !added.empty();
+    };
+    refiners[p] = std::make_unique<Refiner>(*surface.patches[p], criteria, patch_options, budget, s);
+  }
+  for (std::uint32_t p = 0; p < n; ++p) refiners[p]->start();
+  const double initial_s = since();
+  Status status = Status::Converged;
+  std::string reason = "every criterion holds";
+  for (bool any = true; any && status == Status::Converged;) {
+    any = false;
+    for (std::uint32_t p = 0; p < n && status == Status::Converged; ++p) {
+      if (!needs[p]) continue;
+      needs[p] = 0;
+      any = true;
+      running = p;
+      refiners[p]->refine_more();
+      running = n;
+      if (refiners[p]->status_now() != Status::Converged) {
+        status = refiners[p]->status_now();
+        reason = "patch " + std::to_string(p) + ": " + refiners[p]->reason();
+      }
+    }
+  }
+  const double refined_s = since();
+
+  Result result;
+  result.status = status;
+  result.reason = reason;
+  result.criteria = criteria;
+  std::vector<Snapshot> snaps;
+  snaps.reserve(n);
+  double max_sq_radius = 0.0, max_center_distance = 0.0;
+  std::size_t failed = 0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    snaps.push_back(refiners[p]->final_snapshot());
+    max_sq_radius = std::max(max_sq_radius, snaps.back().max_sq_radius);
+    max_center_distance = std::max(max_center_distance, snaps.back().max_center_distance);
+    RefinementStats s = refiners[p]->stats();
+    s.lone_points = snaps.back().lone;
+    add_stats(result.stats, s);
+    failed += refiners[p]->failed_insertions();
+  }
+  Joined joined = join(snaps, states, curves.sample_count());
+  result.labels.facet_patch = std::move(joined.facet_patch);
+  result.labels.patches = n;
+  result.labels.curves = curve_chains(curves, joined);
+  result.mesh = std::move(joined.mesh);
+  result.stats.estimated_vertices = estimate;
+  result.stats.vertex_budget = budget;
+  result.timings.initial_sample_s = initial_s;
+  result.timings.refinement_s = refined_s - initial_s;
+  result.timings.extraction_s = since() - refined_s;
+  if (result.status == Status::Converged && (failed > 0 || result.stats.lone_points > 0)) {
+    std::ostringstream msg;
+    msg << "every criterion holds";
+    if (failed > 0) msg << "; " << failed << " insertions found their point already in the sample";
+    if (result.stats.lone_points > 0)
+      msg << "; " << result.stats.lone_points
+          << " sample points are in no restricted facet (detail of the surface finer than "
+             "the sample) and are not output vertices";
+    result.reason = msg.str();
+  }
+
+  // --- measurements ---------------------------------------------------------------------
+  const auto t0 = std::chrono::steady_clock::now();
+  Quality& q = result.quality;
+  q.max_ball_radius = std::sqrt(max_sq_radius);
+  q.max_center_distance = max_center_distance;
+  const AngleRange angles = angle_range(result.mesh);
+  q.min_angle_deg = angles.min_deg;
+  q.max_angle_deg = angles.max_deg;
+  const MeshTopology topo = analyze_topology(result.mesh);
+  q.closed = !result.mesh.triangles.empty() && topo.closed();
+  q.manifold = topo.manifold();
+  q.oriented = topo.oriented();
+  q.components = topo.components.size();
+  q.component_genus = topo.sorted_genera();
+  q.components_facing_in = static_cast<std::size_t>(
+      std::count_if(topo.components.begin(), topo.components.end(),
+                    [](const ComponentTopology& c) { return c.border_loops == 0 && c.signed_volume < 0.0; }));
+  const MeshTopology input_topo = analyze_topology(features.mesh);
+  if (input_topo.manifold()) {
+    const SurfaceTopology input = SurfaceTopology::of(input_topo);
+    q.input_component_genus = input.component_genus;
+    std::sort(q.input_component_genus.begin(), q.input_component_genus.end());
+    q.topology_matches_input = q.manifold && (q.closed || !input_topo.closed()) && input.matched_by(topo);
+  }
+  q.max_vertex_distance = max_vertex_distance(result.mesh, whole, options.threads);
+
+  FeatureQuality fq;
+  fq.angle_deg = 0.0;  // the caller's to fill (the threshold is an input property)
+  fq.corners = features.corners.size();
+  fq.curves = features.curves.size();
+  fq.patches = n;
+  fq.sharp_edges = features.sharp_edges;
+  fq.border_edges = features.border_edges;
+  fq.non_manifold_edges = features.non_manifold_edges;
+  fq.user_edges = features.user_edges;
+  fq.curve_vertices = static_cast<std::size_t>(std::count_if(
+      joined.vertex_of_sample.begin(), joined.vertex_of_sample.end(),
+      [](std::uint32_t v) { return v != PatchState::kNone; }));
+  fq.curve_splits = curves.splits();
+  // Facets below the angle bound: each at a small corner (the exemption), counted.
+  if (criteria.facet_angle_deg > 0.0) {
+    std::vector<std::uint32_t> sample_of_vertex(result.mesh.vertices.size(), PatchState::kNone);
+    for (std::uint32_t s = 0; s < joined.vertex_of_sample.size(); ++s)
+      if (joined.vertex_of_sample[s] != PatchState::kNone) sample_of_vertex[joined.vertex_of_sample[s]] = s;
+    for (const auto& t : result.mesh.triangles) {
+      const auto a = triangle_angles_deg(result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
+                                         result.mesh.vertices[t[2]]);
+      if (std::min({a[0], a[1], a[2]}) >= criteria.facet_angle_deg) continue;
+      std::array<std::uint32_t, 3> s{sample_of_vertex[t[0]], sample_of_vertex[t[1]], sample_of_vertex[t[2]]};
+      if (std::find(s.begin(), s.end(), PatchState::kNone) != s.end()) continue;
+      if (curves.at_small_corner(s, criteria.facet_angle_deg)) ++fq.facets_below_angle_at_features;
+    }
+  }
+  // Each patch's topology against the input's (its facets, on the vertices they use).
+  std::vector<TriangleMesh> per_patch(n);
+  {
+    std::vector<std::uint32_t> local(result.mesh.vertices.size(), PatchState::kNone);
+    std::vector<std::uint32_t> stamp(result.mesh.vertices.size(), PatchState::kNone);
+    std::vector<std::vector<std::uint32_t>> facets_of(n);
+    for (std::uint32_t f = 0; f < result.mesh.triangles.size(); ++f)
+      facets_of[result.labels.facet_patch[f]].push_back(f);
+    for (std::uint32_t p = 0; p < n; ++p)
+      for (const std::uint32_t f : facets_of[p]) {
+        std::array<std::uint32_t, 3> t;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t v = result.mesh.triangles[f][k];
+          if (stamp[v] != p) {
+            stamp[v] = p;
+            local[v] = static_cast<std::uint32_t>(per_patch[p].vertices.size());
+            per_patch[p].vertices.push_back(result.mesh.vertices[v]);
+          }
+          t[k] = local[v];
+        }
+        per_patch[p].triangles.push_back(t);
+      }
+  }
+  fq.patches_match = true;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    FeatureQuality::Patch pq;
+    pq.input = features.patches[p];
+    pq.output = topology_of(per_patch[p]);
+    pq.matches = pq.output.euler_characteristic == pq.input.euler_characteristic &&
+                 pq.output.border_loops == pq.input.border_loops;
+    fq.patches_match &= pq.matches;
+    fq.per_patch.push_back(pq);
+  }
+  result.features = std::move(fq);
+  const bool closed_as_input = q.closed == (input_topo.border_edges == 0);
+  if (result.status == Status::Converged && !(closed_as_input && q.manifold && q.oriented)) {
+    result.status = Status::NotManifold;
+    std::ostringstream msg;
+    msg << "size and angle criteria hold, but the output has " << topo.border_edges << " border and "
+        << topo.non_manifold_edges << " non-manifold edges, " << topo.non_manifold_vertices
+        << " non-manifold vertices (the input: " << input_topo.border_edges << " border, "
+        << input_topo.non_manifold_edges << " non-manifold edges); "
+        << result.stats.manifold_repairs_abandoned << " manifold repairs were abandoned";
+    result.reason = msg.str();
+  }
+  result.timings.measurement_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace rdmesh
