@@ -60,6 +60,8 @@ add_library(rdmesh_core STATIC
   src/criteria.cpp
   src/refine.cpp
   src/crease_protection.cpp
+  src/features.cpp
+  src/feature_polylines.cpp
   src/io.cpp
   src/exact_checks.cpp
   src/export.cpp

@@ -8,6 +8,7 @@
 /// \cite Cheng, Dey, Ramos. Delaunay refinement for piecewise smooth complexes. SODA 2007.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,18 +29,33 @@ struct FeatureOptions {
   /// Whether sharp edges are features (false: only borders, non-manifold edges and the
   /// user's polylines are).
   bool sharp_edges = true;
-  /// The user's feature polylines (read_polylines), each point on the input within rounding.
+  /// The user's feature polylines (read_polylines), each point on the input within rounding
+  /// (1e-9 of the bounding-box diagonal). Each becomes a chain of edges of FeatureSet::mesh:
+  /// its points are inserted as vertices, and between consecutive points the surface is cut
+  /// along its section by the plane through the two points that holds the surface's mean
+  /// normal at them (on a flat part, the segment itself).
   std::vector<Polyline> polylines;
-  /// A curve vertex where the curve turns by more than this many degrees is a corner.
+  /// For messages only: the file the polylines came from and the 1-based line of each
+  /// (read_polylines' `lines`); ignored when empty or not one per polyline.
+  std::string polylines_path;
+  std::vector<std::size_t> polyline_lines;
+  /// A curve vertex where the curve turns by more than this many degrees (the angle between
+  /// its two edges' directions) is a corner. In [0, 180].
   double corner_turn_deg = 60.0;
 };
 
-/// One feature curve: a chain of input edges between two corners, or a closed loop of
-/// them without a corner.
+/// One feature curve: a chain of edges of FeatureSet::mesh between two corners, or a closed
+/// loop of them without a corner.
 struct FeatureCurve {
+  /// The kind of an edge that is more than one: Border and NonManifold (the number of
+  /// triangles decides) before User, User before Sharp (a polyline laid along a crease
+  /// makes it a user curve, so that the polyline's ends are corners).
   enum class Kind : std::uint8_t { Sharp, Border, NonManifold, User };
-  /// Input vertex ids along the curve, in order; a closed curve repeats its first at the end.
+  /// Vertex ids of FeatureSet::mesh along the curve, in order; a closed curve repeats its
+  /// first at the end.
   std::vector<std::uint32_t> vertices;
+  /// First vertex == last: a loop without a corner, or one through a single corner (its
+  /// first vertex, where it turns sharply or meets a curve of another kind).
   bool closed = false;
   Kind kind = Kind::Sharp;  ///< of its edges (a curve is made of edges of one kind)
   /// The patches the curve bounds, ascending: one for a border, two for a sharp or user
@@ -51,8 +67,13 @@ struct FeatureCurve {
 /// The topology of one patch: a connected set of triangles joined across non-feature edges.
 struct PatchTopology {
   std::size_t triangles = 0;
-  int euler_characteristic = 0;  ///< V − E + F of the patch alone
-  std::size_t border_loops = 0;  ///< closed chains of the patch's border edges
+  /// V − E + F of the patch's triangles alone (a feature edge with the patch on both sides,
+  /// a curve ending inside the patch, counts once).
+  int euler_characteristic = 0;
+  /// Closed chains of the patch's border edges (edges of one of its triangles only): the
+  /// components of those edges, joined at a vertex only through the patch's triangles
+  /// around it (two loops touching at a vertex count two).
+  std::size_t border_loops = 0;
   /// (2 − χ − border_loops) / 2, for an orientable patch.
   int genus = 0;
   double area = 0.0;
@@ -62,8 +83,11 @@ struct PatchTopology {
 struct FeatureSet {
   /// The input, with vertices added where the user's polylines cross its edges (and its
   /// triangles split there), so that every feature curve runs along edges of this mesh;
-  /// the input itself when there are no polylines.
+  /// the input itself when there are no polylines. The input's vertices keep their ids (the
+  /// inserted ones follow), and its triangles too: a split triangle keeps one piece in its
+  /// place, the others follow.
   TriangleMesh mesh;
+  std::vector<std::uint32_t> triangle_origin;  ///< #F of `mesh`: the input triangle of each
   std::vector<std::uint32_t> triangle_patch;  ///< #F of `mesh`: the patch of each triangle
   std::vector<FeatureCurve> curves;
   std::vector<std::uint32_t> corners;  ///< vertex ids of `mesh`, ascending
@@ -79,17 +103,29 @@ struct FeatureSet {
 /// Finds the feature curves, corners and patches of `mesh` (indexed, oriented consistently
 /// per component as far as the mesh allows; the sharpness of an edge is measured with its
 /// two triangles' normals made consistent first, so a triangle turned against its
-/// neighbours makes no crease).
-/// \throws InvalidInputError when a polyline point lies off the input (naming the polyline
-///         and the point), or when `options.angle_deg` is outside (0, 180).
+/// neighbours makes no crease). A zero-area triangle (height below 1e-12 of its longest
+/// edge) takes the normal of a neighbour, across its longest edge when it can (it lies
+/// along that edge): it makes no crease of its own and joins that neighbour's patch; one
+/// with no neighbour to take a normal from makes no sharp edge. Linear time but for sorts
+/// of the polylines' few edits; the result depends on the input only.
+/// \pre `mesh` has no triangle with two equal vertex ids (prepare_input removes them).
+/// \throws InvalidInputError when `options.angle_deg` is outside (0, 180) or
+///         `options.corner_turn_deg` outside [0, 180]; when a triangle uses a vertex out of
+///         range or twice, or a coordinate is not finite (naming it); when a polyline point
+///         lies off the input (naming the polyline, its line, the point and its distance);
+///         when the trace of a polyline segment does not reach its other end (naming the
+///         polyline, the segment and why: a border, the surface's normal along the segment,
+///         the trace coming back on itself or running longer than 4 times the segment).
 FeatureSet detect_features(const TriangleMesh& mesh, const FeatureOptions& options);
 
 /// Reads CGAL's polylines format: one polyline a line, `n x1 y1 z1 … xn yn zn`, blank
-/// lines and lines starting with `#` ignored.
-/// \throws IoError when the file cannot be read; InvalidInputError naming the line when a
-///         line cannot be parsed (a count that is not a positive integer, fewer
-///         coordinates than it says, more, a non-finite number).
-std::vector<Polyline> read_polylines(const std::string& path);
+/// lines and lines starting with `#` ignored. `lines`, when given, receives the 1-based
+/// line of each polyline (for FeatureOptions::polyline_lines).
+/// \throws IoError when the file cannot be read; InvalidInputError naming the file and the
+///         line when a line cannot be parsed (a count that is not a positive integer, fewer
+///         coordinates than it says, more, a word that is not a number, a non-finite number).
+std::vector<Polyline> read_polylines(const std::string& path,
+                                     std::vector<std::size_t>* lines = nullptr);
 
 /// What an output surface carries besides its triangles, for the writers: the patch of
 /// each facet and the feature curves as chains of output vertices. Simulation users apply
