@@ -27,10 +27,16 @@ namespace {
 /// 290°, and a polyline meant to follow the surface has its points closer than that.
 constexpr double kMaxTraceOverSegment = 4.0;
 
-/// The cutting plane holds the segment and the mean normal at its ends; when that normal is
-/// within 3° of the segment (sin 3° ≈ 0.05) the segment leaves the surface straight away,
-/// its ends being on different sheets, and the plane is a guess.
+/// The cutting plane holds the segment and the mean of the unit normals at its ends; when
+/// that mean has less than this across the segment (it runs within 3° of the segment, or the
+/// two normals nearly cancel) the ends are on different sheets, the segment leaves the
+/// surface straight away, and the plane would be a guess.
 constexpr double kMinNormalAcrossSegment = 0.05;
+
+/// A point given on an edge or a triangle up to rounding (this fraction of the diagonal)
+/// keeps its coordinates, so that the curve ends exactly where the user said; one farther
+/// off (within kPolylineOnSurface) is moved onto the surface.
+constexpr double kGivenPointKept = 1e-15;
 
 std::string point_text(const Vec3& p) {
   std::ostringstream s;
@@ -241,7 +247,8 @@ class PolylineLayer {
  public:
   PolylineLayer(const TriangleMesh& input, const FeatureOptions& options)
       : options_(options),
-        tolerance_(kPolylineOnSurface * bounding_box(input).diagonal()),
+        diagonal_(bounding_box(input).diagonal()),
+        tolerance_(kPolylineOnSurface * diagonal_),
         grid_(input, tolerance_),
         edit_(input) {}
 
@@ -320,8 +327,11 @@ class PolylineLayer {
       }
     }
     if (vertex >= 0) return tri[vertex];
-    if (edge >= 0) return edit_.split_edge(tri[edge], tri[(edge + 1) % 3], on_edge);
-    return edit_.split_triangle(n.triangle, n.point);
+    const double kept = kGivenPointKept * diagonal_;
+    if (edge >= 0)
+      return edit_.split_edge(tri[edge], tri[(edge + 1) % 3],
+                              distance(p, on_edge) <= kept ? p : on_edge);
+    return edit_.split_triangle(n.triangle, distance(p, n.point) <= kept ? p : n.point);
   }
 
   Vec3 vertex_normal(std::uint32_t v) const {
@@ -355,11 +365,11 @@ class PolylineLayer {
                               point_text(p) + " to point " + std::to_string(k + 1) + " " +
                               point_text(q) + ": " + why + " (at " + point_text(at) + ")");
     };
-    const Vec3 n = normalized(vertex_normal(vp) + vertex_normal(vq));
+    const Vec3 n = 0.5 * (vertex_normal(vp) + vertex_normal(vq));
     const Vec3 across = n - dot(n, d) * d;
     if (norm(across) < kMinNormalAcrossSegment)
-      fail("the surface's normal at its ends runs along it (its ends are on different "
-           "sheets, or a point between is missing)", p);
+      fail("the surface's mean normal at its ends runs along it, or the normals there "
+           "cancel (its ends are on different sheets, or a point between is missing)", p);
     const Vec3 m = normalized(cross(d, across));
     const auto side = [&](std::uint32_t v, double& s) {
       s = v == vp || v == vq ? 0.0 : dot(m, pos[v] - p);
@@ -416,6 +426,7 @@ class PolylineLayer {
   }
 
   const FeatureOptions& options_;
+  double diagonal_;
   double tolerance_;
   TriangleGrid grid_;
   EditableMesh edit_;

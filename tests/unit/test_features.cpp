@@ -654,5 +654,319 @@ TEST(FeaturesSharedMeshes, AMillionTrianglesInAFewSeconds) {
   EXPECT_LT(s, 20.0);  // linear: about 1 s here; quadratic would be hours
 }
 
+// ---------------------------------------------------------------------------------------
+// Polylines: reading.
+
+std::string polylines_file(const std::string& text) {
+  const std::string path = test::temp_dir() + "/lines.polylines.txt";
+  test::write_file(path, text);
+  return path;
+}
+
+// The message of the InvalidInputError that f throws ("" and a failure when none).
+template <class F>
+std::string refusal(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InvalidInputError";
+  return "";
+}
+
+TEST(FeaturesPolylines, ReadsOnePolylineALineSkippingBlanksAndComments) {
+  const std::string path = polylines_file(
+      "# two polylines\n"
+      "\n"
+      "2 0 0 0 1 2 3\r\n"
+      "   # indented comment\n"
+      "3 +1.5 -2e-3 4E2   7 8 9 0.25 .5 -0\n");
+  std::vector<std::size_t> lines;
+  const std::vector<Polyline> p = read_polylines(path, &lines);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0], (Polyline{{0, 0, 0}, {1, 2, 3}}));
+  EXPECT_EQ(p[1], (Polyline{{1.5, -2e-3, 4e2}, {7, 8, 9}, {0.25, 0.5, -0.0}}));
+  EXPECT_EQ(lines, (std::vector<std::size_t>{3, 5}));
+  EXPECT_TRUE(read_polylines(polylines_file("")).empty());
+}
+
+TEST(FeaturesPolylines, ParseErrorsNameTheFileAndTheLine) {
+  struct Case {
+    const char* second_line;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"x 1 2 3", "'x' is not a positive integer"},
+      {"0", "'0' is not a positive integer"},
+      {"-1 1 2 3", "'-1' is not a positive integer"},
+      {"1.0 1 2 3", "'1.0' is not a positive integer"},
+      {"2 1 2 3 4 5", "too few"},
+      {"99999999999999999999 1 2 3", "is not a positive integer"},  // over 64 bits
+      {"1000000 1 2 3", "too few"},
+      {"1 1 2 3 4", "too many"},
+      {"1 1 nan 3", "'nan' is not a finite number"},
+      {"1 1 2 inf", "'inf' is not a finite number"},
+      {"1 1 2 1e999", "'1e999' is not a finite number"},
+      {"1 1 two 3", "'two' is not a number"},
+      {"1 1 2x 3", "'2x' is not a number"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.second_line);
+    const std::string path = polylines_file(std::string("1 0 0 0\n") + c.second_line + "\n");
+    const std::string what = refusal([&] { read_polylines(path); });
+    EXPECT_NE(what.find(path + ":2:"), std::string::npos) << what;
+    EXPECT_NE(what.find(c.says), std::string::npos) << what;
+  }
+  EXPECT_THROW(read_polylines(test::temp_dir() + "/missing.txt"), IoError);
+}
+
+// ---------------------------------------------------------------------------------------
+// Polylines: laid into the mesh.
+
+// The edited mesh is the input cut up: each triangle lies in its input triangle, which the
+// pieces cover (same area), and the result is as closed and manifold as the input.
+void expect_same_surface(const TriangleMesh& input, const FeatureSet& fs) {
+  std::vector<double> area(input.triangles.size(), 0.0);
+  const double tol = 1e-12 * bounding_box(input).diagonal();
+  for (std::size_t t = 0; t < fs.mesh.triangles.size(); ++t) {
+    const auto& o = input.triangles[fs.triangle_origin[t]];
+    const auto& tri = fs.mesh.triangles[t];
+    for (const std::uint32_t v : tri) {
+      const Vec3 q = closest_point_on_triangle(fs.mesh.vertices[v], input.vertices[o[0]],
+                                               input.vertices[o[1]], input.vertices[o[2]]);
+      EXPECT_LE(distance(q, fs.mesh.vertices[v]), tol);
+    }
+    area[fs.triangle_origin[t]] +=
+        0.5 * norm(cross(fs.mesh.vertices[tri[1]] - fs.mesh.vertices[tri[0]],
+                         fs.mesh.vertices[tri[2]] - fs.mesh.vertices[tri[0]]));
+  }
+  for (std::size_t t = 0; t < input.triangles.size(); ++t) {
+    const auto& o = input.triangles[t];
+    EXPECT_NEAR(area[t], 0.5 * norm(cross(input.vertices[o[1]] - input.vertices[o[0]],
+                                          input.vertices[o[2]] - input.vertices[o[0]])),
+                1e-12);
+  }
+  const MeshTopology before = analyze_topology(input), after = analyze_topology(fs.mesh);
+  EXPECT_EQ(after.border_edges > 0, before.border_edges > 0);
+  EXPECT_EQ(after.manifold(), before.manifold());
+  EXPECT_EQ(after.oriented(), before.oriented());
+  EXPECT_EQ(after.components.size(), before.components.size());
+  for (std::size_t v = 0; v < input.vertices.size(); ++v) EXPECT_EQ(fs.mesh.vertices[v], input.vertices[v]);
+}
+
+std::vector<const FeatureCurve*> user_curves(const FeatureSet& fs) {
+  std::vector<const FeatureCurve*> out;
+  for (const auto& c : fs.curves)
+    if (c.kind == Kind::User) out.push_back(&c);
+  return out;
+}
+
+std::multiset<long> patch_areas_in_millionths(const FeatureSet& fs) {
+  std::multiset<long> out;
+  for (const auto& p : fs.patches) out.insert(std::lround(p.area * 1e6));
+  return out;
+}
+
+const TriangleMesh kUnitBox = test::box({0, 0, 0}, {1, 1, 1});
+
+TEST(FeaturesPolylines, APolylineAcrossAFlatFaceSplitsItAlongTheSegment) {
+  const Vec3 a{0, 0.2, 1}, b{1, 0.4, 1};  // ends on the top face's edges, not at vertices
+  const FeatureSet fs = detect_features(kUnitBox, {.polylines = {{a, b}}});
+  expect_consistent(fs);
+  expect_same_surface(kUnitBox, fs);
+  // Below the segment 0.2 + 0.2 x / 2 = 0.3 of the top face, above 0.7.
+  EXPECT_EQ(patch_areas_in_millionths(fs), (std::multiset<long>{300000, 700000, 1000000, 1000000,
+                                                                1000000, 1000000, 1000000}));
+  const auto users = user_curves(fs);
+  ASSERT_EQ(users.size(), 1u);
+  const FeatureCurve& c = *users[0];
+  EXPECT_EQ(fs.mesh.vertices[c.vertices.front()], a);  // given on the edges: kept as given
+  EXPECT_EQ(fs.mesh.vertices[c.vertices.back()], b);
+  EXPECT_GE(c.vertices.size(), 3u);  // it crosses the top face's diagonal
+  for (const std::uint32_t v : c.vertices) {
+    const Vec3& p = fs.mesh.vertices[v];
+    EXPECT_LE(distance(p, closest_point_on_segment(p, a, b)), 1e-15) << "off the segment";
+  }
+  EXPECT_EQ(c.patches.size(), 2u);
+  // The ends split the box's edges there and end the user curve: corners, 14 sharp curves.
+  EXPECT_EQ(fs.corners.size(), 10u);
+  EXPECT_EQ(count_kind(fs, Kind::Sharp), 14u);
+  EXPECT_EQ(fs.sharp_edges, 14u);
+}
+
+TEST(FeaturesPolylines, CrossingPolylinesAreSplitAtTheirCrossing) {
+  // Both cross the top face's triangle (4, 5, 7) and each other at (0.6, 0.3), on no edge.
+  const Polyline along_x{{0, 0.3, 1}, {1, 0.3, 1}};
+  const Polyline along_y{{0.6, 0, 1}, {0.6, 1, 1}};
+  const FeatureSet fs = detect_features(kUnitBox, {.polylines = {along_x, along_y}});
+  expect_consistent(fs);
+  expect_same_surface(kUnitBox, fs);
+  const auto users = user_curves(fs);
+  EXPECT_EQ(users.size(), 4u);
+  std::uint32_t crossing = UINT32_MAX;
+  for (std::uint32_t v = 0; v < fs.mesh.vertices.size(); ++v)
+    if (distance(fs.mesh.vertices[v], {0.6, 0.3, 1}) < 1e-15) crossing = v;
+  ASSERT_NE(crossing, UINT32_MAX) << "no vertex at the crossing";
+  EXPECT_TRUE(std::binary_search(fs.corners.begin(), fs.corners.end(), crossing));
+  for (const FeatureCurve* c : users)
+    EXPECT_TRUE(c->vertices.front() == crossing || c->vertices.back() == crossing);
+  // The ends split the face's triangles, the new edges fanning out from them, and the
+  // traces cross those too: along_x the diagonal (0.3, 0.3) and along_y (3 edges);
+  // along_y the edge from (1, 0.3) to (0, 0, 1) at (0.6, 0.18), along_x, the diagonal and
+  // the edge from (0, 0.3) to (1, 1) at (0.6, 0.72) (5 edges).
+  EXPECT_EQ(fs.user_edges, 8u);
+  EXPECT_EQ(patch_areas_in_millionths(fs),
+            (std::multiset<long>{180000, 120000, 420000, 280000, 1000000, 1000000, 1000000,
+                                 1000000, 1000000}));
+  EXPECT_EQ(fs.corners.size(), 8u + 4u + 1u);
+}
+
+TEST(FeaturesPolylines, APolylineAlongEdgesInsertsNothingAndTakesThemOver) {
+  // Along the top face's diagonal (4 to 7) and the box edge 4-5: no new vertex.
+  const Polyline diagonal{{0, 0, 1}, {1, 1, 1}};
+  const Polyline box_edge{{0, 0, 1}, {1, 0, 1}};
+  const FeatureSet fs = detect_features(kUnitBox, {.polylines = {diagonal, box_edge}});
+  expect_consistent(fs);
+  EXPECT_EQ(fs.mesh.vertices.size(), 8u);
+  EXPECT_EQ(fs.mesh.triangles, kUnitBox.triangles);
+  EXPECT_EQ(fs.patches.size(), 7u);
+  EXPECT_EQ(fs.user_edges, 2u);
+  EXPECT_EQ(fs.sharp_edges, 11u);  // a user edge along a crease is the user's
+  EXPECT_EQ(count_kind(fs, Kind::User), 2u);
+}
+
+TEST(FeaturesPolylines, APointOnAnEdgeSplitsItAndAPointWithinRoundingIsProjected) {
+  const FeatureSet fs = detect_features(kUnitBox, {.polylines = {{{0.5, 0, 1}}}});
+  expect_consistent(fs);
+  expect_same_surface(kUnitBox, fs);
+  EXPECT_EQ(fs.mesh.vertices.size(), 9u);
+  EXPECT_EQ(fs.mesh.triangles.size(), 14u);
+  EXPECT_EQ(fs.sharp_edges, 13u);
+  EXPECT_EQ(fs.curves.size(), 12u);
+  EXPECT_EQ(fs.corners.size(), 8u);
+  // 1e-10 above the top face (the tolerance is 1e-9 of the diagonal, 1.7e-9): on it.
+  const FeatureSet near = detect_features(kUnitBox, {.polylines = {{{0.25, 0.5, 1 + 1e-10}}}});
+  EXPECT_EQ(near.mesh.vertices.size(), 9u);
+  EXPECT_EQ(near.mesh.triangles.size(), 14u);  // inside a triangle: three for one
+  EXPECT_NEAR(near.mesh.vertices[8].z, 1.0, 1e-15);
+}
+
+TEST(FeaturesPolylines, APointOffTheSurfaceIsRefusedNamingThePolylineItsLineAndThePoint) {
+  const std::string path = polylines_file("# header\n2 0 0 1 1 0 1\n2 0.5 0.5 1 0.5 0.5 1.001\n");
+  FeatureOptions options;
+  options.polylines = read_polylines(path, &options.polyline_lines);
+  options.polylines_path = path;
+  const std::string what = refusal([&] { detect_features(kUnitBox, options); });
+  EXPECT_NE(what.find("polyline 1 (line 3 of " + path + ")"), std::string::npos) << what;
+  EXPECT_NE(what.find("point 1 (0.5, 0.5, 1.0009999999999999)"), std::string::npos) << what;
+  EXPECT_NE(what.find("off the surface: 0.001 from it"), std::string::npos) << what;
+  // Without a file: the index alone.
+  const std::string bare = refusal(
+      [&] { detect_features(kUnitBox, {.polylines = {{{2, 2, 2}}}}); });
+  EXPECT_NE(bare.find("polyline 0, point 0 (2, 2, 2)"), std::string::npos) << bare;
+}
+
+TEST(FeaturesPolylines, ARingAroundACylinderStaysInItsPlaneAndCutsTheSide) {
+  // Points at z = 0.37 in the middle of each of the 32 facets, closed: each segment's
+  // plane is z = 0.37 (the mean normal at its ends is horizontal).
+  const TriangleMesh cyl = cylinder(32, 5, 2.0, true);
+  Polyline ring;
+  for (int i = 0; i <= 32; ++i) {
+    const double a0 = 2 * std::numbers::pi * (i % 32) / 32, a1 = 2 * std::numbers::pi * ((i + 1) % 32) / 32;
+    ring.push_back({0.5 * (std::cos(a0) + std::cos(a1)), 0.5 * (std::sin(a0) + std::sin(a1)), 0.37});
+  }
+  const FeatureSet fs = detect_features(cyl, {.polylines = {ring}});
+  expect_consistent(fs);
+  expect_same_surface(cyl, fs);
+  const auto users = user_curves(fs);
+  ASSERT_EQ(users.size(), 1u);
+  EXPECT_TRUE(users[0]->closed);
+  // 32 points, 32 vertical edges and 32 diagonals crossed.
+  EXPECT_EQ(users[0]->vertices.size(), 3u * 32u + 1u);
+  for (const std::uint32_t v : users[0]->vertices) EXPECT_NEAR(fs.mesh.vertices[v].z, 0.37, 1e-14);
+  EXPECT_TRUE(fs.corners.empty());
+  ASSERT_EQ(fs.patches.size(), 4u);
+  std::size_t annuli = 0;
+  for (const auto& p : fs.patches) annuli += p.euler_characteristic == 0 && p.border_loops == 2;
+  EXPECT_EQ(annuli, 2u);
+}
+
+TEST(FeaturesPolylines, ALoopOfPointsOnASphereTracesItsCurvedSectionsAndCutsItInTwo) {
+  // Points at the centres of the triangles nearest to 12 points round a tilted great
+  // circle of an icosphere; consecutive ones are several triangles apart.
+  const TriangleMesh sphere = test::icosphere(3);
+  std::vector<Vec3> centres;
+  for (const auto& t : sphere.triangles)
+    centres.push_back((sphere.vertices[t[0]] + sphere.vertices[t[1]] + sphere.vertices[t[2]]) / 3.0);
+  Polyline loop;
+  for (int k = 0; k <= 12; ++k) {
+    const double a = 2 * std::numbers::pi * (k % 12) / 12;
+    const Vec3 target = normalized(Vec3{std::cos(a), std::sin(a), 0.3 * std::sin(a)});
+    std::size_t best = 0;
+    for (std::size_t t = 1; t < centres.size(); ++t)
+      if (distance(centres[t], target) < distance(centres[best], target)) best = t;
+    loop.push_back(centres[best]);
+  }
+  const FeatureSet fs = detect_features(sphere, {.polylines = {loop}});
+  expect_consistent(fs);
+  expect_same_surface(sphere, fs);
+  const auto users = user_curves(fs);
+  ASSERT_EQ(users.size(), 1u);
+  EXPECT_TRUE(users[0]->closed);
+  EXPECT_GT(users[0]->vertices.size(), 40u);
+  ASSERT_EQ(fs.patches.size(), 2u);
+  for (const auto& p : fs.patches) {
+    EXPECT_EQ(p.euler_characteristic, 1);
+    EXPECT_EQ(p.border_loops, 1u);
+    EXPECT_NEAR(p.area, 2 * std::numbers::pi, 1.0);
+  }
+  // Each trace is no longer than a little more than its segment.
+  double traced = 0.0, chords = 0.0;
+  const auto& c = users[0]->vertices;
+  for (std::size_t k = 0; k + 1 < c.size(); ++k)
+    traced += distance(fs.mesh.vertices[c[k]], fs.mesh.vertices[c[k + 1]]);
+  for (std::size_t k = 0; k + 1 < loop.size(); ++k) chords += distance(loop[k], loop[k + 1]);
+  EXPECT_GT(traced, chords);
+  EXPECT_LT(traced, 1.1 * chords);
+}
+
+TEST(FeaturesPolylines, ATraceThatCannotReachItsEndIsRefusedNamingTheSegment) {
+  // From the top face to the bottom one: the segment runs along the normal.
+  const std::string through = refusal([&] {
+    detect_features(kUnitBox, {.polylines = {{{0.5, 0.5, 1}, {0.3, 0.3, 1}, {0.3, 0.3, 0}}}});
+  });
+  EXPECT_NE(through.find("polyline 0, segment 1 from point 1 (0.29999999999999999, "
+                         "0.29999999999999999, 1) to point 2"),
+            std::string::npos)
+      << through;
+  EXPECT_NE(through.find("normal"), std::string::npos) << through;
+  // From one box to another: the section of the first comes back round to its start.
+  const TriangleMesh two = test::concatenate(kUnitBox, test::box({3, 0, 0}, {4, 1, 1}));
+  const std::string apart =
+      refusal([&] { detect_features(two, {.polylines = {{{0.5, 0.5, 1}, {3.5, 0.5, 1}}}}); });
+  EXPECT_NE(apart.find("polyline 0, segment 0"), std::string::npos) << apart;
+  EXPECT_NE(apart.find("came back on itself"), std::string::npos) << apart;
+  // Across the notch of a flat L, [0, 2]² less [1, 2]²: the trace meets its border.
+  TriangleMesh l_shape;
+  for (int y = 0; y <= 2; ++y)
+    for (int x = 0; x <= 2; ++x) l_shape.vertices.push_back({double(x), double(y), 0});
+  for (const auto& [x, y] : {std::pair{0, 0}, {1, 0}, {0, 1}}) {
+    const auto v = static_cast<std::uint32_t>(3 * y + x);
+    l_shape.triangles.push_back({v, v + 1, v + 4});
+    l_shape.triangles.push_back({v, v + 4, v + 3});
+  }
+  const std::string border = refusal(
+      [&] { detect_features(l_shape, {.polylines = {{{1.8, 0.5, 0}, {0.5, 1.5, 0}}}}); });
+  EXPECT_NE(border.find("reached a border"), std::string::npos) << border;
+  EXPECT_NE(border.find("(at (1.149999"), std::string::npos) << border;  // at y = 1
+  // Across a cylinder, between opposite vertices of its middle ring: their normals cancel.
+  const TriangleMesh open = cylinder(16, 2, 1.0, false);
+  const std::string across = refusal([&] {
+    detect_features(open, {.polylines = {{open.vertices[16], open.vertices[16 + 8]}}});
+  });
+  EXPECT_NE(across.find("cancel"), std::string::npos) << across;
+}
+
 }  // namespace
 }  // namespace rdmesh
