@@ -968,5 +968,81 @@ TEST(FeaturesPolylines, ATraceThatCannotReachItsEndIsRefusedNamingTheSegment) {
   EXPECT_NE(across.find("cancel"), std::string::npos) << across;
 }
 
+// Random segments a few triangles long, each alone, on shared meshes. Every one traces on
+// the smooth meshes; a few are refused next to femur's and hand's creases and folds (the
+// chord cuts over a convex corner, its halves' too: 1 of 200 each with this seed); on the
+// CAD parts the other refusals are segments between faces whose normals are more than 170°
+// apart (through a plate, from one side to the other).
+TEST(FeaturesPolylines, RandomShortSegmentsOnSharedMeshesTraceOrAreRefusedForCause) {
+  const std::map<std::string, std::size_t> least_traced = {
+      {"sphere966.off", 200}, {"elephant.off", 200}, {"knot1.off", 200}, {"femur.off", 196},
+      {"hand.off", 196},      {"joint.off", 150},    {"pinion.off", 150}};
+  for (const auto& [name, least] : least_traced) {
+    SCOPED_TRACE(name);
+    const TriangleMesh m = test::load_shared_mesh(name);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> at;
+    for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k) at[std::minmax(m.triangles[t][k], m.triangles[t][(k + 1) % 3])].push_back(t);
+    const auto normal = [&](std::uint32_t t) {
+      const auto& tri = m.triangles[t];
+      return normalized(cross(m.vertices[tri[1]] - m.vertices[tri[0]], m.vertices[tri[2]] - m.vertices[tri[0]]));
+    };
+    std::uint64_t state = 20261224;
+    const auto random = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53);
+    };
+    const auto point_in = [&](std::uint32_t t) {
+      double u = random(), v = random();
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      const auto& tri = m.triangles[t];
+      return m.vertices[tri[0]] + u * (m.vertices[tri[1]] - m.vertices[tri[0]]) +
+             v * (m.vertices[tri[2]] - m.vertices[tri[0]]);
+    };
+    std::size_t traced = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const auto t0 = static_cast<std::uint32_t>(random() * static_cast<double>(m.triangles.size()));
+      std::uint32_t t = t0;
+      const Vec3 p = point_in(t);
+      for (int steps = 1 + static_cast<int>(random() * 12); steps > 0; --steps) {
+        const int k = static_cast<int>(random() * 3);
+        for (const std::uint32_t u : at[std::minmax(m.triangles[t][k], m.triangles[t][(k + 1) % 3])])
+          if (u != t) t = u;
+      }
+      const Vec3 q = point_in(t);
+      FeatureSet fs;
+      try {
+        fs = detect_features(m, {.polylines = {{p, q}}});
+      } catch (const InvalidInputError& e) {
+        const std::string what = e.what();
+        const double apart =
+            std::acos(std::clamp(dot(normal(t0), normal(t)), -1.0, 1.0)) * 180 / std::numbers::pi;
+        EXPECT_TRUE(apart > 170.0 || what.find("halved 4 times") != std::string::npos) << what;
+        continue;
+      }
+      ++traced;
+      // The user's edges are one simple path from p to q, and the mesh is still closed.
+      std::map<std::uint32_t, int> degree;
+      for (const FeatureCurve* c : user_curves(fs))
+        for (std::size_t k = 0; k + 1 < c->vertices.size(); ++k) {
+          ++degree[c->vertices[k]];
+          ++degree[c->vertices[k + 1]];
+        }
+      std::vector<Vec3> ends;
+      for (const auto& [v, n] : degree) {
+        EXPECT_TRUE(n == 1 || n == 2);
+        if (n == 1) ends.push_back(fs.mesh.vertices[v]);
+      }
+      ASSERT_EQ(ends.size(), 2u);
+      EXPECT_LE(std::min(distance(ends[0], p), distance(ends[1], p)), 1e-12);
+      EXPECT_LE(std::min(distance(ends[0], q), distance(ends[1], q)), 1e-12);
+      const MeshTopology topology = analyze_topology(fs.mesh);
+      EXPECT_TRUE(topology.closed() && topology.manifold());
+    }
+    EXPECT_GE(traced, least);
+    std::printf("%-14s %zu of 200 traced\n", name.c_str(), traced);
+  }
+}
+
 }  // namespace
 }  // namespace rdmesh
