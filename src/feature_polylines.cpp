@@ -325,7 +325,6 @@ class PolylineLayer {
         "detect_features: " + polyline_name(i) + ", point " + std::to_string(k) + " " + point_text(p);
     if (!is_finite(p)) throw InvalidInputError(where + " is not finite");
     if (nearest_on(input, grid_.near(p), p).distance <= tolerance_) return;
-    if (input.triangles.empty()) throw InvalidInputError(where + ": the mesh has no triangle");
     std::vector<std::uint32_t> all(input.triangles.size());
     std::iota(all.begin(), all.end(), 0u);
     const Nearest n = nearest_on(input, all, p);
@@ -337,8 +336,8 @@ class PolylineLayer {
   }
 
   // The vertex at p's nearest point q on the surface: a vertex of q's triangle within twice
-  // the tolerance, else a new one on an edge within the tolerance (at q's projection, more
-  // than the tolerance from the edge's ends), else one inside the triangle.
+  // the tolerance, else a new one on an edge of it within the tolerance (at q's projection,
+  // so more than √3 times the tolerance from the edge's ends), else one inside it.
   std::uint32_t insert_point(const Vec3& p) {
     std::vector<std::uint32_t> candidates;
     for (const std::uint32_t o : grid_.near(p))
@@ -371,20 +370,54 @@ class PolylineLayer {
     return edit_.split_triangle(n.triangle, distance(p, n.point) <= kept ? p : n.point);
   }
 
+  // The area-weighted normal of the triangles around v, each turned to agree with its
+  // neighbours in the fan (two triangles sharing the edge (v, x) agree when one runs from v
+  // to x and the other from x to v), so that a triangle turned against the others counts
+  // the right way; the sign of the whole is arbitrary.
   Vec3 vertex_normal(std::uint32_t v) const {
-    Vec3 n;
     const auto& pos = edit_.mesh.vertices;
+    struct Around {
+      std::uint32_t next, prev;  // the triangle runs v -> next -> prev
+      Vec3 n;
+      int sign = 0;
+    };
+    std::vector<Around> fan;
     for (const std::uint32_t t : edit_.triangles_at(v)) {
       const auto& tri = edit_.mesh.triangles[t];
-      n = n + cross(pos[tri[1]] - pos[tri[0]], pos[tri[2]] - pos[tri[0]]);
+      const int c = tri[0] == v ? 0 : (tri[1] == v ? 1 : 2);
+      fan.push_back({tri[(c + 1) % 3], tri[(c + 2) % 3],
+                     cross(pos[tri[1]] - pos[tri[0]], pos[tri[2]] - pos[tri[0]])});
     }
+    // Signs spread from the first triangle across shared edges (a fan has a few triangles;
+    // one not reached, across a non-manifold edge or a pinch, starts again with +1).
+    for (std::size_t seed = 0; seed < fan.size(); ++seed) {
+      if (fan[seed].sign != 0) continue;
+      fan[seed].sign = 1;
+      for (bool grew = true; grew;) {
+        grew = false;
+        for (Around& x : fan) {
+          if (x.sign != 0) continue;
+          for (const Around& y : fan) {
+            if (y.sign == 0) continue;
+            if (x.next == y.prev || x.prev == y.next) x.sign = y.sign;       // agree
+            else if (x.next == y.next || x.prev == y.prev) x.sign = -y.sign;  // turned
+            if (x.sign != 0) break;
+          }
+          grew = grew || x.sign != 0;
+        }
+      }
+    }
+    Vec3 n;
+    for (const Around& x : fan) n = n + static_cast<double>(x.sign) * x.n;
     return normalized(n);
   }
 
   /* The segment from vertex vp (P) to vq (Q) is traced on the section of the surface by
      the plane through P and Q that holds the mean n of the unit normals at them:
        m = unit(d × n⊥),  d = unit(Q − P),  n⊥ = n − (n·d) d,   s(x) = m · (x − P),
-     the plane being s = 0 (s within the tolerance counts as 0; P and Q are on it). On a flat
+     (n⊥ is taken as the mean of the normals' parts across d, u and w, or of u and −w when
+     u · w < 0, so that the orientation of the triangles does not matter).
+     The plane is s = 0 (s within the tolerance counts as 0; P and Q are on it). On a flat
      part the section is the segment itself. The walk goes from a vertex along an edge to a
      vertex on the plane, or through a triangle whose two other vertices are on either side
      to the crossing on their edge; from a crossing, through each other triangle of that
@@ -414,7 +447,6 @@ class PolylineLayer {
     const auto& pos = edit_.mesh.vertices;
     const Vec3 p = pos[vp];
     const double length = distance(p, pos[vq]);
-    const Vec3 d = (pos[vq] - p) / length;
     Walk w;
     const auto failed = [&](const std::string& why, const Vec3& at, bool astray = false) {
       w.why = why;
@@ -422,8 +454,16 @@ class PolylineLayer {
       w.astray = astray;
       return w;
     };
-    const Vec3 n = 0.5 * (vertex_normal(vp) + vertex_normal(vq));
-    const Vec3 across = n - dot(n, d) * d;
+    if (length == 0.0) return failed("its ends are two vertices at the same point", p);
+    const Vec3 d = (pos[vq] - p) / length;
+    // The normals' parts across the segment, the second turned when that makes them agree:
+    // the sign of a normal (the orientation of its triangles: turned against their
+    // neighbours, or on two sheets of a non-manifold edge) then does not matter, and where
+    // the orientation is consistent and the parts agree, as on a smooth part or across a
+    // convex or concave crease, this is the mean of the normals.
+    const Vec3 np = vertex_normal(vp), nq = vertex_normal(vq);
+    const Vec3 up = np - dot(np, d) * d, uq = nq - dot(nq, d) * d;
+    const Vec3 across = 0.5 * (dot(up, uq) >= 0.0 ? up + uq : up - uq);
     if (norm(across) < kMinNormalAcrossSegment)
       return failed("the surface's mean normal at its ends runs along it, or the normals there "
                     "cancel (its ends are on different sheets, or a point between is missing)",
@@ -566,6 +606,8 @@ class PolylineLayer {
 }  // namespace
 
 PolylineEdit insert_polylines(const TriangleMesh& mesh, const FeatureOptions& options) {
+  if (mesh.triangles.empty())
+    throw InvalidInputError("detect_features: polylines are given but the mesh has no triangle");
   return PolylineLayer(mesh, options).run(mesh);
 }
 

@@ -795,6 +795,31 @@ TEST(FeaturesPolylines, APolylineAcrossAFlatFaceSplitsItAlongTheSegment) {
   EXPECT_EQ(fs.sharp_edges, 14u);
 }
 
+TEST(FeaturesPolylines, ATriangleTurnedAgainstItsNeighboursDoesNotTurnTheTrace) {
+  // The same segment with the top face's first triangle (4, 5, 7) turned: the normals at
+  // the segment's ends then point either way, and count as one.
+  TriangleMesh turned = kUnitBox;
+  std::swap(turned.triangles[2][1], turned.triangles[2][2]);
+  const Vec3 a{0, 0.2, 1}, b{1, 0.4, 1};
+  const Vec3 inside{0.9, 0.3, 1};  // in the turned triangle: its fan is of one triangle
+  // Along the diagonal between the turned triangle and the other: both ends' fans are of
+  // triangles turned both ways.
+  const Polyline diagonal{{0.2, 0.2, 1}, {0.8, 0.8, 1}};
+  for (const Polyline& line : {Polyline{a, b}, Polyline{a, inside, b}, diagonal}) {
+    const FeatureSet fs = detect_features(turned, {.polylines = {line}});
+    expect_consistent(fs);
+    EXPECT_EQ(fs.patches.size(), line == diagonal ? 6u : 7u);  // the diagonal: a slit
+    for (const FeatureCurve* c : user_curves(fs))
+      for (const std::uint32_t v : c->vertices) {
+        const Vec3& x = fs.mesh.vertices[v];
+        double off = INFINITY;
+        for (std::size_t k = 0; k + 1 < line.size(); ++k)
+          off = std::min(off, distance(x, closest_point_on_segment(x, line[k], line[k + 1])));
+        EXPECT_LE(off, 1e-15);
+      }
+  }
+}
+
 TEST(FeaturesPolylines, CrossingPolylinesAreSplitAtTheirCrossing) {
   // Both cross the top face's triangle (4, 5, 7) and each other at (0.6, 0.3), on no edge.
   const Polyline along_x{{0, 0.3, 1}, {1, 0.3, 1}};
@@ -836,6 +861,56 @@ TEST(FeaturesPolylines, APolylineAlongEdgesInsertsNothingAndTakesThemOver) {
   EXPECT_EQ(count_kind(fs, Kind::User), 2u);
 }
 
+TEST(FeaturesPolylines, HalfABoxEdgeGivenAsAPolylineIsAUserCurveEndingAtAChangeOfKind) {
+  const FeatureSet fs = detect_features(kUnitBox, {.polylines = {{{0, 0, 1}, {0.5, 0, 1}}}});
+  expect_consistent(fs);
+  ASSERT_EQ(fs.mesh.vertices.size(), 9u);
+  EXPECT_EQ(fs.mesh.vertices[8], (Vec3{0.5, 0, 1}));
+  // The middle of edge 4-5 has a user edge and a sharp one, in line: a corner by kind only.
+  EXPECT_TRUE(std::binary_search(fs.corners.begin(), fs.corners.end(), 8u));
+  EXPECT_EQ(fs.corners.size(), 9u);
+  EXPECT_EQ(fs.curves.size(), 13u);
+  EXPECT_EQ(count_kind(fs, Kind::User), 1u);
+  EXPECT_EQ(fs.user_edges, 1u);
+  EXPECT_EQ(fs.sharp_edges, 12u);
+}
+
+TEST(FeaturesPolylines, ATracePassingWithinTheToleranceOfAVertexGoesThroughIt) {
+  // The subdivided top face has a vertex at (0.5, 0.5, 1); the segment, of slope 1/2 (along
+  // no edge), passes 1e-11 from it.
+  const TriangleMesh b = subdivided(kUnitBox);
+  const FeatureSet fs = detect_features(b, {.polylines = {{{0.1, 0.3, 1}, {0.9, 0.7 + 2e-11, 1}}}});
+  expect_consistent(fs);
+  double shortest = INFINITY;
+  for (const auto& t : fs.mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      shortest = std::min(shortest, distance(fs.mesh.vertices[t[k]], fs.mesh.vertices[t[(k + 1) % 3]]));
+  EXPECT_GT(shortest, 1e-9 * std::sqrt(3.0));  // the tolerance: no edge shorter is made
+  const auto users = user_curves(fs);
+  ASSERT_EQ(users.size(), 1u);
+  bool through = false;
+  for (const std::uint32_t v : users[0]->vertices) through = through || fs.mesh.vertices[v] == Vec3{0.5, 0.5, 1};
+  EXPECT_TRUE(through);
+}
+
+TEST(FeaturesPolylines, ATraceAcrossANonManifoldEdgeGoesOnInTheSquareOfItsEnd) {
+  // From square 0 to square 1 of three hinged on the z axis: at the hinge the walk may go
+  // on into square 1 or square 2.
+  const TriangleMesh hinge = three_quads_on_one_edge();
+  for (const double z : {0.2, 0.5, 0.8})
+    for (const int square : {1, 2}) {
+    SCOPED_TRACE(std::to_string(z) + " " + std::to_string(square));
+    const double a = 2 * std::numbers::pi * square / 3;
+    const Vec3 p{0.6, 0, 0.3};
+    const Vec3 q = 0.5 * Vec3{std::cos(a), std::sin(a), 0} + Vec3{0, 0, z};
+    const FeatureSet fs = detect_features(hinge, {.polylines = {{p, q}}});
+    expect_consistent(fs);
+    const auto users = user_curves(fs);
+    ASSERT_EQ(users.size(), 2u);  // split where it crosses the hinge (a corner of 4 edges)
+    for (const FeatureCurve* c : users) EXPECT_EQ(c->patches.size(), 1u);
+  }
+}
+
 TEST(FeaturesPolylines, APointOnAnEdgeSplitsItAndAPointWithinRoundingIsProjected) {
   const FeatureSet fs = detect_features(kUnitBox, {.polylines = {{{0.5, 0, 1}}}});
   expect_consistent(fs);
@@ -845,6 +920,15 @@ TEST(FeaturesPolylines, APointOnAnEdgeSplitsItAndAPointWithinRoundingIsProjected
   EXPECT_EQ(fs.sharp_edges, 13u);
   EXPECT_EQ(fs.curves.size(), 12u);
   EXPECT_EQ(fs.corners.size(), 8u);
+  // Points on the faces of a turned box, their triangles' centroids: kept as given, not
+  // moved by their projections' rounding.
+  const TriangleMesh box = rotated(kUnitBox, {1, 2, 3}, 0.7);
+  FeatureOptions centroids;
+  for (const auto& t : box.triangles)
+    centroids.polylines.push_back({(box.vertices[t[0]] + box.vertices[t[1]] + box.vertices[t[2]]) / 3.0});
+  const FeatureSet on_faces = detect_features(box, centroids);
+  ASSERT_EQ(on_faces.mesh.vertices.size(), 8u + 12u);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_EQ(on_faces.mesh.vertices[8 + k], centroids.polylines[k][0]);
   // 1e-10 above the top face (the tolerance is 1e-9 of the diagonal, 1.7e-9): on it.
   const FeatureSet near = detect_features(kUnitBox, {.polylines = {{{0.25, 0.5, 1 + 1e-10}}}});
   EXPECT_EQ(near.mesh.vertices.size(), 9u);
@@ -947,6 +1031,12 @@ TEST(FeaturesPolylines, ATraceThatCannotReachItsEndIsRefusedNamingTheSegment) {
       refusal([&] { detect_features(two, {.polylines = {{{0.5, 0.5, 1}, {3.5, 0.5, 1}}}}); });
   EXPECT_NE(apart.find("polyline 0, segment 0"), std::string::npos) << apart;
   EXPECT_NE(apart.find("came back on itself"), std::string::npos) << apart;
+  // Two boxes 0.2 apart: the walk round the first is over 4 times the segment before it
+  // comes back.
+  const TriangleMesh near = test::concatenate(kUnitBox, test::box({1.2, 0, 0}, {2.2, 1, 1}));
+  const std::string gap =
+      refusal([&] { detect_features(near, {.polylines = {{{0.9, 0.5, 1}, {1.3, 0.5, 1}}}}); });
+  EXPECT_NE(gap.find("ran 4 times the segment's length"), std::string::npos) << gap;
   // Across the notch of a flat L, [0, 2]² less [1, 2]²: the trace meets its border.
   TriangleMesh l_shape;
   for (int y = 0; y <= 2; ++y)
