@@ -652,6 +652,21 @@ TEST(FeaturesSharedMeshes, AMillionTrianglesInAFewSeconds) {
   EXPECT_EQ(fs.sharp_edges, 8 * ref.sharp_edges);
   std::printf("fandisk x64: %zu triangles in %.2f s\n", big.triangles.size(), s);
   EXPECT_LT(s, 20.0);  // linear: about 1 s here; quadratic would be hours
+  // Its longest sharp curve given back as a polyline of its vertices: along edges, so the
+  // mesh is unchanged and the curve becomes the user's.
+  const FeatureCurve& longest = *std::max_element(
+      fs.curves.begin(), fs.curves.end(),
+      [](const FeatureCurve& a, const FeatureCurve& b) { return a.vertices.size() < b.vertices.size(); });
+  Polyline line;
+  for (const std::uint32_t v : longest.vertices) line.push_back(big.vertices[v]);
+  const auto again = std::chrono::steady_clock::now();
+  const FeatureSet with_line = detect_features(big, {.polylines = {line}});
+  const double s2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - again).count();
+  EXPECT_EQ(with_line.mesh.vertices.size(), big.vertices.size());
+  EXPECT_EQ(with_line.user_edges, longest.vertices.size() - 1);
+  EXPECT_EQ(with_line.sharp_edges + with_line.user_edges, fs.sharp_edges);
+  std::printf("  with a polyline of %zu points along a crease: %.2f s\n", line.size(), s2);
+  EXPECT_LT(s2, 30.0);
 }
 
 // ---------------------------------------------------------------------------------------
