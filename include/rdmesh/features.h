@@ -96,7 +96,7 @@ struct FeatureSet {
   std::size_t border_edges = 0;
   std::size_t non_manifold_edges = 0;
   std::size_t user_edges = 0;
-  /// Whether the input has any feature at all (false: one patch per component, no curve).
+  /// True when the input has no feature at all: no curve, and one patch per component.
   bool empty() const { return curves.empty(); }
 };
 
