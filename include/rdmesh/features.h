@@ -33,7 +33,8 @@ struct FeatureOptions {
   /// (1e-9 of the bounding-box diagonal). Each becomes a chain of edges of FeatureSet::mesh:
   /// its points are inserted as vertices, and between consecutive points the surface is cut
   /// along its section by the plane through the two points that holds the surface's mean
-  /// normal at them (on a flat part, the segment itself).
+  /// normal at them (on a flat part, the segment itself), inserting a vertex wherever it
+  /// crosses an edge, another polyline's included.
   std::vector<Polyline> polylines;
   /// For messages only: the file the polylines came from and the 1-based line of each
   /// (read_polylines' `lines`); ignored when empty or not one per polyline.
@@ -114,8 +115,10 @@ struct FeatureSet {
 ///         range or twice, or a coordinate is not finite (naming it); when a polyline point
 ///         lies off the input (naming the polyline, its line, the point and its distance);
 ///         when the trace of a polyline segment does not reach its other end (naming the
-///         polyline, the segment and why: a border, the surface's normal along the segment,
-///         the trace coming back on itself or running longer than 4 times the segment).
+///         polyline, the segment and why: a border, the surface's normals at its ends along
+///         it or cancelling, or the trace coming back on itself or running longer than 4
+///         times the segment even after halving it 4 times at the surface's point nearest
+///         its midpoint).
 FeatureSet detect_features(const TriangleMesh& mesh, const FeatureOptions& options);
 
 /// Reads CGAL's polylines format: one polyline a line, `n x1 y1 z1 … xn yn zn`, blank
