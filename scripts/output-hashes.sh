@@ -35,8 +35,14 @@ meshes="${RDMESH_MESHES_DIR:-../shared/meshes}"
 cases=()
 for m in anchor pinion cube-meshed sphere966 handle hand blobby elephant knot1 femur fandisk; do
   for e in 0.01 0.005; do
-    cases+=("$m-$e|mesh $meshes/$m.off --size $e --relative --distance 0.001")
+    cases+=("$m-$e|mesh $meshes/$m.off --size $e --relative --distance 0.001 --no-features")
   done
+done
+# Smooth closed inputs (no edge turning by more than the 60-degree default; handle and
+# elephant have such edges): the default features
+# give the bytes of --no-features.
+for m in sphere966 blobby knot1; do
+  cases+=("$m-0.01-default|mesh $meshes/$m.off --size 0.01 --relative --distance 0.001")
 done
 cases+=("bones-solid|mesh $meshes/bones.off --solid")
 for s in torus sphere ellipsoid two-spheres; do
@@ -86,6 +92,18 @@ for c in "${cases[@]}"; do
       echo "FAIL $name: the output differs between one and two threads"; failed=1
     fi
   done
+  if [[ "$name" == *-default ]]; then
+    # must give the bytes of the same case with --no-features (checked, not listed)
+    base="${name%-default}"
+    ref="${want[$base]:-}"
+    for n in "${new[@]}"; do [[ "$n" == *"  $base" ]] && ref="${n%%  *}"; done
+    if [ "$h" != "$ref" ]; then
+      echo "FAIL $name: differs from $base (--no-features): ${h:0:12} vs ${ref:0:12}"; failed=1
+    else
+      echo "ok   $name (= $base)"
+    fi
+    continue
+  fi
   new+=("$h  $name")
   if [ "$update" = no ]; then
     if [ -z "${want[$name]:-}" ]; then

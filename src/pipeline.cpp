@@ -9,6 +9,7 @@
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
+#include "rdmesh/features.h"
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/mesh_oracles.h"
 
@@ -22,6 +23,11 @@ double seconds_since(Clock::time_point t) {
 
 bool has_mesh_input(const MeshJob& job) {
   return !job.input_path.empty() || job.input_mesh.has_value();
+}
+
+// Whether the job keeps the features of its input (a mesh input outside solid mode).
+bool features_on(const MeshJob& job) {
+  return job.features_angle_deg.has_value() && has_mesh_input(job) && !job.solid;
 }
 
 // The analytic surface of a job without a mesh input: the torus unless it names another.
@@ -38,6 +44,73 @@ void check_job(const MeshJob& job) {
   if (job.solid && !has_mesh_input(job))
     throw InvalidInputError("solid mode needs a mesh input (the analytic surfaces are already "
                             "the boundaries of their solids)");
+  if (job.features_angle_deg &&
+      !(*job.features_angle_deg > 0.0 && *job.features_angle_deg < 180.0))
+    throw CriteriaError("the feature angle must lie strictly between 0 and 180 degrees");
+  if (!job.feature_file.empty() && !job.features_angle_deg)
+    throw InvalidInputError("a feature file needs features on (it cannot go with no features)");
+  if (!job.feature_file.empty() && job.solid)
+    throw InvalidInputError("a feature file cannot go with solid mode (features are kept on "
+                            "the input's own surface)");
+}
+
+// A patch's oracle: the Embree oracle over its triangles, answering with the patch's topology
+// (its components' genera and border loops), which a mesh oracle of an open mesh does not know.
+class PatchOracle final : public ForwardingOracle {
+ public:
+  PatchOracle(std::unique_ptr<SurfaceOracle> inner, SurfaceTopology topology)
+      : ForwardingOracle(*inner), inner_(std::move(inner)), topology_(std::move(topology)) {}
+  std::optional<SurfaceTopology> topology() const override { return topology_; }
+
+ private:
+  std::unique_ptr<SurfaceOracle> inner_;
+  SurfaceTopology topology_;
+};
+
+// The features of a prepared input and one oracle per patch.
+struct FeatureInput {
+  FeatureSet features;
+  std::vector<std::unique_ptr<SurfaceOracle>> patches;
+};
+
+FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job,
+                                 const EmbreeOracleOptions& eo) {
+  FeatureInput in;
+  FeatureOptions fo;
+  fo.angle_deg = *job.features_angle_deg;
+  if (!job.feature_file.empty()) {
+    fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);
+    fo.polylines_path = job.feature_file;
+  }
+  in.features = detect_features(mesh, fo);
+  const FeatureSet& fs = in.features;
+  // Each patch's triangles on the vertices they use (patch by patch, so that a vertex gets
+  // one copy in each patch).
+  std::vector<TriangleMesh> sub(fs.patches.size());
+  std::vector<std::vector<std::uint32_t>> of_patch(fs.patches.size());
+  for (std::uint32_t t = 0; t < fs.mesh.triangles.size(); ++t) of_patch[fs.triangle_patch[t]].push_back(t);
+  std::vector<std::uint32_t> local(fs.mesh.vertices.size());
+  std::vector<std::uint32_t> stamp(fs.mesh.vertices.size(), UINT32_MAX);
+  for (std::uint32_t p = 0; p < of_patch.size(); ++p)
+    for (const std::uint32_t t : of_patch[p]) {
+      std::array<std::uint32_t, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = fs.mesh.triangles[t][k];
+        if (stamp[v] != p) {
+          stamp[v] = p;
+          local[v] = static_cast<std::uint32_t>(sub[p].vertices.size());
+          sub[p].vertices.push_back(fs.mesh.vertices[v]);
+        }
+        tri[k] = local[v];
+      }
+      sub[p].triangles.push_back(tri);
+    }
+  for (TriangleMesh& m : sub) {
+    SurfaceTopology topology = SurfaceTopology::of(analyze_topology(m));
+    in.patches.push_back(
+        std::make_unique<PatchOracle>(make_embree_oracle(std::move(m), eo), std::move(topology)));
+  }
+  return in;
 }
 
 // The job's mesh input as a soup: a mesh in memory goes through the same preparation as a
@@ -53,6 +126,7 @@ PreparedInput prepare_job_input(const MeshJob& job) {
   }
   PrepareOptions po;
   po.solid = job.solid;
+  po.features = features_on(job);
   return prepare_input(std::move(soup), po);
 }
 
@@ -181,7 +255,7 @@ std::unique_ptr<SurfaceOracle> build_plain_oracle(PreparedInput prepared,
                                                   const MeshJob& job, MeshJobResult& run) {
   const MeshTopology& topology = *run.input.mesh_topology;
   for (std::size_t c = 0; c < topology.components.size(); ++c)
-    if (topology.components[c].signed_volume < 0)
+    if (topology.components[c].border_edges == 0 && topology.components[c].signed_volume < 0)
       run.warnings.push_back("input component " + std::to_string(c) +
                              " encloses a negative volume: its normals point inward (or it "
                              "bounds a cavity); the output is oriented as the input there");
@@ -274,8 +348,29 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
   if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
 
   const Criteria criteria = job_criteria(job, info.bbox_diagonal);
+  // A mesh input with features: its curves, corners and patches; without any (a closed smooth
+  // input), meshed as without features.
+  std::optional<FeatureInput> features;
+  if (features_on(job)) {
+    const auto t_features = Clock::now();
+    EmbreeOracleOptions eo;
+    eo.threads = job.options.threads;
+    features = build_feature_input(*oracle->triangle_mesh(), job, eo);
+    if (features->features.empty() && job.feature_file.empty()) features.reset();
+    run.timings.oracle_build_s += seconds_since(t_features);
+  }
   const auto t = Clock::now();
-  run.result = mesh_surface(*oracle, criteria, job.options);
+  if (features) {
+    PiecewiseSurface surface;
+    surface.features = &features->features;
+    surface.whole = oracle.get();
+    for (const auto& p : features->patches) surface.patches.push_back(p.get());
+    run.result = mesh_piecewise_smooth(surface, criteria, job.options);
+    run.result.features->angle_deg = *job.features_angle_deg;
+    run.result.features->feature_file = job.feature_file;
+  } else {
+    run.result = mesh_surface(*oracle, criteria, job.options);
+  }
   run.timings.mesh_s = seconds_since(t);
   // In solid mode the vertices' distance to the solid's boundary is measured against the
   // exact reference boundary (as verify's on_surface) when there is one: the solid oracle's

@@ -643,16 +643,17 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
 
   // 6. The mesher needs a closed manifold surface.
   const MeshTopology topology = analyze_topology(mesh);
-  if (topology.border_edges > 0 && !options.solid) {  // solid mode closes holes itself
+  // Solid mode closes holes itself; with features a border is a feature curve.
+  if (topology.border_edges > 0 && !options.solid && !options.features) {
     const EdgeExample e = *first_edge(mesh, true);
     throw InvalidInputError(
         "the surface is open: " + plural(topology.border_edges, "border edge", "border edges") +
             " (for example the edge between vertices " + std::to_string(original_of[e.a]) +
             " and " + std::to_string(original_of[e.b]) +
-            "); rdmesh meshes closed surfaces (--solid closes holes by cones)",
+            "); without features (--no-features) rdmesh meshes closed surfaces only: with them (the default) a border is kept as a feature curve, and --solid closes holes by cones",
         as_id(mesh_source[e.triangle]), original_of[e.a]);
   }
-  if (topology.non_manifold_edges > 0) {
+  if (topology.non_manifold_edges > 0 && !options.features) {
     const EdgeExample e = *first_edge(mesh, false);
     throw InvalidInputError(
         (topology.non_manifold_edges == 1
@@ -670,7 +671,7 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
   // its own copy of the point (the parts then touch there, as two components). The topology
   // above counted them (its non-manifold vertices, the edges being manifold by now): the
   // second pairing of the edges is done only when there is one.
-  const PinchedVertex pinched = topology.non_manifold_vertices > 0
+  const PinchedVertex pinched = topology.non_manifold_vertices > 0 && topology.non_manifold_edges == 0
                                     ? find_pinched_vertices(mesh, options.solid)
                                     : PinchedVertex{};
   if (pinched.count > 0 && !options.solid)

@@ -166,6 +166,11 @@ struct FeatureQuality {
   /// Facets below the angle bound, each at a corner where the input itself makes an angle
   /// below it (the angle bound holds elsewhere).
   std::size_t facets_below_angle_at_features = 0;
+  /// The smallest facet angle over the facets not at such a corner (what the angle bound is
+  /// measured on), degrees.
+  double min_angle_deg_elsewhere = 180.0;
+  /// Corners where two curves along a common patch meet at less than the angle bound.
+  std::size_t small_corners = 0;
   /// Per patch: the input's topology and the output's, and whether they match.
   struct Patch {
     PatchTopology input;

@@ -70,8 +70,12 @@ struct PreparedInput {
 /// and are removed, and one copy is kept of those left over (all facing one way). Border
 /// edges are allowed (`orient_for_solid` closes the holes); before that, points on border
 /// edges within 1e-6 × the diagonal of each other are welded into one.
+/// With `features` (a piecewise-smooth input, features.h): border edges and edges shared by
+/// three or more triangles are allowed (they are feature curves); pinched vertices are still
+/// refused where every edge has at most two triangles.
 struct PrepareOptions {
   bool solid = false;
+  bool features = false;
 };
 PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options = {});
 

@@ -173,4 +173,47 @@ class SurfaceOracle {
   virtual std::string description() const = 0;
 };
 
+/// An oracle that answers every query by another's (which must outlive it): the base for an
+/// oracle that changes one answer (a patch's topology, a test's counted queries).
+class ForwardingOracle : public SurfaceOracle {
+ public:
+  explicit ForwardingOracle(const SurfaceOracle& inner) : inner_(inner) {}
+  Box3 bounding_box() const override { return inner_.bounding_box(); }
+  std::optional<SurfaceHit> first_hit(const Segment3& s) const override { return inner_.first_hit(s); }
+  std::optional<SurfaceHit> first_hit(const Ray3& r) const override { return inner_.first_hit(r); }
+  void all_hits(const Segment3& s, std::vector<SurfaceHit>& hits) const override {
+    inner_.all_hits(s, hits);
+  }
+  void all_crossings(const Segment3& s, std::vector<SurfaceHit>& hits,
+                     std::vector<char>& on_edge) const override {
+    inner_.all_crossings(s, hits, on_edge);
+  }
+  ClosestPoint closest_point(const Vec3& p) const override { return inner_.closest_point(p); }
+  std::vector<Vec3> initial_points(std::size_t n, std::uint64_t seed) const override {
+    return inner_.initial_points(n, seed);
+  }
+  std::vector<Vec3> surface_samples(double spacing) const override {
+    return inner_.surface_samples(spacing);
+  }
+  std::optional<Vec3> nearest_sharp_crease_point(const Vec3& p, double r) const override {
+    return inner_.nearest_sharp_crease_point(p, r);
+  }
+  std::optional<Vec3> mirror_across_sharp_crease(const Vec3& p, double scale) const override {
+    return inner_.mirror_across_sharp_crease(p, scale);
+  }
+  std::vector<Vec3> feature_samples(double spacing) const override {
+    return inner_.feature_samples(spacing);
+  }
+  std::vector<std::vector<Vec3>> protected_creases() const override {
+    return inner_.protected_creases();
+  }
+  const TriangleMesh* triangle_mesh() const override { return inner_.triangle_mesh(); }
+  double area() const override { return inner_.area(); }
+  std::optional<SurfaceTopology> topology() const override { return inner_.topology(); }
+  std::string description() const override { return inner_.description(); }
+
+ private:
+  const SurfaceOracle& inner_;
+};
+
 }  // namespace rdmesh

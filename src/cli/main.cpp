@@ -119,6 +119,8 @@ struct MeshArgs {
   // The input, the criteria and the run's options (seed, threads, budget, force), as given;
   // the progress and cancel callbacks are set by mesh_input.
   rdmesh::MeshJob job;
+  double features_deg = 60.0;  // --features; job.features_angle_deg unless --no-features
+  bool no_features = false;
   std::string output;
   std::optional<double> max_memory_mib;
   bool quiet = false;
@@ -659,6 +661,32 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "output with '-'.");
   cmd->add_flag("-q,--quiet", args.quiet,
                 "No progress line and no summary on standard error (errors still are).");
+  cmd->add_option("--features", args.features_deg,
+                  "Keep the input's sharp edges (their two triangles' normals more than this "
+                  "many degrees apart), its border and its non-manifold edges as feature "
+                  "curves: every corner becomes an output vertex, every curve a chain of output "
+                  "edges, and each smooth patch between them is meshed on its own (an input "
+                  "without any is meshed as with --no-features). In (0, 180).")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            double v = 0.0;
+            try {
+              v = std::stod(text);
+            } catch (const std::exception&) {
+              return std::string("not a number: ") + text;
+            }
+            return v > 0.0 && v < 180.0
+                       ? std::string()
+                       : std::string("the feature angle must lie strictly between 0 and 180 degrees");
+          },
+          "DEG in (0, 180)"));
+  cmd->add_flag("--no-features", args.no_features,
+                "Mesh the input as one smooth closed surface: its creases are cut, an open or "
+                "non-manifold input is refused.");
+  cmd->add_option("--feature-file", args.job.feature_file,
+                  "Feature polylines to keep too, in CGAL's format (one a line: n x1 y1 z1 ... "
+                  "xn yn zn), each point on the input within rounding.");
   cmd->add_flag("--solid", args.job.solid,
                 "Mesh the boundary of the solid the input encloses (winding number >= 1/2) "
                 "instead of the input surface itself: for inputs whose components overlap "
@@ -784,6 +812,13 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitUsage;
+  }
+  if (args.no_features) {
+    if (!args.job.feature_file.empty())
+      return fail(kExitUsage, "--feature-file needs features: it cannot go with --no-features");
+    args.job.features_angle_deg.reset();
+  } else {
+    args.job.features_angle_deg = args.features_deg;
   }
 
   if (!dry_run) install_signal_handlers();

@@ -128,14 +128,23 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
   json guarantees;
   guarantees["facet_size"] = guarantee(q.max_ball_radius <= c.facet_size * (1 + kRelativeSlack),
                                        q.max_ball_radius, c.facet_size);
+  // With features, the angle bound is measured away from the corners where the input's own
+  // angle is below it (those facets are counted in the features section).
+  const double min_angle = result.features ? result.features->min_angle_deg_elsewhere : q.min_angle_deg;
   if (c.facet_angle_deg > 0.0)
-    guarantees["facet_angle"] = guarantee(q.min_angle_deg >= c.facet_angle_deg - 1e-9,
-                                          q.min_angle_deg, c.facet_angle_deg);
+    guarantees["facet_angle"] = guarantee(min_angle >= c.facet_angle_deg - 1e-9, min_angle,
+                                          c.facet_angle_deg);
   if (c.facet_distance)
     guarantees["facet_distance"] =
         guarantee(q.max_center_distance <= *c.facet_distance * (1 + kRelativeSlack),
                   q.max_center_distance, *c.facet_distance);
-  guarantees["closed_oriented_manifold"] = {{"holds", q.closed && q.manifold && q.oriented}};
+  // An open input (its border kept as feature curves) gives an oriented manifold with that
+  // border; a closed one a closed oriented manifold.
+  const bool open_input = input.mesh_topology && input.mesh_topology->border_edges > 0 && result.features;
+  if (open_input)
+    guarantees["oriented_manifold_with_border"] = {{"holds", !q.closed && q.manifold && q.oriented}};
+  else
+    guarantees["closed_oriented_manifold"] = {{"holds", q.closed && q.manifold && q.oriented}};
   if (q.topology_matches_input) {
     guarantees["topology"] = {{"holds", *q.topology_matches_input},
                               {"measured", q.component_genus},
@@ -168,6 +177,7 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                      {"crease_vertices", s.crease_vertices},
                      {"crease_splits", s.crease_splits},
                      {"protected_points_inserted", s.protected_points_inserted},
+                     {"by_curve", s.by_curve},
                      {"oracle_queries", s.oracle_queries},
                      {"oracle_queries_skipped", s.oracle_queries_skipped},
                      {"oracle_queries_spared", s.oracle_queries_spared},
@@ -203,6 +213,43 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
           {"refinement", refinement},
           {"timings_s", timings}};
   if (run.solid) report["solid"] = solid_report(*run.solid, input.mesh_topology);
+  if (result.features) {
+    const FeatureQuality& f = *result.features;
+    json patches = json::array();
+    for (const FeatureQuality::Patch& p : f.per_patch)
+      patches.push_back({{"input", {{"triangles", p.input.triangles},
+                                    {"euler_characteristic", p.input.euler_characteristic},
+                                    {"border_loops", p.input.border_loops},
+                                    {"genus", p.input.genus}}},
+                         {"output", {{"facets", p.output.triangles},
+                                     {"euler_characteristic", p.output.euler_characteristic},
+                                     {"border_loops", p.output.border_loops},
+                                     {"genus", p.output.genus}}},
+                         {"matches", p.matches}});
+    report["features"] = {{"angle_deg", f.angle_deg},
+                          {"feature_file", f.feature_file.empty() ? json(nullptr) : json(f.feature_file)},
+                          {"corners", f.corners},
+                          {"curves", f.curves},
+                          {"patches", f.patches},
+                          {"input_edges", {{"sharp", f.sharp_edges},
+                                           {"border", f.border_edges},
+                                           {"non_manifold", f.non_manifold_edges},
+                                           {"user", f.user_edges}}},
+                          {"curve_vertices", f.curve_vertices},
+                          {"curve_splits", f.curve_splits},
+                          {"curve_distance_mean", f.curve_distance_mean},
+                          {"curve_distance_max", f.curve_distance_max},
+                          {"curve_distance_mean_over_size", f.curve_distance_mean / c.facet_size},
+                          {"curve_distance_max_over_size", f.curve_distance_max / c.facet_size},
+                          {"small_corners", f.small_corners},
+                          {"patches_match", f.patches_match},
+                          {"per_patch", patches}};
+    report["quality"]["facets_below_angle_at_features"] = f.facets_below_angle_at_features;
+    report["quality"]["min_angle_deg_elsewhere"] = f.min_angle_deg_elsewhere;
+    report["guarantees"]["patches"] = {{"holds", f.patches_match}};
+  } else {
+    report["features"] = nullptr;
+  }
   return report;
 }
 
@@ -336,6 +383,20 @@ std::string summary_line(const nlohmann::json& r) {
       all = false;
       failed << " " << name;
     }
+  const bool bordered = g.contains("oriented_manifold_with_border");
+  const char* shape = q["manifold"].get<bool>()
+                          ? (q["closed"].get<bool>() ? "closed manifold"
+                                                     : (bordered ? "manifold with border" : "NOT a closed manifold"))
+                          : (bordered ? "NOT a manifold" : "NOT a closed manifold");
+  std::string features;
+  if (r.contains("features") && r["features"].is_object()) {
+    const auto& f = r["features"];
+    char fb[256];
+    std::snprintf(fb, sizeof fb, "; %zu patches, %zu curves, %zu corners kept",
+                  f["patches"].get<std::size_t>(), f["curves"].get<std::size_t>(),
+                  f["corners"].get<std::size_t>());
+    features = fb;
+  }
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "rdmesh: %s: %zu vertices, %zu facets in %.2f s; min angle %.2f deg, max ball "
@@ -345,10 +406,8 @@ std::string summary_line(const nlohmann::json& r) {
                 r["output"]["facets"].get<std::size_t>(),
                 r["timings_s"]["total"].get<double>(), q["min_angle_deg"].get<double>(),
                 q["max_ball_radius"].get<double>(), q["max_ball_radius_over_size"].get<double>(),
-                q["closed"].get<bool>() && q["manifold"].get<bool>() ? "closed manifold"
-                                                                     : "NOT a closed manifold",
-                q["genus"].get<int>());
-  std::string line = buf;
+                shape, q["genus"].get<int>());
+  std::string line = buf + features;
   line += all ? "; all guarantees hold" : "; guarantees FAILED:" + failed.str();
   if (!r["output"]["path"].is_null()) line += "; wrote " + r["output"]["path"].get<std::string>();
   return line;

@@ -310,11 +310,19 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     for (const auto& t : result.mesh.triangles) {
       const auto a = triangle_angles_deg(result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
                                          result.mesh.vertices[t[2]]);
-      if (std::min({a[0], a[1], a[2]}) >= criteria.facet_angle_deg) continue;
-      std::array<std::uint32_t, 3> s{sample_of_vertex[t[0]], sample_of_vertex[t[1]], sample_of_vertex[t[2]]};
-      if (std::find(s.begin(), s.end(), PatchState::kNone) != s.end()) continue;
-      if (curves.at_small_corner(s, criteria.facet_angle_deg)) ++fq.facets_below_angle_at_features;
+      const double smallest = std::min({a[0], a[1], a[2]});
+      bool exempt = false;
+      if (smallest < criteria.facet_angle_deg) {
+        std::array<std::uint32_t, 3> s{sample_of_vertex[t[0]], sample_of_vertex[t[1]], sample_of_vertex[t[2]]};
+        exempt = std::find(s.begin(), s.end(), PatchState::kNone) == s.end() &&
+                 curves.at_small_corner(s, criteria.facet_angle_deg);
+      }
+      if (exempt) ++fq.facets_below_angle_at_features;
+      else fq.min_angle_deg_elsewhere = std::min(fq.min_angle_deg_elsewhere, smallest);
     }
+    fq.small_corners = curves.small_corners(criteria.facet_angle_deg);
+  } else {
+    fq.min_angle_deg_elsewhere = angles.min_deg;
   }
   // Each patch's topology against the input's (its facets, on the vertices they use).
   std::vector<TriangleMesh> per_patch(n);
