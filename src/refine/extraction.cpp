@@ -162,7 +162,9 @@ Snapshot take_snapshot(Refiner& refiner) {
       std::ostringstream msg;
       msg << "facet " << format_point(f.p[0]) << " " << format_point(f.p[1]) << " "
           << format_point(f.p[2]) << " was restricted during refinement but its dual no "
-          << "longer meets the surface (seed " << refiner.options().seed << ")";
+          << "longer meets the surface (seed " << refiner.options().seed
+          << (refiner.patch() ? ", patch " + std::to_string(refiner.patch()->patch) : std::string())
+          << ", stored squared radius " << facets[k].cell->ball_sq_radius[facets[k].index] << ")";
       throw InternalError(msg.str());
     }
     for (std::uint32_t id : facets[k].v) out_index[id] = 0;

@@ -269,6 +269,7 @@ void ManifoldRepair::collect_links(std::vector<std::uint32_t>& start, HugeVector
 Vec3 ManifoldRepair::repair_point(Vertex_handle v, const LinkEdge& largest,
                                   const DualResult& largest_dual) {
   const SurfaceOracle& oracle = host_.oracle();
+  if (host_.patch()) return largest_dual.center;  // no blade within a patch: its curves are kept
   const Vec3 pv = to_vec(v->point());
   // Only near a sharp crease: elsewhere (two sheets close together across a thin gap)
   // the other sheet needs samples at the gap's scale, which the largest ball gives.

@@ -220,6 +220,12 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
       if (refiners[p]->status_now() != Status::Converged) {
         status = refiners[p]->status_now();
         reason = "patch " + std::to_string(p) + ": " + refiners[p]->reason();
+        if (status == Status::VertexLimitReached)
+          reason += "; the input has " + std::to_string(features.curves.size()) + " feature curves and " +
+                    std::to_string(features.corners.size()) +
+                    " corners, each resolved by the sample (a scan's noise, or creases turning by "
+                    "little more than the feature angle, may be better meshed with a larger "
+                    "--features angle or --no-features)";
       }
     }
   }
@@ -234,6 +240,9 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   double max_sq_radius = 0.0, max_center_distance = 0.0;
   std::size_t failed = 0;
   for (std::uint32_t p = 0; p < n; ++p) {
+    // A run stopped early (the budget, a cancel) may leave samples another patch inserted
+    // here unexamined.
+    refiners[p]->examine_pending();
     snaps.push_back(refiners[p]->final_snapshot());
     max_sq_radius = std::max(max_sq_radius, snaps.back().max_sq_radius);
     max_center_distance = std::max(max_center_distance, snaps.back().max_center_distance);

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "threads.h"
@@ -82,10 +84,14 @@ void Refiner::start() {
   started_ = true;
 }
 
+void debug_check_restricted(Refiner& r, const char* where);
+
 void Refiner::refine_more() {
   const double t0 = elapsed();
+  debug_check_restricted(*this, "refine_more start");
   refine();
   examine_pending();  // the facets of the last batch, whatever ended the refinement
+  debug_check_restricted(*this, "refine_more end");
   timings_.refinement_s += elapsed() - t0;
 }
 
@@ -499,4 +505,30 @@ Result Refiner::extract() {
   return result;
 }
 
+}  // namespace rdmesh::refine
+
+namespace rdmesh::refine {
+// Debugging aid (RDMESH_DEBUG_CHECK): every stored restricted facet examined again.
+void debug_check_restricted(Refiner& r, const char* where) {
+  static const long every = std::getenv("RDMESH_DEBUG_CHECK") ? std::atol(std::getenv("RDMESH_DEBUG_CHECK")) : 0;
+  static long calls = 0;
+  if (every <= 0 || (where[0] == 'b' && ++calls % every != 0)) return;
+  std::vector<SurfaceHit> hits;
+  RestrictedFacets& facets = r.facets();
+  std::size_t bad = 0;
+  facets.for_each([&](Cell_handle c, int i) {
+    const FacetFrame f = facets.frame(c, i);
+    if (!facets.has_circumcenters(c, i)) {
+      if (bad++ == 0)
+        std::fprintf(stderr, "debug %s: patch %d facet %u %u %u stored %g without circumcentres\n", where,
+                     r.patch() ? (int)r.patch()->patch : -1, f.ids[0], f.ids[1], f.ids[2], c->ball_sq_radius[i]);
+      return;
+    }
+    const DualResult d = facets.examine_prepared(c, i, f, hits);
+    if (!d.restricted && bad++ == 0)
+      std::fprintf(stderr, "debug %s: patch %d facet %u %u %u stored %g no longer restricted\n", where,
+                   r.patch() ? (int)r.patch()->patch : -1, f.ids[0], f.ids[1], f.ids[2], c->ball_sq_radius[i]);
+  });
+  if (bad) std::abort();
+}
 }  // namespace rdmesh::refine
