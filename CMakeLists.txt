@@ -93,6 +93,7 @@ add_library(rdmesh_core STATIC
   src/prepare_input.cpp
   src/oracle.cpp
   src/certify.cpp
+  src/feature_measures.cpp
   src/criteria.cpp
   src/crease_protection.cpp
   src/io.cpp

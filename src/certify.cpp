@@ -20,14 +20,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-// Runs `f` inside an arena of `threads` threads (0 = TBB's default).
-template <class F>
-auto in_arena(int threads, F&& f) {
-  if (threads <= 0) return f();
-  tbb::task_arena arena(capped_threads(threads));
-  return arena.execute(std::forward<F>(f));
-}
-
 }  // namespace
 
 std::array<double, 3> triangle_angles_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -53,6 +45,16 @@ AngleRange angle_range(const TriangleMesh& mesh) {
     }
   }
   return r;
+}
+
+std::size_t facets_below_angle(const TriangleMesh& mesh, double angle_deg) {
+  std::size_t below = 0;
+  for (const auto& t : mesh.triangles) {
+    const auto angles =
+        triangle_angles_deg(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+    below += std::min({angles[0], angles[1], angles[2]}) < angle_deg;
+  }
+  return below;
 }
 
 double max_distance_to(const std::vector<Vec3>& points, const SurfaceOracle& surface,

@@ -29,6 +29,7 @@ add_executable(rdmesh_unit_tests
   unit/test_page_arena.cpp
   unit/test_surface_grid.cpp
   unit/test_crease_protection.cpp
+  unit/test_feature_measures.cpp
 )
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib rdmesh_oracle_common
                       GTest::gtest_main TBB::tbb)

@@ -19,6 +19,13 @@ struct AngleRange {
 };
 AngleRange angle_range(const TriangleMesh& mesh);
 
+/// The number of triangles of `mesh` with an interior angle below `angle_deg` degrees
+/// (triangle_angles_deg; a degenerate triangle has angle 0, so it counts for any positive
+/// bound). With `angle_deg` = Criteria::facet_angle_deg: the facets that miss the angle
+/// bound, which a mesh with protected features may have at corners where the input itself
+/// makes a smaller angle.
+std::size_t facets_below_angle(const TriangleMesh& mesh, double angle_deg);
+
 /// The three interior angles of triangle (a, b, c), degrees, at a, b, c.
 std::array<double, 3> triangle_angles_deg(const Vec3& a, const Vec3& b, const Vec3& c);
 
