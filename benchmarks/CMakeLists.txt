@@ -5,16 +5,18 @@ include(CGAL_TBB_support)
 
 set(RDMESH_BENCH_MESHES_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes")
 
-# Helpers shared by the benchmarks: forked measured runs, CGAL Delaunay builds.
+# Helpers shared by the benchmarks: forked measured runs, CGAL Delaunay builds, the JSON
+# and tables of the side-by-side's modes.
 add_library(rdmesh_bench_support STATIC measured_child.cpp delaunay_build.cpp
-            dual_like_segments.cpp)
+            dual_like_segments.cpp bench_report.cpp)
 target_include_directories(rdmesh_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdmesh_bench_support PUBLIC rdmesh::core nlohmann_json::nlohmann_json
                       PRIVATE CGAL::CGAL)
 target_compile_options(rdmesh_bench_support PRIVATE ${RDMESH_WARNINGS})
 
-# The one translation unit that includes CGAL Mesh_3 (heavy: keep it alone).
-add_library(rdmesh_bench_cgal_mesh3 STATIC cgal_mesh3.cpp)
+# The two translation units that include CGAL Mesh_3 (heavy: each alone, without features
+# and with them).
+add_library(rdmesh_bench_cgal_mesh3 STATIC cgal_mesh3.cpp cgal_mesh3_features.cpp)
 target_include_directories(rdmesh_bench_cgal_mesh3 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdmesh_bench_cgal_mesh3 PUBLIC rdmesh::core
                       PRIVATE rdmesh_bench_support CGAL::CGAL)
@@ -31,10 +33,11 @@ target_compile_definitions(rdmesh_micro_benchmarks PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")
 
 # rdmesh and CGAL Mesh_3 side by side (run: build/benchmarks/rdmesh_side_by_side).
-add_executable(rdmesh_side_by_side side_by_side.cpp)
+add_executable(rdmesh_side_by_side side_by_side.cpp features_mode.cpp)
 target_link_libraries(rdmesh_side_by_side PRIVATE rdmesh::core rdmesh::oracle_embree
                       rdmesh::oracle_aabb rdmesh::oracle_implicit rdmesh_bench_support
-                      rdmesh_bench_cgal_mesh3 CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+                      rdmesh_bench_cgal_mesh3 rdmesh::pipeline CLI11::CLI11
+                      nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh_side_by_side PRIVATE ${RDMESH_WARNINGS})
 target_compile_definitions(rdmesh_side_by_side PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")

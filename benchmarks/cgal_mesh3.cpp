@@ -1,6 +1,8 @@
-// The only translation unit of rdmesh that includes CGAL Mesh_3.
+// CGAL Mesh_3 without features (Polyhedral_mesh_domain_3), sequential and parallel: one of
+// the two translation units that include Mesh_3 (cgal_mesh3_features.cpp is the other).
 #include "cgal_mesh3.h"
 
+#include "cgal_mesh3_surface.h"
 #include "dual_like_segments.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -12,7 +14,7 @@
 #include <CGAL/make_mesh_3.h>
 
 #include <chrono>
-#include <unordered_map>
+#include <vector>
 
 namespace rdmesh::bench {
 
@@ -25,8 +27,6 @@ using Domain = CGAL::Polyhedral_mesh_domain_3<SurfaceMesh, K>;
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-Vec3 to_vec(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
 
 template <class Concurrency>
 void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& clip,
@@ -50,29 +50,7 @@ void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& 
 
   t0 = std::chrono::steady_clock::now();
   const Tr& tr = c3t3.triangulation();
-  std::unordered_map<typename Tr::Vertex_handle, std::uint32_t> index;
-  std::vector<typename Tr::Facet> facets;
-  for (auto it = c3t3.facets_in_complex_begin(); it != c3t3.facets_in_complex_end(); ++it) {
-    typename Tr::Facet f = *it;
-    // Take the facet from the side of the cell in the domain, when one is.
-    if (!c3t3.is_in_complex(f.first)) f = tr.mirror_facet(f);
-    const auto c = f.first;
-    const int i = f.second;
-    std::array<std::uint32_t, 3> t{};
-    std::array<Vec3, 3> p;
-    for (int k = 0; k < 3; ++k) {
-      const auto v = c->vertex((i + 1 + k) % 4);
-      auto [pos, inserted] = index.try_emplace(v, static_cast<std::uint32_t>(index.size()));
-      if (inserted) out.surface.vertices.push_back(to_vec(tr.point(v).point()));
-      t[k] = pos->second;
-      p[k] = out.surface.vertices[t[k]];
-    }
-    // Normal away from the cell's fourth vertex (which lies inside).
-    const Vec3 inner = to_vec(tr.point(c->vertex(i)).point());
-    if (dot(cross(p[1] - p[0], p[2] - p[0]), inner - p[0]) > 0.0) std::swap(t[1], t[2]);
-    out.surface.triangles.push_back(t);
-    facets.push_back(f);
-  }
+  const std::vector<typename Tr::Facet> facets = extract_complex_surface(c3t3, out.surface);
   out.extract_s = seconds_since(t0);
   out.triangulation_vertices = tr.number_of_vertices();
 
@@ -100,11 +78,8 @@ Mesh3Output run_cgal_mesh3(const TriangleMesh& input, const Mesh3Criteria& crite
   Mesh3Output out;
   CGAL::get_default_random() = CGAL::Random(0);
   auto t0 = std::chrono::steady_clock::now();
-  SurfaceMesh sm;
-  std::vector<SurfaceMesh::Vertex_index> vs;
-  vs.reserve(input.vertices.size());
-  for (const Vec3& p : input.vertices) vs.push_back(sm.add_vertex(K::Point_3(p.x, p.y, p.z)));
-  for (const auto& t : input.triangles) sm.add_face(vs[t[0]], vs[t[1]], vs[t[2]]);
+  // The domain's AABB tree refers to the mesh's faces: the mesh outlives it.
+  const SurfaceMesh sm = to_surface_mesh<SurfaceMesh>(input);
   const Domain domain(sm);
   out.domain_s = seconds_since(t0);
   if (parallel) {

@@ -1,6 +1,7 @@
 #pragma once
 // CGAL 5.5 Mesh_3 used as a surface mesher, the reference the side-by-side benchmark
-// compares rdmesh against. Only this header's .cpp includes Mesh_3 (heavy to compile).
+// compares rdmesh against, without features and with them. Only this header's two .cpp
+// files include Mesh_3 (heavy to compile: one without features, one with).
 
 #include <cstddef>
 #include <vector>
@@ -43,5 +44,40 @@ struct Mesh3Output {
 /// The duals are computed after the timed part.
 Mesh3Output run_cgal_mesh3(const TriangleMesh& input, const Mesh3Criteria& criteria,
                            bool parallel, const Box3& clip);
+
+/// The criteria of a run with features: the facet criteria plus the size of the edges
+/// along the feature curves, and the angle at which detect_features calls an edge sharp.
+struct Mesh3FeaturesCriteria {
+  Mesh3Criteria facets;
+  double edge_size = 0.0;
+  double features_angle_deg = 60.0;
+};
+
+struct Mesh3FeaturesOutput {
+  /// As Mesh3Output::surface.
+  TriangleMesh surface;
+  std::size_t triangulation_vertices = 0;
+  /// What detect_features found in the input: polylines (curves, each between corners or
+  /// closed) and corners.
+  std::size_t input_curves = 0;
+  std::size_t input_corners = 0;
+  /// Of the complex: the edges on the curves, and the corners.
+  std::size_t edges_in_complex = 0;
+  std::size_t corners_in_complex = 0;
+  double domain_s = 0.0;    ///< Surface_mesh + Polyhedral_mesh_domain_with_features_3
+  double features_s = 0.0;  ///< detect_features
+  double mesh_s = 0.0;      ///< make_mesh_3 (the protecting balls of the curves included)
+  double extract_s = 0.0;   ///< facets in complex → indexed mesh
+  double total_s() const { return domain_s + features_s + mesh_s + extract_s; }
+};
+
+/// Meshes the closed surface `input` with CGAL Mesh_3 keeping its sharp features:
+/// Polyhedral_mesh_domain_with_features_3 over a Surface_mesh, detect_features(angle),
+/// Mesh_criteria_3 with edge_size, the facet criteria above and no cell criteria,
+/// make_mesh_3 with manifold(), no_perturb(), no_exude(), no_lloyd(), no_odt();
+/// Sequential_tag, CGAL's default random generator reseeded to 0 first. The polyhedral
+/// domain needs a closed input (it tells inside from outside by ray parity).
+Mesh3FeaturesOutput run_cgal_mesh3_features(const TriangleMesh& input,
+                                            const Mesh3FeaturesCriteria& criteria);
 
 }  // namespace rdmesh::bench

@@ -117,6 +117,7 @@ ChildOutcome run_in_child(const std::function<void(nlohmann::json&)>& work,
   out.child_cpu_s = usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec +
                     usage.ru_stime.tv_sec + 1e-6 * usage.ru_stime.tv_usec;
   if (WIFSIGNALED(status)) {
+    out.timed_out = WTERMSIG(status) == SIGALRM;
     out.failure = WTERMSIG(status) == SIGALRM
                       ? "timed out after " + std::to_string(timeout_s) + " s"
                       : std::string("killed by signal ") + strsignal(WTERMSIG(status));

@@ -28,6 +28,7 @@ struct ChildOutcome {
   nlohmann::json result;      ///< what the child reported (empty object on failure)
   bool ok = false;            ///< the child exited 0 and reported valid JSON
   std::string failure;        ///< why not, in words
+  bool timed_out = false;     ///< the child was ended at ChildLimits::timeout_s
   double child_maxrss_bytes = 0.0;  ///< ru_maxrss of the child (its whole life)
   double child_cpu_s = 0.0;         ///< user + system CPU time of the child
 };

@@ -47,6 +47,9 @@
 //    rdmesh's voxel grid showed to miss S (stats.oracle_queries_skipped) are not queries
 //    and not in the floor.
 //
+// --features: rdmesh without and with features, and CGAL Mesh_3 with features, on CAD
+// parts and open surfaces, instead of the comparison above (features_mode.h).
+//
 // --scale: rdmesh alone (1 thread) on an implicit torus at sizes giving about 10k, 100k and
 // 1M output vertices, with time and peak memory per output vertex, and fits of the times
 // to c·n·log n and to c·n^k.
@@ -72,9 +75,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bench_report.h"
 #include "cgal_mesh3.h"
 #include "delaunay_build.h"
 #include "dual_like_segments.h"
+#include "features_mode.h"
 #include "measured_child.h"
 #include "rdmesh/certify.h"
 #include "rdmesh/implicit_oracle.h"
@@ -95,8 +100,6 @@ double seconds_since(Clock::time_point t0) {
 
 constexpr double kMiB = 1024.0 * 1024.0;
 
-// The facet distance of the comparison: 0.1% of the bounding-box diagonal (issue 4).
-constexpr double kDistanceFraction = 0.001;
 
 struct Input {
   std::string name;
@@ -135,42 +138,6 @@ TriangleMesh load_input(const std::string& dir, const Input& input) {
   return mesh;
 }
 
-// FNV-1a over the vertex coordinates and triangle indices: equal outputs, equal hashes.
-std::uint64_t mesh_hash(const TriangleMesh& m) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto eat = [&h](const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  };
-  eat(m.vertices.data(), m.vertices.size() * sizeof(Vec3));
-  eat(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]));
-  return h;
-}
-
-std::string hex(std::uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
-void put_quality(json& j, const TriangleMesh& mesh, const std::vector<int>& input_genus) {
-  const AngleRange angles = angle_range(mesh);
-  const MeshTopology topo = analyze_topology(mesh);
-  j["vertices"] = mesh.vertices.size();
-  j["facets"] = mesh.triangles.size();
-  j["min_angle_deg"] = angles.min_deg;
-  j["max_angle_deg"] = angles.max_deg;
-  j["closed"] = !mesh.triangles.empty() && topo.closed();
-  j["manifold"] = topo.manifold();
-  j["oriented"] = topo.oriented();
-  j["border_edges"] = topo.border_edges;
-  j["non_manifold_edges"] = topo.non_manifold_edges;
-  j["non_manifold_vertices"] = topo.non_manifold_vertices;
-  j["genus"] = topo.sorted_genera();
-  j["topology_matches_input"] =
-      !mesh.triangles.empty() && topo.closed() && topo.manifold() && topo.sorted_genera() == input_genus;
-}
-
 void put_hausdorff(json& j, const TriangleMesh& out, const SurfaceOracle& input_oracle,
                    double spacing, double diag) {
   if (out.triangles.empty()) return;
@@ -200,16 +167,6 @@ std::string hausdorff_verdict(const json& rdmesh, const json& cgal) {
   if (r_hi <= c_lo) return "≤";
   if (r_lo > c_hi) return "≥";
   return "≈";
-}
-
-// The child's report, with how it ended and what wait4 said of it.
-json outcome_json(const ChildOutcome& o) {
-  json j = o.result;
-  j["ok"] = o.ok;
-  if (!o.ok) j["failure"] = o.failure;
-  j["child_maxrss_bytes"] = o.child_maxrss_bytes;
-  j["child_cpu_s"] = o.child_cpu_s;
-  return j;
 }
 
 struct RunSettings {
@@ -386,25 +343,6 @@ json run_cgal(const RunSettings& s, const Input& input, double eps_rel, int thre
 
 // --- printing -----------------------------------------------------------------------------
 
-double num(const json& j, const char* key, double fallback = std::nan("")) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
-}
-
-std::string fmt(const char* f, double v) {
-  if (std::isnan(v)) return "–";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-std::string yes_no(const json& j, const char* key) {
-  return j.contains(key) && j[key].is_boolean() ? (j[key].get<bool>() ? "yes" : "no") : "–";
-}
-
-struct Row {
-  std::vector<std::string> cells;
-};
-
 const std::vector<std::string> kRunHeader = {
     "input", "ε/diag", "mesher", "thr", "vertices", "facets", "time s", "cpu s", "peak MiB",
     "min ∠°", "max r/ε", "indep. r/ε", "Hausdorff %diag", "closed", "manifold", "status"};
@@ -445,88 +383,6 @@ Row run_row(const std::string& input, double eps_rel, const std::string& mesher,
   r.cells.push_back(yes_no(j, "manifold"));
   r.cells.push_back(j.value("status", std::string("?")));
   return r;
-}
-
-void print_table(std::ostream& os, const std::vector<std::string>& header,
-                 const std::vector<Row>& rows, bool markdown) {
-  if (markdown) {
-    os << "|";
-    for (const auto& h : header) os << " " << h << " |";
-    os << "\n|";
-    for (std::size_t i = 0; i < header.size(); ++i) os << (i < 2 ? "---|" : "---:|");
-    os << "\n";
-    for (const Row& r : rows) {
-      os << "|";
-      for (const auto& c : r.cells) os << " " << c << " |";
-      os << "\n";
-    }
-    return;
-  }
-  // Display widths, counting UTF-8 code points.
-  auto width = [](const std::string& s) {
-    std::size_t w = 0;
-    for (unsigned char ch : s) w += (ch & 0xC0) != 0x80;
-    return w;
-  };
-  std::vector<std::size_t> w(header.size(), 0);
-  for (std::size_t i = 0; i < header.size(); ++i) w[i] = width(header[i]);
-  for (const Row& r : rows)
-    for (std::size_t i = 0; i < r.cells.size() && i < w.size(); ++i)
-      w[i] = std::max(w[i], width(r.cells[i]));
-  auto line = [&](const std::vector<std::string>& cells) {
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      const std::size_t pad = i < w.size() && w[i] > width(cells[i]) ? w[i] - width(cells[i]) : 0;
-      if (i + 1 == cells.size()) {
-        os << cells[i];
-      } else {
-        os << cells[i] << std::string(pad + 2, ' ');
-      }
-    }
-    os << "\n";
-  };
-  line(header);
-  for (const Row& r : rows) line(r.cells);
-}
-
-double ratio(const json& a, const json& b, const char* key) {
-  if (!a.value("ok", false) || !b.value("ok", false)) return std::nan("");
-  return num(a, key) / num(b, key);
-}
-
-// Of several runs of one configuration: the one of median wall time among those that
-// finished (the lower middle one of an even count), with every run's time added as
-// `repeat_times_s` (null for a failed run); the first run when none finished.
-json median_run(const std::vector<json>& runs) {
-  std::vector<std::size_t> finished;
-  json times = json::array();
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    const bool ok = runs[k].value("ok", false) && runs[k].contains("time_s") &&
-                    runs[k]["time_s"].is_number();
-    times.push_back(ok ? runs[k]["time_s"] : json());
-    if (ok) finished.push_back(k);
-  }
-  json chosen = runs.front();
-  if (!finished.empty()) {
-    std::sort(finished.begin(), finished.end(), [&](std::size_t a, std::size_t b) {
-      return runs[a]["time_s"].get<double>() < runs[b]["time_s"].get<double>();
-    });
-    chosen = runs[finished[(finished.size() - 1) / 2]];
-  }
-  chosen["repeat_times_s"] = times;
-  return chosen;
-}
-
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-void write_json(const std::string& path, const json& report) {
-  std::ofstream out(path);
-  out << report.dump(2) << "\n";
 }
 
 // --- scale --------------------------------------------------------------------------------
@@ -680,9 +536,28 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 15u));
   app.add_option("--memory-limit-gib", memory_limit_gib,
                  "RLIMIT_DATA of each run, GiB (0 = none): a run past it fails");
+  bool features = false;
+  app.add_flag("--features", features,
+               "instead of the comparison: rdmesh without and with features and CGAL Mesh_3 "
+               "with features on the CAD parts and open surfaces (--only, --skip, --sizes, "
+               "--repeat, --timeout, --memory-limit-gib, --json, --markdown apply)");
   CLI11_PARSE(app, argc, argv);
   settings.hausdorff = !no_hausdorff;
   limits.memory_bytes = memory_limit_gib * 1024.0 * kMiB;
+  if (features) {
+    FeaturesModeSettings fs;
+    fs.meshes_dir = settings.meshes_dir;
+    fs.sizes = sizes;
+    fs.only = only;
+    fs.skip = skip;
+    fs.repeat = repeat;
+    fs.json_path = json_path;
+    std::ofstream md;
+    if (!markdown_path.empty()) md.open(markdown_path);
+    run_features_mode(fs, limits, std::cout, markdown_path.empty() ? nullptr : &md);
+    std::cerr << "wrote " << json_path << "\n";
+    return 0;
+  }
   // A million-vertex run takes minutes on this kind of machine.
   ChildLimits scale_limits = limits;
   scale_limits.timeout_s = std::max(limits.timeout_s, 1800u);
