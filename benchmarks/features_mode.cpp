@@ -100,11 +100,34 @@ void put_feature_measures(json& j, const TriangleMesh& input, const TriangleMesh
   const double spacing = eps / kSamplesPerEps;
   put_quality(j, output, in.closed ? analyze_topology(input).sorted_genera() : std::vector<int>{});
   put_curve_distance(j, "crease", crease_distance(input, kFeaturesAngleDeg, output, spacing), eps);
-  if (!in.closed)
-    put_curve_distance(j, "border", curve_distance(border_edge_polylines(input), output, spacing),
-                       eps);
+  if (!in.closed) {
+    const std::vector<Polyline> border =
+        curve_polylines(detect_features(input, {}), FeatureCurve::Kind::Border);
+    put_curve_distance(j, "border", curve_distance(border, output, spacing), eps);
+  }
   j["facets_below_30"] = facets_below_angle(output, kFacetAngleDeg);
   j["measure_s"] = seconds_since(t0);
+}
+
+// What rdmesh's own report says of the features, when the run had any (Result::features,
+// Result::labels; unset while the pipeline does not reach the piecewise-smooth mesher).
+void put_mesher_features(json& j, const Result& r, double eps) {
+  if (!r.features) {
+    j["mesher_features"] = nullptr;
+    return;
+  }
+  const FeatureQuality& f = *r.features;
+  j["mesher_features"] = {{"curves", f.curves},
+                          {"corners", f.corners},
+                          {"patches", f.patches},
+                          {"curve_vertices", f.curve_vertices},
+                          {"curve_splits", f.curve_splits},
+                          {"curve_distance_mean_over_eps", f.curve_distance_mean / eps},
+                          {"curve_distance_max_over_eps", f.curve_distance_max / eps},
+                          {"facets_below_angle_at_features", f.facets_below_angle_at_features},
+                          {"patches_match", f.patches_match},
+                          {"labelled_curves", r.labels.curves.size()},
+                          {"labelled_patches", r.labels.patches}};
 }
 
 json run_rdmesh(const FeaturesModeSettings& s, const FeatureInput& in, double eps_rel,
@@ -140,6 +163,7 @@ json run_rdmesh(const FeaturesModeSettings& s, const FeatureInput& in, double ep
         j["eps"] = eps;
         j["diag"] = run.input.bbox_diagonal;
         j["output_hash"] = hex(mesh_hash(run.result.mesh));
+        put_mesher_features(j, run.result, eps);
         put_feature_measures(j, load_reference(s.meshes_dir, in), run.result.mesh, in, eps);
       },
       limits);
@@ -206,6 +230,8 @@ std::string status_cell(const json& j, unsigned timeout_s) {
   }
   std::string status = j.value("status", std::string("?"));
   if (j.value("same_output_as_no_features", false)) status += " (= no features)";
+  if (j.contains("mesher_features") && j["mesher_features"].is_object())
+    status += " [" + fmt("%.0f", num(j["mesher_features"], "labelled_curves")) + " curves]";
   return status;
 }
 

@@ -1,6 +1,7 @@
 // Distances from an input's feature curves to an output's edges (rdmesh/feature_measures.h).
-// No CGAL: the output's edges go into a hashed uniform grid, and each sample's nearest edge
-// is found by searching the grid ring by ring around the sample's cell.
+// No CGAL: the curves come from detect_features, the output's edges go into a hashed uniform
+// grid, and each sample's nearest edge is found by searching the grid ring by ring around
+// the sample's cell.
 
 #include "rdmesh/feature_measures.h"
 
@@ -23,11 +24,6 @@
 namespace rdmesh {
 namespace {
 
-/// A triangle whose height is below this fraction of its longest edge has no normal of its
-/// own: its cross product is rounding. The same threshold as detect_features', so that both
-/// call the same edges creases.
-constexpr double kDegenerateHeight = 1e-12;
-
 /// More samples than this is a spacing far too small for the curves (about 20 s of queries
 /// on one core at the 5 M/s the grid answers on the shared meshes), not a measurement.
 constexpr double kMaxSamples = 1e8;
@@ -36,9 +32,8 @@ constexpr double kMaxSamples = 1e8;
 /// the sum behind the mean is added in one order whatever the number of threads.
 constexpr std::size_t kBlock = 4096;
 
-constexpr double kRadiansPerDegree = 0.017453292519943295;  // pi / 180
-
-void validate_mesh(const TriangleMesh& mesh, const char* who, const char* which) {
+void validate_output(const TriangleMesh& mesh, const char* who) {
+  const char* which = "output";
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
     if (!is_finite(mesh.vertices[v]))
       throw InvalidInputError(std::string(who) + ": vertex " + std::to_string(v) + " of the " +
@@ -317,64 +312,12 @@ CurveDistance measure(const std::vector<std::array<Vec3, 2>>& segments, std::vec
   return out;
 }
 
-}  // namespace
-
-CurveDistance crease_distance(const TriangleMesh& input, double angle_deg,
-                              const TriangleMesh& output, double spacing, int threads) {
-  constexpr const char* who = "crease_distance";
-  if (!(angle_deg > 0.0 && angle_deg < 180.0))
-    throw InvalidInputError(std::string(who) + ": angle_deg must be in (0, 180), got " +
-                            std::to_string(angle_deg));
+// curve_distance, its errors named as `who`'s.
+CurveDistance distance_from_polylines(const std::vector<Polyline>& curves,
+                                      const TriangleMesh& output, double spacing, int threads,
+                                      const char* who) {
   validate_spacing(spacing, who);
-  validate_mesh(input, who, "input");
-  validate_mesh(output, who, "output");
-
-  std::vector<Vec3> normal(input.triangles.size());
-  std::vector<char> has_normal(input.triangles.size(), 0);
-  for (std::size_t t = 0; t < input.triangles.size(); ++t) {
-    const auto& tri = input.triangles[t];
-    const Vec3& a = input.vertices[tri[0]];
-    const Vec3& b = input.vertices[tri[1]];
-    const Vec3& c = input.vertices[tri[2]];
-    const double longest2 =
-        std::max({squared_distance(a, b), squared_distance(b, c), squared_distance(c, a)});
-    const Vec3 cr = cross(b - a, c - a);
-    const double twice_area = norm(cr);
-    if (twice_area > kDegenerateHeight * longest2) {
-      normal[t] = cr / twice_area;
-      has_normal[t] = 1;
-    }
-  }
-  const double cos_sharp = std::cos(angle_deg * kRadiansPerDegree);
-  const std::vector<EdgeUse> uses = sorted_edge_uses(input.triangles);
-  std::vector<std::array<Vec3, 2>> segments;
-  std::vector<Vec3> ends;
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i + 1;
-    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
-    if (j - i == 2) {
-      const EdgeUse& x = uses[i];
-      const EdgeUse& y = uses[i + 1];
-      if (has_normal[x.triangle] && has_normal[y.triangle]) {
-        // Triangles running along the edge the same way face against each other: turn one.
-        const Vec3 ny = x.forward != y.forward ? normal[y.triangle] : -normal[y.triangle];
-        if (dot(normal[x.triangle], ny) < cos_sharp) {
-          segments.push_back({input.vertices[x.lo], input.vertices[x.hi]});
-          ends.push_back(input.vertices[x.lo]);
-          ends.push_back(input.vertices[x.hi]);
-        }
-      }
-    }
-    i = j;
-  }
-  return measure(segments, std::move(ends), output, spacing, threads, who);
-}
-
-CurveDistance curve_distance(const std::vector<Polyline>& curves, const TriangleMesh& output,
-                             double spacing, int threads) {
-  constexpr const char* who = "curve_distance";
-  validate_spacing(spacing, who);
-  validate_mesh(output, who, "output");
+  validate_output(output, who);
   std::vector<std::array<Vec3, 2>> segments;
   std::vector<Vec3> ends;
   for (std::size_t c = 0; c < curves.size(); ++c)
@@ -389,15 +332,38 @@ CurveDistance curve_distance(const std::vector<Polyline>& curves, const Triangle
   return measure(segments, std::move(ends), output, spacing, threads, who);
 }
 
-std::vector<Polyline> border_edge_polylines(const TriangleMesh& mesh) {
+}  // namespace
+
+CurveDistance crease_distance(const TriangleMesh& input, double angle_deg,
+                              const TriangleMesh& output, double spacing, int threads) {
+  constexpr const char* who = "crease_distance";
+  validate_spacing(spacing, who);  // before the creases are looked for
+  validate_output(output, who);
+  FeatureOptions options;
+  options.angle_deg = angle_deg;
+  return distance_from_polylines(
+      curve_polylines(detect_features(input, options), FeatureCurve::Kind::Sharp), output,
+      spacing, threads, who);
+}
+
+CurveDistance curve_distance(const std::vector<Polyline>& curves, const TriangleMesh& output,
+                             double spacing, int threads) {
+  return distance_from_polylines(curves, output, spacing, threads, "curve_distance");
+}
+
+std::vector<Polyline> curve_polylines(const FeatureSet& features) {
   std::vector<Polyline> out;
-  const std::vector<EdgeUse> uses = sorted_edge_uses(mesh.triangles);
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i + 1;
-    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
-    if (j - i == 1) out.push_back({mesh.vertices[uses[i].lo], mesh.vertices[uses[i].hi]});
-    i = j;
+  for (const FeatureCurve& c : features.curves) {
+    Polyline& line = out.emplace_back();
+    for (const std::uint32_t v : c.vertices) line.push_back(features.mesh.vertices[v]);
   }
+  return out;
+}
+
+std::vector<Polyline> curve_polylines(const FeatureSet& features, FeatureCurve::Kind kind) {
+  std::vector<Polyline> all = curve_polylines(features), out;
+  for (std::size_t c = 0; c < all.size(); ++c)
+    if (features.curves[c].kind == kind) out.push_back(std::move(all[c]));
   return out;
 }
 

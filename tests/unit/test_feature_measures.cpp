@@ -204,7 +204,8 @@ TEST(CreaseDistance, TurnedTrianglesMakeNoCrease) {
 TEST(CreaseDistance, ZeroAreaTrianglesMakeNoCrease) {
   // A flat square whose diagonal has a T-junction at its middle m, closed by the seam
   // triangle (a, b, m) as prepare_input keeps it; m 1e-14 off the plane, so that the seam's
-  // cross product, rounding, points along the plane: 90° from its neighbours, no crease.
+  // own cross product, rounding, points along the plane, 90° from its neighbours. It has no
+  // normal of its own (detect_features lends it its neighbour's): no crease.
   TriangleMesh m;
   m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 1e-14}};
   m.triangles = {{0, 1, 2}, {0, 4, 3}, {4, 2, 3}, {0, 2, 4}};
@@ -326,17 +327,29 @@ TEST(CurveDistance, PolylinesEqualBruteForce) {
   EXPECT_NEAR(d.max, max, 1e-12);
 }
 
-TEST(CurveDistance, BorderEdgesCountTheirSharedEndsOnce) {
-  // An open box (its top's two triangles removed): a border of 4 edges around the top.
+TEST(CurveDistance, BorderCurvesCountTheirSharedEndsOnce) {
+  // An open box (its top's two triangles removed): a border of 4 edges around the top, cut
+  // into 4 curves at the corners where the box's vertical creases meet it.
   TriangleMesh open = test::box({0, 0, 0}, {1, 1, 1});
   open.triangles.erase(open.triangles.begin() + 2, open.triangles.begin() + 4);
-  const std::vector<Polyline> border = border_edge_polylines(open);
-  ASSERT_EQ(border.size(), 4u);
-  for (const Polyline& p : border) EXPECT_EQ(p[0].z, 1.0);
+  const FeatureSet features = detect_features(open, {});
+  const std::vector<Polyline> border = curve_polylines(features, FeatureCurve::Kind::Border);
+  double border_length = 0.0;
+  for (const Polyline& p : border)
+    for (std::size_t k = 0; k + 1 < p.size(); ++k) {
+      EXPECT_EQ(p[k].z, 1.0);
+      border_length += distance(p[k], p[k + 1]);
+    }
+  EXPECT_DOUBLE_EQ(border_length, 4.0);
   const CurveDistance d = curve_distance(border, open, 0.25);
+  EXPECT_EQ(d.segments, 4u);
   EXPECT_EQ(d.samples, 4u + 4u * 3u);
   EXPECT_EQ(d.max, 0.0);
-  // Against the closed box's bottom alone, the top's border is 1 away everywhere.
+  // The other eight edges are creases; all twelve are curves.
+  EXPECT_EQ(curve_distance(curve_polylines(features, FeatureCurve::Kind::Sharp), open, 0.25).segments, 8u);
+  EXPECT_EQ(crease_distance(open, 60.0, open, 0.25).segments, 8u);
+  EXPECT_EQ(curve_distance(curve_polylines(features), open, 0.25).segments, 12u);
+  // Against the box's bottom alone, the top's border is 1 away everywhere.
   TriangleMesh bottom;
   bottom.vertices = open.vertices;
   bottom.triangles = {open.triangles[0], open.triangles[1]};
