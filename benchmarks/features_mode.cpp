@@ -72,12 +72,12 @@ const std::vector<FeatureInput>& feature_inputs() {
   return inputs;
 }
 
-// The input as measured: prepared as the plain mode prepares it; an open input as solid
-// mode prepares it (the plain mode refuses a border), which only welds border points within
-// 1e-6 of the diagonal on top.
+// The input as measured: prepared as the plain mode prepares it; an open input as a run
+// with features prepares it (PrepareOptions::features: borders allowed), since the plain
+// mode refuses a border.
 TriangleMesh load_reference(const std::string& dir, const FeatureInput& in) {
   PrepareOptions options;
-  options.solid = !in.closed;
+  options.features = !in.closed;
   return prepare_input(read_polygon_soup(dir + "/" + in.file()), options).mesh;
 }
 
