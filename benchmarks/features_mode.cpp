@@ -99,6 +99,9 @@ void put_feature_measures(json& j, const TriangleMesh& input, const TriangleMesh
   const auto t0 = Clock::now();
   const double spacing = eps / kSamplesPerEps;
   put_quality(j, output, in.closed ? analyze_topology(input).sorted_genera() : std::vector<int>{});
+  // A genus per closed component: an open surface's topology is the mesher's per-patch
+  // comparison (mesher_features.patches_match), not this one.
+  if (!in.closed) j["topology_matches_input"] = nullptr;
   put_curve_distance(j, "crease", crease_distance(input, kFeaturesAngleDeg, output, spacing), eps);
   if (!in.closed) {
     const std::vector<Polyline> border =
