@@ -113,7 +113,7 @@ void put_feature_measures(json& j, const TriangleMesh& input, const TriangleMesh
 }
 
 // What rdmesh's own report says of the features, when the run had any (Result::features,
-// Result::labels; unset while the pipeline does not reach the piecewise-smooth mesher).
+// Result::labels; unset without features, or for an input that has none).
 void put_mesher_features(json& j, const Result& r, double eps) {
   if (!r.features) {
     j["mesher_features"] = nullptr;

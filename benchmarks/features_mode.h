@@ -2,8 +2,8 @@
 // rdmesh_side_by_side --features: sharp features kept, or not, on CAD parts and open
 // surfaces. For each input and ε, three runs, each in its own forked child (measured_child.h),
 // in this order:
-//   rdmesh without features (MeshJob::features_angle_deg unset, today's default behaviour),
-//   rdmesh with features (features_angle_deg = 60),
+//   rdmesh without features (MeshJob::features_angle_deg unset: `--no-features`),
+//   rdmesh with features (features_angle_deg = 60, the default),
 //   CGAL Mesh_3 with features (Polyhedral_mesh_domain_with_features_3, detect_features(60),
 //   edge_size = ε; closed inputs only: the polyhedral domain tells inside from outside by
 //   ray parity, so an open input is not run);
