@@ -19,6 +19,7 @@
 #include "feature_curves.h"
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
+#include "rdmesh/feature_measures.h"
 #include "rdmesh/mesh_surface.h"
 #include "refine/refiner.h"
 
@@ -311,6 +312,12 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
       joined.vertex_of_sample.begin(), joined.vertex_of_sample.end(),
       [](std::uint32_t v) { return v != PatchState::kNone; }));
   fq.curve_splits = curves.splits();
+  // Every input curve (sharp, border, non-manifold, the user's), sampled every ε/50, to the
+  // nearest output edge.
+  const CurveDistance cd = curve_distance(curve_polylines(features), result.mesh,
+                                          criteria.facet_size / 50.0, options.threads);
+  fq.curve_distance_mean = cd.mean;
+  fq.curve_distance_max = cd.max;
   // Facets below the angle bound: each at a small corner (the exemption), counted.
   if (criteria.facet_angle_deg > 0.0) {
     std::vector<std::uint32_t> sample_of_vertex(result.mesh.vertices.size(), PatchState::kNone);
