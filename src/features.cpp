@@ -6,6 +6,7 @@
 #include "rdmesh/features.h"
 
 #include <algorithm>
+#include <tuple>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -309,18 +310,106 @@ void detect(FeatureSet& fs, const std::vector<std::array<std::uint32_t, 2>>& use
 
   // Patches: triangles joined across the edges of two triangles that are no feature,
   // numbered in order of first triangle.
-  UnionFind joined(nt);
-  for (std::size_t e = 0; e < edges.size(); ++e)
-    if (kind[e] == kNoFeature && edges[e].count == 2)
-      joined.unite(uses[edges[e].first].triangle, uses[edges[e].first + 1].triangle);
-  fs.triangle_patch.assign(nt, 0);
-  std::vector<std::uint32_t> root_patch(nt, UINT32_MAX);
   std::uint32_t patch_count = 0;
-  for (std::uint32_t t = 0; t < nt; ++t) {
-    const std::uint32_t r = joined.find(t);
-    if (root_patch[r] == UINT32_MAX) root_patch[r] = patch_count++;
-    fs.triangle_patch[t] = root_patch[r];
+  const auto find_patches = [&] {
+    UnionFind joined(nt);
+    for (std::size_t e = 0; e < edges.size(); ++e)
+      if (kind[e] == kNoFeature && edges[e].count == 2)
+        joined.unite(uses[edges[e].first].triangle, uses[edges[e].first + 1].triangle);
+    fs.triangle_patch.assign(nt, 0);
+    std::vector<std::uint32_t> root_patch(nt, UINT32_MAX);
+    patch_count = 0;
+    for (std::uint32_t t = 0; t < nt; ++t) {
+      const std::uint32_t r = joined.find(t);
+      if (root_patch[r] == UINT32_MAX) root_patch[r] = patch_count++;
+      fs.triangle_patch[t] = root_patch[r];
+    }
+  };
+  find_patches();
+  // Thin islands join the patch around them, until none is left (joining one may make its
+  // neighbour an island of another).
+  for (bool joined_one = options.min_island_width > 0.0 || options.min_patch_width > 0.0; joined_one;) {
+    joined_one = false;
+    constexpr std::uint32_t kNone = UINT32_MAX, kMany = UINT32_MAX - 1;
+    std::vector<std::uint32_t> around(patch_count, kNone);  // the one patch across, or kMany
+    std::vector<double> area(patch_count, 0.0), perimeter(patch_count, 0.0);
+    for (std::uint32_t t = 0; t < nt; ++t) {
+      const auto& tri = mesh.triangles[t];
+      area[fs.triangle_patch[t]] +=
+          0.5 * norm(cross(mesh.vertices[tri[1]] - mesh.vertices[tri[0]], mesh.vertices[tri[2]] - mesh.vertices[tri[0]]));
+    }
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      if (kind[e] == kNoFeature) continue;
+      const double length = distance(mesh.vertices[edges[e].lo], mesh.vertices[edges[e].hi]);
+      const bool sharp = kind[e] == static_cast<std::uint8_t>(Kind::Sharp);
+      for (std::uint32_t i = edges[e].first; i < edges[e].first + edges[e].count; ++i) {
+        const std::uint32_t p = fs.triangle_patch[uses[i].triangle];
+        perimeter[p] += length;
+        const std::uint32_t other =
+            sharp ? fs.triangle_patch[uses[i == edges[e].first ? i + 1 : edges[e].first].triangle] : kMany;
+        if (other == p || around[p] == kMany) around[p] = kMany;
+        else if (around[p] == kNone) around[p] = other;
+        else if (around[p] != other) around[p] = kMany;
+      }
+    }
+    // A patch thinner than min_patch_width joins the neighbour it shares the longest sharp
+    // edges with (ties: the lower id).
+    std::vector<std::uint32_t> into(patch_count, kNone);
+    if (options.min_patch_width > 0.0) {
+      std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> shared;  // (patch, other, length)
+      for (std::size_t e = 0; e < edges.size(); ++e) {
+        if (kind[e] != static_cast<std::uint8_t>(Kind::Sharp)) continue;
+        const std::uint32_t a = fs.triangle_patch[uses[edges[e].first].triangle];
+        const std::uint32_t b = fs.triangle_patch[uses[edges[e].first + 1].triangle];
+        if (a == b) continue;
+        const double length = distance(mesh.vertices[edges[e].lo], mesh.vertices[edges[e].hi]);
+        shared.emplace_back(a, b, length);
+        shared.emplace_back(b, a, length);
+      }
+      std::sort(shared.begin(), shared.end());
+      std::vector<double> best(patch_count, -1.0);
+      for (std::size_t i = 0; i < shared.size();) {
+        std::size_t j = i;
+        double total = 0.0;
+        for (; j < shared.size() && std::get<0>(shared[j]) == std::get<0>(shared[i]) &&
+               std::get<1>(shared[j]) == std::get<1>(shared[i]);
+             ++j)
+          total += std::get<2>(shared[j]);
+        const std::uint32_t p = std::get<0>(shared[i]);
+        if (total > best[p] && 2.0 * area[p] / perimeter[p] < options.min_patch_width) {
+          best[p] = total;
+          into[p] = std::get<1>(shared[i]);
+        }
+        i = j;
+      }
+    }
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      if (kind[e] != static_cast<std::uint8_t>(Kind::Sharp)) continue;
+      const std::uint32_t a = fs.triangle_patch[uses[edges[e].first].triangle];
+      const std::uint32_t b = fs.triangle_patch[uses[edges[e].first + 1].triangle];
+      bool join = (into[a] == b) || (into[b] == a);
+      for (const std::uint32_t p : {a, b})
+        join |= around[p] < kMany && 2.0 * area[p] / perimeter[p] < options.min_island_width;
+      if (!join) continue;
+      kind[e] = kNoFeature;
+      ++fs.island_edges;
+      joined_one = true;
+    }
+    if (joined_one) {
+      const std::uint32_t before = patch_count;
+      find_patches();
+      fs.islands_joined += before - patch_count;
+    }
   }
+  // Creases inside a patch, when left out: the patches stay as they are (those edges join
+  // nothing), only the curves lose them.
+  if (!options.inner_creases)
+    for (std::size_t e = 0; e < edges.size(); ++e)
+      if (kind[e] == static_cast<std::uint8_t>(Kind::Sharp) &&
+          fs.triangle_patch[uses[edges[e].first].triangle] == fs.triangle_patch[uses[edges[e].first + 1].triangle]) {
+        kind[e] = kNoFeature;
+        ++fs.inner_crease_edges;
+      }
   patch_topology(fs, uses, edges, patch_count);
 
   // Feature edges, and each vertex's.

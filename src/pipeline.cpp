@@ -73,11 +73,21 @@ struct FeatureInput {
   std::vector<std::unique_ptr<SurfaceOracle>> patches;
 };
 
-FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job,
+// Islands thinner than this many sizes join the patch around them (FeatureOptions::
+// min_island_width): detail below the size is not kept.
+constexpr double kMinIslandWidth = 0.5;
+// Patches thinner than the curves' floor (FeatureCurves::kFloor, 1e-3 of the size) join a
+// neighbour: no sample could resolve them.
+constexpr double kMinPatchWidth = 1e-3;
+
+FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job, double size,
                                  const EmbreeOracleOptions& eo) {
   FeatureInput in;
   FeatureOptions fo;
   fo.angle_deg = *job.features_angle_deg;
+  fo.min_island_width = kMinIslandWidth * size;
+  fo.inner_creases = false;
+  fo.min_patch_width = kMinPatchWidth * size;
   if (!job.feature_file.empty()) {
     fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);
     fo.polylines_path = job.feature_file;
@@ -355,7 +365,7 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
     const auto t_features = Clock::now();
     EmbreeOracleOptions eo;
     eo.threads = job.options.threads;
-    features = build_feature_input(*oracle->triangle_mesh(), job, eo);
+    features = build_feature_input(*oracle->triangle_mesh(), job, criteria.facet_size, eo);
     if (features->features.empty() && job.feature_file.empty()) features.reset();
     run.timings.oracle_build_s += seconds_since(t_features);
   }
@@ -368,6 +378,22 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
     run.result = mesh_piecewise_smooth(surface, criteria, job.options);
     run.result.features->angle_deg = *job.features_angle_deg;
     run.result.features->feature_file = job.feature_file;
+    // A closed manifold input whose features could not all be kept (a scan's noisy creases,
+    // curves meeting where two patches fold onto each other) is meshed as one smooth surface
+    // instead, as --no-features would; the features section says why. Not with the user's
+    // own polylines, which they asked for by name.
+    const Status s = run.result.status;
+    const MeshTopology& input_topology = *run.input.mesh_topology;
+    if ((s == Status::NotManifold || s == Status::VertexLimitReached) && job.feature_file.empty() &&
+        input_topology.closed() && input_topology.manifold()) {
+      FeatureQuality kept_not = *run.result.features;
+      kept_not.kept = false;
+      kept_not.not_kept = run.result.reason;
+      run.warnings.push_back("the input's features could not all be kept (" + run.result.reason +
+                             "): meshed as one smooth surface instead, as with --no-features");
+      run.result = mesh_surface(*oracle, criteria, job.options);
+      run.result.features = std::move(kept_not);
+    }
   } else {
     run.result = mesh_surface(*oracle, criteria, job.options);
   }

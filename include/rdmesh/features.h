@@ -29,6 +29,22 @@ struct FeatureOptions {
   /// Whether sharp edges are features (false: only borders, non-manifold edges and the
   /// user's polylines are).
   bool sharp_edges = true;
+  /// Islands thinner than this (a patch bounded only by sharp edges, all to one other patch,
+  /// whose 2 × area / perimeter is below it) are no patches of their own: their sharp
+  /// edges are no features, and they join the patch around them. A scan's folds (hand:
+  /// slivers folded back at 2°, their two sides one patch a hair apart) are such islands;
+  /// the mesher sets it to half the size (detail below the size is not kept). 0: off.
+  double min_island_width = 0.0;
+  /// Patches thinner than this (2 × area / perimeter), wherever they lie, join the patch they
+  /// share the longest sharp edges with: a seam's sliver a hair wide between two faces of an
+  /// export, which no sample could resolve. The mesher sets it to its curves' floor. 0: off.
+  double min_patch_width = 0.0;
+  /// Whether a sharp edge with one patch on both sides (a crease that fades out, or ends,
+  /// inside a smooth patch: common in scans, rare between the faces of a CAD part) is a
+  /// feature. The mesher keeps only the creases between patches: a crease inside a patch
+  /// whose wedge is narrower than 90° would need that patch's Voronoi cells kept from
+  /// reaching across it, which nothing but the other side being another patch gives.
+  bool inner_creases = true;
   /// The user's feature polylines (read_polylines), each point on the input within rounding
   /// (1e-9 of the bounding-box diagonal). Each becomes a chain of edges of FeatureSet::mesh:
   /// its points are inserted as vertices, and between consecutive points the surface is cut
@@ -97,6 +113,12 @@ struct FeatureSet {
   std::size_t border_edges = 0;
   std::size_t non_manifold_edges = 0;
   std::size_t user_edges = 0;
+  /// Islands joined to the patch around them (FeatureOptions::min_island_width), and their
+  /// sharp edges that are no features for it.
+  std::size_t islands_joined = 0;
+  std::size_t island_edges = 0;
+  /// Sharp edges inside a patch left out (FeatureOptions::inner_creases false).
+  std::size_t inner_crease_edges = 0;
   /// True when the input has no feature at all: no curve, and one patch per component.
   bool empty() const { return curves.empty(); }
 };
@@ -144,6 +166,11 @@ struct SurfaceLabels {
 /// What the features of a run were, and what was measured of them on the output (the
 /// report's "features" section).
 struct FeatureQuality {
+  /// Whether the output keeps the features. A closed input whose piecewise run could not
+  /// end in a closed manifold (or ran out of budget) is meshed again without features (as
+  /// one smooth surface), with a warning: then false, and `not_kept` says why.
+  bool kept = true;
+  std::string not_kept;
   double angle_deg = 60.0;   ///< the sharp-edge threshold used
   std::string feature_file;  ///< the user's polylines, if any
   /// Of the input (after the polylines are laid into it).

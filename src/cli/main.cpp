@@ -478,8 +478,12 @@ int run_mesh(const MeshArgs& args) {
   const auto t = Clock::now();
   if (!args.output.empty()) {
     write_or_fail([&] {
+      // With features, the formats that can hold them carry each facet's patch and the curves.
+      const rdmesh::SurfaceLabels& labels = run.meshed.result.labels;
       if (rdmesh::is_supported_mesh_extension(args.output))
         rdmesh::write_mesh(args.output, run.mesh());
+      else if (!labels.facet_patch.empty())
+        rdmesh::write_surface(args.output, run.mesh(), labels);
       else
         rdmesh::write_surface(args.output, run.mesh());
     });
@@ -566,7 +570,12 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
   tetgen.switches = rdmesh::tetgen_switches(options);
   int code = surface_exit_code(run.meshed.result);
   std::string tail;
-  if (!ready.ready()) {
+  const rdmesh::SurfaceLabels& labels = run.meshed.result.labels;
+  if (!run.mesh().triangles.empty() && !rdmesh::analyze_topology(run.mesh()).closed()) {
+    tetgen.error = "the surface is open (its border is the input's): TetGen fills closed surfaces "
+                   "only; write it with rdmesh mesh (.mesh, .vtp, .msh keep its patches); TetGen "
+                   "was not run";
+  } else if (!ready.ready()) {
     tetgen.error = "the surface is not TetGen-ready (" + rdmesh::failed_readiness_items(ready) +
                    "); TetGen was not run";
   } else {
@@ -574,7 +583,10 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
     try {
       const rdmesh::SolidRegions regions = rdmesh::find_solid_regions(run.mesh());
       StdoutToStderr redirect;
-      tetgen.mesh = rdmesh::tetrahedralize(run.mesh(), regions, options);
+      // With features, each boundary face's marker is its patch + 1.
+      tetgen.mesh = labels.facet_patch.empty()
+                        ? rdmesh::tetrahedralize(run.mesh(), regions, options)
+                        : rdmesh::tetrahedralize(run.mesh(), regions, labels, options);
     } catch (const rdmesh::TetgenError& e) {
       tetgen.error = e.what();
       tetgen.error_code = e.code();

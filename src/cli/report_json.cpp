@@ -130,7 +130,8 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                                        q.max_ball_radius, c.facet_size);
   // With features, the angle bound is measured away from the corners where the input's own
   // angle is below it (those facets are counted in the features section).
-  const double min_angle = result.features ? result.features->min_angle_deg_elsewhere : q.min_angle_deg;
+  const double min_angle =
+      result.features && result.features->kept ? result.features->min_angle_deg_elsewhere : q.min_angle_deg;
   if (c.facet_angle_deg > 0.0)
     guarantees["facet_angle"] = guarantee(min_angle >= c.facet_angle_deg - 1e-9, min_angle,
                                           c.facet_angle_deg);
@@ -140,7 +141,8 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                   q.max_center_distance, *c.facet_distance);
   // An open input (its border kept as feature curves) gives an oriented manifold with that
   // border; a closed one a closed oriented manifold.
-  const bool open_input = input.mesh_topology && input.mesh_topology->border_edges > 0 && result.features;
+  const bool open_input = input.mesh_topology && input.mesh_topology->border_edges > 0 &&
+                          result.features && result.features->kept;
   if (open_input)
     guarantees["oriented_manifold_with_border"] = {{"holds", !q.closed && q.manifold && q.oriented}};
   else
@@ -226,7 +228,9 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                                      {"border_loops", p.output.border_loops},
                                      {"genus", p.output.genus}}},
                          {"matches", p.matches}});
-    report["features"] = {{"angle_deg", f.angle_deg},
+    report["features"] = {{"kept", f.kept},
+                          {"not_kept", f.kept ? json(nullptr) : json(f.not_kept)},
+                          {"angle_deg", f.angle_deg},
                           {"feature_file", f.feature_file.empty() ? json(nullptr) : json(f.feature_file)},
                           {"corners", f.corners},
                           {"curves", f.curves},
@@ -244,9 +248,11 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                           {"small_corners", f.small_corners},
                           {"patches_match", f.patches_match},
                           {"per_patch", patches}};
-    report["quality"]["facets_below_angle_at_features"] = f.facets_below_angle_at_features;
-    report["quality"]["min_angle_deg_elsewhere"] = f.min_angle_deg_elsewhere;
-    report["guarantees"]["patches"] = {{"holds", f.patches_match}};
+    if (f.kept) {
+      report["quality"]["facets_below_angle_at_features"] = f.facets_below_angle_at_features;
+      report["quality"]["min_angle_deg_elsewhere"] = f.min_angle_deg_elsewhere;
+      report["guarantees"]["patches"] = {{"holds", f.patches_match}};
+    }
   } else {
     report["features"] = nullptr;
   }
@@ -389,7 +395,7 @@ std::string summary_line(const nlohmann::json& r) {
                                                      : (bordered ? "manifold with border" : "NOT a closed manifold"))
                           : (bordered ? "NOT a manifold" : "NOT a closed manifold");
   std::string features;
-  if (r.contains("features") && r["features"].is_object()) {
+  if (r.contains("features") && r["features"].is_object() && r["features"]["kept"].get<bool>()) {
     const auto& f = r["features"];
     char fb[256];
     std::snprintf(fb, sizeof fb, "; %zu patches, %zu curves, %zu corners kept",

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <numeric>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 #include "refine/refiner.h"
@@ -71,6 +73,8 @@ bool ManifoldRepair::step() {
       mark_dirty(v);
       if (split_curve_edge(id, now.facet.a)) return true;
       ++host_.stats().manifold_repairs_abandoned;
+      if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
+        std::fprintf(stderr, "abandon missing curve edge patch %u v %u w %u\n", host_.patch()->patch, id, now.facet.a);
       continue;
     }
     const LinkEdge& worst = now.facet;
@@ -80,6 +84,11 @@ bool ManifoldRepair::step() {
       // Below the floor the repair is not resolving a feature of S but chasing one that
       // has none at any scale (a sharp blade): leave the vertex; the output is measured.
       ++host_.stats().manifold_repairs_abandoned;
+      if (std::getenv("RDMESH_DEBUG_MANIFOLD")) {
+        const PatchState* ps = host_.patch();
+        std::fprintf(stderr, "abandon kind %d patch %d v %u sample %d r %g at %s\n", (int)kind, ps ? (int)ps->patch : -1, id,
+                     ps && ps->is_sample(id) ? (int)ps->sample_of[id] : -1, std::sqrt(worst.sq_radius), format_point(to_vec(v->point())).c_str());
+      }
       continue;
     }
     const FacetFrame f = host_.facets().frame(worst.cell, worst.index);
@@ -269,7 +278,6 @@ void ManifoldRepair::collect_links(std::vector<std::uint32_t>& start, HugeVector
 Vec3 ManifoldRepair::repair_point(Vertex_handle v, const LinkEdge& largest,
                                   const DualResult& largest_dual) {
   const SurfaceOracle& oracle = host_.oracle();
-  if (host_.patch()) return largest_dual.center;  // no blade within a patch: its curves are kept
   const Vec3 pv = to_vec(v->point());
   // Only near a sharp crease: elsewhere (two sheets close together across a thin gap)
   // the other sheet needs samples at the gap's scale, which the largest ball gives.

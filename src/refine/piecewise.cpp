@@ -10,6 +10,8 @@
 // none changes: the output depends on the patches' order only, never on the threads.
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -30,6 +32,9 @@ namespace {
 using refine::PatchState;
 using refine::Refiner;
 using refine::Snapshot;
+
+// Passes of the repair of facets two patches both take (see mesh_piecewise_smooth).
+constexpr int kDuplicatePasses = 4;
 
 // The patches' meshes joined: each curve sample one vertex, the facets labelled by patch,
 // in a canonical order (each triangle from its smallest index, triangles sorted).
@@ -209,26 +214,69 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   const double initial_s = since();
   Status status = Status::Converged;
   std::string reason = "every criterion holds";
-  for (bool any = true; any && status == Status::Converged;) {
-    any = false;
-    for (std::uint32_t p = 0; p < n && status == Status::Converged; ++p) {
-      if (!needs[p]) continue;
-      needs[p] = 0;
-      any = true;
-      running = p;
-      refiners[p]->refine_more();
-      running = n;
-      if (refiners[p]->status_now() != Status::Converged) {
-        status = refiners[p]->status_now();
-        reason = "patch " + std::to_string(p) + ": " + refiners[p]->reason();
-        if (status == Status::VertexLimitReached)
-          reason += "; the input has " + std::to_string(features.curves.size()) + " feature curves and " +
-                    std::to_string(features.corners.size()) +
-                    " corners, each resolved by the sample (a scan's noise, or creases turning by "
-                    "little more than the feature angle, may be better meshed with a larger "
-                    "--features angle or --no-features)";
+  // The patches in turn, then again those that a later patch's splits reached, until none
+  // changes.
+  const auto refine_rounds = [&] {
+    for (bool any = true; any && status == Status::Converged;) {
+      any = false;
+      for (std::uint32_t p = 0; p < n && status == Status::Converged; ++p) {
+        if (!needs[p]) continue;
+        needs[p] = 0;
+        any = true;
+        running = p;
+        refiners[p]->refine_more();
+        running = n;
+        if (refiners[p]->status_now() != Status::Converged) {
+          status = refiners[p]->status_now();
+          reason = "patch " + std::to_string(p) + ": " + refiners[p]->reason();
+          if (status == Status::VertexLimitReached)
+            reason += "; the input has " + std::to_string(features.curves.size()) + " feature curves and " +
+                      std::to_string(features.corners.size()) +
+                      " corners, each resolved by the sample (a scan's noise, or creases turning by "
+                      "little more than the feature angle, may be better meshed with a larger "
+                      "--features angle or --no-features)";
+        }
       }
     }
+  };
+  refine_rounds();
+  // Two patches may each take the same facet of three curve samples (along a curved crease
+  // between them, or at a corner they share twice): the curve edges of such a facet are
+  // split in both, and the patches refined again, until no facet is taken twice (or the
+  // curves reach their floor there).
+  for (int pass = 0; pass < kDuplicatePasses && status == Status::Converged; ++pass) {
+    std::map<std::array<std::uint32_t, 3>, std::vector<std::uint32_t>> taken;  // samples -> patches
+    for (std::uint32_t p = 0; p < n; ++p) {
+      refiners[p]->examine_pending();
+      refiners[p]->facets().for_each([&](refine::Cell_handle c, int i) {
+        std::array<std::uint32_t, 3> key;
+        for (int j = 0, k = 0; j < 4; ++j) {
+          if (j == i) continue;
+          const std::uint32_t id = c->vertex(j)->info().id;
+          if (!states[p].is_sample(id)) return;
+          key[k++] = states[p].sample_of[id];
+        }
+        std::sort(key.begin(), key.end());
+        taken[key].push_back(p);
+      });
+    }
+    bool split = false;
+    for (const auto& [key, patches] : taken) {
+      if (patches.size() < 2) continue;
+      if (std::getenv("RDMESH_DEBUG_DUPLICATES")) {
+        std::fprintf(stderr, "duplicate facet of samples %u %u %u in patches", key[0], key[1], key[2]);
+        for (const std::uint32_t q : patches) std::fprintf(stderr, " %u", q);
+        for (int k = 0; k < 3; ++k)
+          std::fprintf(stderr, " | edge %d: %zu curve edges", k, curves.edges_between(patches[0], key[k], key[(k + 1) % 3]).size());
+        std::fprintf(stderr, "\n");
+      }
+      for (int k = 0; k < 3; ++k)
+        for (const FeatureCurves::Edge& e : curves.edges_between(patches[0], key[k], key[(k + 1) % 3]))
+          split |= states[patches[0]].split(e);
+    }
+    if (!split) break;
+    std::fill(needs.begin(), needs.end(), 1);
+    refine_rounds();
   }
   const double refined_s = since();
 

@@ -40,9 +40,6 @@ bool Protection::split_near(const Vec3& p, std::int64_t k, Cell_handle hint) {
 }
 
 void Protection::insert_mirror(const Vec3& p, double sq_radius) {
-  // A patch of a piecewise-smooth surface needs none: its curves are protected, and its
-  // Voronoi cells never reach another patch.
-  if (host_.patch()) return;
   const std::optional<Vec3> m = host_.oracle().mirror_across_sharp_crease(p, std::sqrt(sq_radius));
   if (!m || !is_finite(*m)) return;
   PartState& part = host_.part();

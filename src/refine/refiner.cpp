@@ -267,6 +267,13 @@ void Refiner::refine() {
                                    : rules_.badness(d, f);
       if (!b.bad) continue;
       if (!budget_left()) return;
+      if (patch_ && std::getenv("RDMESH_DEBUG_ANGLE")) {
+        int n = 0;
+        for (const std::uint32_t id : f.ids) n += patch_->is_sample(id);
+        const bool protected_point = patch_->curves->protecting(patch_->patch, d.center).has_value();
+        std::fprintf(stderr, "bad %d samples %d protected %d r %.3g\n", (int)b.reason, n, (int)protected_point,
+                     std::sqrt(d.sq_radius / rules_.size().sq_size()));
+      }
       if (insert(d.center, cell, b.reason, index)) protection_.insert_mirror(d.center, d.sq_radius);
       else if (split_instead_ && current(e)) queue_.push(e);
       continue;

@@ -231,21 +231,36 @@ TEST(Cli, NaNInATextFileIsAParseError) {
   expect_refused(f.write("nan.off", tetrahedron("nan 0 0")), "", 2, "nan.off");
 }
 
-TEST(Cli, RefusesOpenSurfaceWithBorderCount) {
-  expect_refused(test::mesh_path("mesh_with_border.off"), "", 3, "80 border edges");
+// Without features an open surface is refused (with them, the default, it is meshed with its
+// border kept: test_features.cpp).
+TEST(Cli, RefusesOpenSurfaceWithBorderCountWithoutFeatures) {
+  expect_refused(test::mesh_path("mesh_with_border.off"), "--no-features", 3, "80 border edges");
   // The solid mode closes small holes only: this one's cone would double the area.
   expect_refused(test::mesh_path("mesh_with_border.off"), "--solid", 3,
                  "the solid mode closes small holes only");
 }
 
-TEST(Cli, RefusesNonManifoldEdges) {
+// Without features an edge of three or more triangles is refused; with them it is a feature
+// curve where the patches meet, and the output keeps it: not a manifold, which the run says
+// (exit 5, the mesh written).
+TEST(Cli, NonManifoldEdgesAreRefusedWithoutFeaturesAndKeptWithThem) {
   Files f;
   // Two closed tetrahedra sharing the edge (0,1): it is in four triangles.
   const std::string text =
       "OFF\n6 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 0\n0 0 -1\n"
       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
       "3 0 4 1\n3 0 1 5\n3 0 5 4\n3 1 4 5\n";
-  expect_refused(f.write("nm.off", text), "", 3, "three or more");
+  const std::string in = f.write("nm.off", text);
+  expect_refused(in, "--no-features", 3, "three or more");
+  const std::string report = f.path("nm.json");
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.05 --relative -q --report " + quote(report) +
+                         " -o " + quote(f.path("nm-out.off")));
+  EXPECT_EQ(r.exit_code, 5) << r.output;
+  const auto j = nlohmann::json::parse(test::read_file(report));
+  EXPECT_EQ(j["status"].get<std::string>(), "not a closed manifold") << j["reason"];
+  EXPECT_NE(j["reason"].get<std::string>().find("non-manifold"), std::string::npos) << j["reason"];
+  EXPECT_EQ(j["features"]["input_edges"]["non_manifold"].get<std::size_t>(), 1u);
+  EXPECT_GT(test::read_file(f.path("nm-out.off")).size(), 0u);
 }
 
 TEST(Cli, RefusesNonPositiveSize) {
@@ -383,7 +398,7 @@ TEST(Cli, BudgetSpentOnAThinWallSaysTheSizeIsNotTheWayOut) {
   rdmesh::write_mesh(in, test::box({0, 0, 0}, {1, 1, 0.003}));
   const std::string report = f.path("plate.json");
   const auto r = run_cli("mesh " + quote(in) + " --size 0.01 --relative --max-vertices 20000 "
-                         "--report " + quote(report) + " -o " + quote(f.path("plate-out.off")));
+                         "--no-features --report " + quote(report) + " -o " + quote(f.path("plate-out.off")));
   EXPECT_EQ(r.exit_code, 5) << r.output;
   const auto j = nlohmann::json::parse(test::read_file(report));
   const std::string reason = j["reason"].get<std::string>();
@@ -394,6 +409,14 @@ TEST(Cli, BudgetSpentOnAThinWallSaysTheSizeIsNotTheWayOut) {
   const auto& by = j["refinement"];
   EXPECT_GT(by["by_manifold"].get<std::size_t>() + by["by_topology"].get<std::size_t>(),
             by["by_size"].get<std::size_t>());
+  // With features (the default) each face of the plate is a patch of its own, which no other
+  // face's samples reach: the same budget is plenty.
+  const auto kept = run_cli("mesh " + quote(in) + " --size 0.01 --relative --max-vertices 20000 -q "
+                            "--report " + quote(report) + " -o " + quote(f.path("plate-out.off")));
+  EXPECT_EQ(kept.exit_code, 0) << kept.output;
+  const auto k = nlohmann::json::parse(test::read_file(report));
+  EXPECT_EQ(k["features"]["patches"].get<std::size_t>(), 6u);
+  EXPECT_TRUE(k["features"]["kept"].get<bool>());
 }
 
 // Separate processes (so different heap layouts under address randomisation) and both
@@ -531,18 +554,28 @@ TEST(CliHostile, HugeAndTinyCoordinatesMeshTheSameAsUnitOnes) {
   for (long v : vertices) EXPECT_NEAR(v, vertices[0], 0.01 * vertices[0]);
 }
 
-TEST(CliHostile, AllCoplanarInputIsRefused) {
+TEST(CliHostile, AllCoplanarInputIsRefusedWithoutFeatures) {
   // A flat square, both sides: every triangle is duplicated by its reverse, so what is left
-  // after removing duplicates has a border.
+  // after removing duplicates has a border (with features, an open square to mesh).
   Files f;
   const std::string in =
       f.write("flat.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n3 0 2 1\n3 0 3 2\n");
-  expect_refused(in, "", 3, "border");
+  expect_refused(in, "--no-features", 3, "border");
 }
 
-TEST(CliHostile, SingleTriangleIsRefusedAsOpen) {
+TEST(CliHostile, SingleTriangleIsRefusedAsOpenWithoutFeaturesAndMeshedWithThem) {
   Files f;
-  expect_refused(f.write("one.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "", 3, "3 border edges");
+  const std::string in = f.write("one.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expect_refused(in, "--no-features", 3, "3 border edges");
+  // With features: one flat patch, three border curves and three corners (the 45° ones
+  // below the angle bound, their facets counted).
+  const std::string report = f.path("one.json");
+  const auto r = run_cli("mesh " + quote(in) + " --size 0.05 --relative -q --report " + quote(report) +
+                         " -o " + quote(f.path("one-out.off")));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_file(report));
+  EXPECT_EQ(j["features"]["corners"].get<std::size_t>(), 3u);
+  EXPECT_TRUE(j["guarantees"]["oriented_manifold_with_border"]["holds"].get<bool>());
 }
 
 TEST(CliHostile, SelfIntersectingInputIsRefusedNamingAPair) {

@@ -148,17 +148,23 @@ TEST(Pipeline, ImplicitJobGivesTheMeshOfTheAnalyticOracle) {
 
 // Open inputs are refused in the plain mode (a sphere with a triangle missing), as are jobs
 // that do not say what to mesh.
-TEST(Pipeline, OpenInputAndMalformedJobsAreRefused) {
+TEST(Pipeline, OpenInputWithoutFeaturesAndMalformedJobsAreRefused) {
   TriangleMesh open = test::icosphere(2);
   open.triangles.pop_back();
   MeshJob job;
   job.input_mesh = open;
+  job.features_angle_deg.reset();  // with features (the default) the hole is a border kept
   EXPECT_THROW(run_mesh_job(job), InvalidInputError);
   try {
     run_mesh_job(job);
   } catch (const InvalidInputError& e) {
     EXPECT_NE(std::string(e.what()).find("border edges"), std::string::npos) << e.what();
   }
+
+  MeshJob bad_angle;
+  bad_angle.input_mesh = test::icosphere(2);
+  bad_angle.features_angle_deg = 180.0;
+  EXPECT_THROW(run_mesh_job(bad_angle), CriteriaError);
 
   MeshJob crossing;
   crossing.input_mesh =
