@@ -46,6 +46,21 @@ TriangleMesh blade_prism(double deg);
 /// z axis through the origin (0: axis-aligned, its vertices exactly the corners given).
 TriangleMesh box(Vec3 lo, Vec3 hi, double turn = 0.0);
 
+/// Turned by `angle` radians about the axis (Rodrigues), then moved by `shift`.
+TriangleMesh rotated(TriangleMesh m, Vec3 axis, double angle, Vec3 shift = {});
+
+/// A cylinder of radius 1 around z from z = 0 to `height`: `around` facets round, `rows` rows
+/// up, with a fan cap at each end when `caps`; outward oriented.
+TriangleMesh cylinder(int around, int rows, double height, bool caps);
+
+/// The upper half of the unit sphere, open along the equator: a pole and `rings` rings of
+/// `around` vertices; outward oriented.
+TriangleMesh half_sphere(int around, int rings);
+
+/// A closed cone: apex (0, 0, height), base the unit disk at z = 0 (a fan from its centre),
+/// `around` facets round; outward oriented.
+TriangleMesh cone(int around, double height);
+
 /// A crack: the triangles around vertex `v` take copies of their corners moved by `offset`
 /// (a fan exported as its own patch whose shared points differ by rounding). Returns the
 /// number of copies made (the fan's corners: v and its ring).

@@ -21,6 +21,10 @@
 #include "test_support.h"
 
 namespace rdmesh {
+using test::cylinder;
+using test::half_sphere;
+using test::rotated;
+
 namespace {
 
 using Kind = FeatureCurve::Kind;
@@ -47,65 +51,6 @@ TriangleMesh subdivided(const TriangleMesh& m) {
     out.triangles.push_back({ab, bc, ca});
   }
   return out;
-}
-
-// Turned by `angle` radians about the unit axis (Rodrigues), then moved by `shift`.
-TriangleMesh rotated(TriangleMesh m, Vec3 axis, double angle, Vec3 shift = {}) {
-  axis = normalized(axis);
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (Vec3& v : m.vertices)
-    v = c * v + s * cross(axis, v) + (1 - c) * dot(axis, v) * axis + shift;
-  return m;
-}
-
-// A cylinder of radius 1 around z from z = 0 to `height`: `around` facets round, `rows` rows
-// up, with a fan cap at each end when `caps`; outward oriented.
-TriangleMesh cylinder(int around, int rows, double height, bool caps) {
-  TriangleMesh m;
-  for (int j = 0; j <= rows; ++j)
-    for (int i = 0; i < around; ++i) {
-      const double a = 2 * std::numbers::pi * i / around;
-      m.vertices.push_back({std::cos(a), std::sin(a), height * j / rows});
-    }
-  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * around + (i % around)); };
-  for (int j = 0; j < rows; ++j)
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  if (caps) {
-    const auto bottom = static_cast<std::uint32_t>(m.vertices.size());
-    m.vertices.push_back({0, 0, 0});
-    const auto top = static_cast<std::uint32_t>(m.vertices.size());
-    m.vertices.push_back({0, 0, height});
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({bottom, id(i + 1, 0), id(i, 0)});
-      m.triangles.push_back({top, id(i, rows), id(i + 1, rows)});
-    }
-  }
-  return m;
-}
-
-// The upper half of the unit sphere: a pole and `rings` rings of `around` vertices down to
-// the equator; outward oriented, open along the equator.
-TriangleMesh half_sphere(int around, int rings) {
-  TriangleMesh m;
-  m.vertices.push_back({0, 0, 1});
-  for (int j = 1; j <= rings; ++j) {
-    const double polar = 0.5 * std::numbers::pi * j / rings;
-    for (int i = 0; i < around; ++i) {
-      const double a = 2 * std::numbers::pi * i / around;
-      m.vertices.push_back({std::sin(polar) * std::cos(a), std::sin(polar) * std::sin(a), std::cos(polar)});
-    }
-  }
-  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(1 + (j - 1) * around + (i % around)); };
-  for (int i = 0; i < around; ++i) m.triangles.push_back({0, id(i, 1), id(i + 1, 1)});
-  for (int j = 1; j < rings; ++j)
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
-    }
-  return m;
 }
 
 // Three unit squares hinged on the segment (0,0,0)-(0,0,1), 120° apart.
