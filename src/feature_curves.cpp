@@ -149,7 +149,9 @@ FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(si
     const std::vector<std::uint32_t> ch = chain(c);
     for (std::size_t k = 0; k + 1 < ch.size(); ++k) add_ball(c, ch[k], ch[k + 1]);
   }
+  for (const Corner& k : corners_) sample_grid_[cell_key(samples_[k.sample].p, 0, 0, 0)].push_back(k.sample);
   for (std::uint32_t c = 0; c < curves_.size(); ++c) refine_chords(c);
+  separate(0, 0);
   splits_ = 0;  // the first sample's refinement is not a split
 }
 
@@ -194,7 +196,9 @@ std::optional<double> FeatureCurves::at_distance(const Curve& c, double from, do
 
 std::uint32_t FeatureCurves::add_sample(const Vec3& p, std::uint32_t curve, double s) {
   samples_.push_back({p, -1, {{curve, s}}});
-  return static_cast<std::uint32_t>(samples_.size() - 1);
+  const auto k = static_cast<std::uint32_t>(samples_.size() - 1);
+  sample_grid_[cell_key(p, 0, 0, 0)].push_back(k);
+  return k;
 }
 
 double FeatureCurves::arclength(std::uint32_t k, std::uint32_t c, bool end) const {
@@ -365,6 +369,79 @@ std::uint32_t FeatureCurves::insert_on(std::uint32_t curve, double s) {
 }
 
 std::vector<std::uint32_t> FeatureCurves::split(const Edge& e) {
+  const std::size_t balls = balls_.size(), samples = samples_.size();
+  std::vector<std::uint32_t> added = split_one(e);
+  if (added.empty()) return added;
+  const std::vector<std::uint32_t> more = separate(balls, samples);
+  added.insert(added.end(), more.begin(), more.end());
+  return added;
+}
+
+bool FeatureCurves::shares_patch(std::uint32_t curve, std::uint32_t sample) const {
+  const std::vector<std::uint32_t>& mine = curves_[curve].patches;
+  for (const auto& [c, s] : samples_[sample].along)
+    for (const std::uint32_t p : curves_[c].patches)
+      if (std::binary_search(mine.begin(), mine.end(), p)) return true;
+  return false;
+}
+
+bool FeatureCurves::paired_at_corner(std::uint32_t curve, std::uint32_t sample) const {
+  const Curve& c = curves_[curve];
+  for (const int k : {c.start_corner, c.end_corner}) {
+    if (k < 0) continue;
+    const Corner& corner = corners_[k];
+    if (sample == corner.sample) return true;
+    if (distance(samples_[sample].p, samples_[corner.sample].p) > 2.0 * corner.reach) continue;
+    for (const auto& [other, at_start] : corner.ends)
+      for (const auto& [sc, s] : samples_[sample].along)
+        if (sc == other) return true;
+  }
+  return false;
+}
+
+std::vector<std::uint32_t> FeatureCurves::separate(std::size_t first_ball, std::size_t first_sample) {
+  std::vector<std::uint32_t> added;
+  // The balls to look at: the new ones, and those near the new samples.
+  std::vector<std::uint32_t> todo;
+  for (std::size_t b = first_ball; b < balls_.size(); ++b) todo.push_back(static_cast<std::uint32_t>(b));
+  for (std::size_t k = first_sample; k < samples_.size(); ++k) {
+    const auto it = grid_.find(cell_key(samples_[k].p, 0, 0, 0));
+    if (it != grid_.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
+  }
+  std::sort(todo.begin(), todo.end());
+  todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+  for (std::size_t head = 0; head < todo.size(); ++head) {
+    const Ball ball = balls_[todo[head]];
+    if (!ball.alive) continue;
+    bool holds = false;
+    const auto cell = [&](double x, double o) { return static_cast<long>(std::floor((x - o) / cell_)); };
+    for (long x = cell(ball.centre.x - ball.radius, origin_.x); x <= cell(ball.centre.x + ball.radius, origin_.x) && !holds; ++x)
+      for (long y = cell(ball.centre.y - ball.radius, origin_.y); y <= cell(ball.centre.y + ball.radius, origin_.y) && !holds; ++y)
+        for (long z = cell(ball.centre.z - ball.radius, origin_.z); z <= cell(ball.centre.z + ball.radius, origin_.z) && !holds; ++z) {
+          const auto it = sample_grid_.find(static_cast<std::uint64_t>(x & 0x1FFFFF) << 42 |
+                                            static_cast<std::uint64_t>(y & 0x1FFFFF) << 21 |
+                                            static_cast<std::uint64_t>(z & 0x1FFFFF));
+          if (it == sample_grid_.end()) continue;
+          for (const std::uint32_t k : it->second) {
+            if (k == ball.e.a || k == ball.e.b) continue;
+            if (!(distance(samples_[k].p, ball.centre) < ball.radius)) continue;
+            bool own = false;  // a sample of the ball's own curve: its chain, not another curve
+            for (const auto& [c, s] : samples_[k].along) own |= c == ball.e.curve;
+            if (own || !shares_patch(ball.e.curve, k) || paired_at_corner(ball.e.curve, k)) continue;
+            holds = true;
+            break;
+          }
+        }
+    if (!holds) continue;
+    const std::size_t balls = balls_.size();
+    const std::vector<std::uint32_t> split = split_one(ball.e);
+    added.insert(added.end(), split.begin(), split.end());
+    for (std::size_t b = balls; b < balls_.size(); ++b) todo.push_back(static_cast<std::uint32_t>(b));
+  }
+  return added;
+}
+
+std::vector<std::uint32_t> FeatureCurves::split_one(const Edge& e) {
   if (!edge(e.curve, e.a, e.b)) return {};
   const Curve& c = curves_[e.curve];
   const double sa = arclength(e.a, e.curve);

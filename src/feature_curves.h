@@ -91,8 +91,9 @@ class FeatureCurves {
   // centre is nearest), if any.
   std::optional<Edge> protecting(std::uint32_t patch, const Vec3& p) const;
   // Splits curve edge e: at a corner, the corner's shell halves on every curve there; else
-  // at the curve's point halfway. The new samples, or none when e is at the floor (or no
-  // longer an edge).
+  // at the curve's point halfway; then every ball the new samples fall in, or that holds a
+  // sample of another curve along a common patch, is split in turn (separate). The new
+  // samples, or none when e is at the floor (or no longer an edge).
   std::vector<std::uint32_t> split(const Edge& e);
   // The curve edge (a, b) of `curve` if a and b are consecutive on it.
   std::optional<Edge> edge(std::uint32_t curve, std::uint32_t a, std::uint32_t b) const;
@@ -149,6 +150,15 @@ class FeatureCurves {
   double arclength(std::uint32_t k, std::uint32_t c, bool end = false) const;
   std::uint32_t insert_on(std::uint32_t curve, double s);
   void refine_chords(std::uint32_t curve);
+  // Keeps the balls empty of other curves' samples: a ball holding a sample of a curve along
+  // one of its patches (other than its own ends, and than the samples of another curve at a
+  // small corner they share, within its reach, whose shells pair up instead) is split, until
+  // none is left or the balls are at the floor. Looks at the balls from `first_ball` on and
+  // at those around the samples from `first_sample` on. The samples added.
+  std::vector<std::uint32_t> separate(std::size_t first_ball, std::size_t first_sample);
+  std::vector<std::uint32_t> split_one(const Edge& e);
+  bool shares_patch(std::uint32_t curve, std::uint32_t sample) const;
+  bool paired_at_corner(std::uint32_t curve, std::uint32_t sample) const;
   double chord_error(const Curve& c, double s0, double s1) const;
   std::uint64_t cell_key(const Vec3& p, int dx, int dy, int dz) const;
 
@@ -161,7 +171,8 @@ class FeatureCurves {
   std::unordered_map<std::uint64_t, std::uint32_t> ball_of_edge_;  // (a, b) key -> ball
   double cell_ = 1.0;
   Vec3 origin_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;          // balls by cell
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> sample_grid_;   // samples by cell
   std::size_t splits_ = 0;
 };
 

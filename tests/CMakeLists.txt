@@ -61,8 +61,8 @@ gtest_discover_tests(rdmesh_e2e_tests PROPERTIES LABELS e2e TIMEOUT 900 DISCOVER
 # reproducible; hunt with others: RC_PARAMS="max_success=200" ./rdmesh_property_tests
 set(RDMESH_RC_PARAMS "max_success=12 seed=20261214" CACHE STRING "RC_PARAMS for ctest's property tests")
 add_executable(rdmesh_property_tests property/test_properties.cpp)
-target_link_libraries(rdmesh_property_tests PRIVATE rdmesh_test_support rapidcheck rapidcheck_gtest
-                      GTest::gtest_main)
+target_link_libraries(rdmesh_property_tests PRIVATE rdmesh_test_support rdmesh::pipeline rapidcheck
+                      rapidcheck_gtest GTest::gtest_main)
 gtest_discover_tests(rdmesh_property_tests PROPERTIES LABELS property TIMEOUT 900
                      ENVIRONMENT "RC_PARAMS=${RDMESH_RC_PARAMS}" DISCOVERY_TIMEOUT 60)
 

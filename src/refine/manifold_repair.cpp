@@ -74,7 +74,10 @@ bool ManifoldRepair::step() {
       if (split_curve_edge(id, now.facet.a)) return true;
       ++host_.stats().manifold_repairs_abandoned;
       if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
-        std::fprintf(stderr, "abandon missing curve edge patch %u v %u w %u\n", host_.patch()->patch, id, now.facet.a);
+        std::fprintf(stderr, "abandon missing curve edge patch %u v %u w %u samples %u %u edges %zu len %g\n", host_.patch()->patch, id, now.facet.a,
+                     host_.patch()->sample(id), host_.patch()->sample(now.facet.a),
+                     host_.patch()->curves->edges_between(host_.patch()->patch, host_.patch()->sample(id), host_.patch()->sample(now.facet.a)).size(),
+                     distance(host_.patch()->curves->point(host_.patch()->sample(id)), host_.patch()->curves->point(host_.patch()->sample(now.facet.a))));
       continue;
     }
     const LinkEdge& worst = now.facet;

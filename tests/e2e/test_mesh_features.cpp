@@ -20,6 +20,7 @@
 #include "rdmesh/features.h"
 #include "rdmesh/io.h"
 #include "rdmesh/pipeline.h"
+#include "rdmesh/solid.h"
 #include "rdmesh/tetgen_ready.h"
 #include "test_support.h"
 
@@ -194,6 +195,19 @@ TEST(MeshFeatures, OpenSurfacesKeepTheirBorders) {
   const MeshTopology tt = analyze_topology(t.result.mesh);
   ASSERT_EQ(tt.components.size(), 1u);
   EXPECT_EQ(tt.components[0].border_loops, 2u);
+}
+
+// A union (CGAL's exact autorefinement of an overlapping box and cylinder, the buried parts
+// dropped): the circles where the cylinder leaves the box are creases of their own, kept.
+TEST(MeshFeatures, UnionOfABoxAndACylinder) {
+  TriangleMesh cylinder = test::cylinder(64, 4, 2.0, true);
+  for (Vec3& v : cylinder.vertices) v = {0.3 * v.x, 0.3 * v.y, v.z - 1.0};
+  const TriangleMesh parts = test::concatenate(test::box({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}),
+                                               test::rotated(cylinder, {1, 0.2, 0}, 0.3));
+  const TriangleMesh boundary = solid_boundary_reference(orient_for_solid(parts).mesh);
+  const MeshJobResult run = mesh_with_features(boundary, 0.03);
+  expect_features_kept("box and cylinder", boundary, run);
+  EXPECT_GE(run.result.features->curves, 12u + 2u + 2u);  // the box's, the caps', the crossings
 }
 
 // Splits inside the patches (a large one refined in two parts at once) and the threads'

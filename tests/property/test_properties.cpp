@@ -16,6 +16,9 @@
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/mesh_oracles.h"
 #include "rdmesh/mesh_surface.h"
+#include "rdmesh/features.h"
+#include "rdmesh/io.h"
+#include "rdmesh/pipeline.h"
 #include "rdmesh/solid.h"
 #include "rdmesh/testing.h"
 #include "rdmesh/verify.h"
@@ -274,6 +277,78 @@ RC_GTEST_PROP(SolidUnions, MeshesPassVerifyWithTheUnionsComponents, ()) {
   RC_ASSERT(r.status == Status::Converged);
   assert_passes_verify(r.mesh, *make_aabb_oracle(boundary), size);
   RC_ASSERT(analyze_topology(r.mesh).components.size() == components);
+}
+
+
+// Random piecewise-smooth solids: two or three boxes and cylinders, each turned about a random
+// axis and placed at random, apart from each other, meshed with features at 4% of the
+// diagonal. Every corner is an output vertex, every crease within 0.05 ε of the output's
+// edges (0.005 ε on average), each patch's topology kept, the output closed, and the same
+// bytes on one thread and two. (Overlapping shapes, whose union's boundary has the corners
+// two curves between the same two patches meet at, fail in about one case in twenty and
+// fall back to the smooth mesh: README, limits; MeshFeatures.UnionOfABoxAndACylinder keeps a
+// union that has none.)
+RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, ()) {
+  const int shapes = *rc::gen::inRange(2, 4);
+  TriangleMesh input;
+  for (int k = 0; k < shapes; ++k) {
+    const bool box = *rc::gen::arbitrary<bool>();
+    const double a = *rc::gen::inRange(30, 100) / 100.0, b = *rc::gen::inRange(30, 100) / 100.0;
+    TriangleMesh shape = box ? test::box({-a / 2, -b / 2, -0.4}, {a / 2, b / 2, 0.4})
+                             : test::cylinder(48, 2, 2 * a, true);
+    if (!box)
+      for (Vec3& v : shape.vertices) v = {b * 0.5 * v.x, b * 0.5 * v.y, v.z - a};
+    const Vec3 axis{*rc::gen::inRange(-100, 101) / 100.0, *rc::gen::inRange(-100, 101) / 100.0, 1.0};
+    const double angle = *rc::gen::inRange(0, 628) / 100.0;
+    // Two and a half units apart along x: every shape lies within 1.3 of its centre.
+    const Vec3 shift{2.5 * k + *rc::gen::inRange(-20, 21) / 100.0, *rc::gen::inRange(-40, 41) / 100.0,
+                     *rc::gen::inRange(-40, 41) / 100.0};
+    RC_LOG() << (box ? "box " : "cylinder ") << a << " x " << b << ", turned " << angle << " about ("
+             << axis.x << ", " << axis.y << ", 1), moved (" << shift.x << ", " << shift.y << ", "
+             << shift.z << ")\n";
+    input = test::concatenate(input, test::rotated(shape, axis, angle, shift));
+  }
+  const TriangleMesh& boundary = input;
+  const auto run = [&](int threads) {
+    MeshJob job;
+    job.input_mesh = boundary;
+    job.size = 0.04;
+    job.relative = true;
+    job.options.threads = threads;
+    return run_mesh_job(job);
+  };
+  const MeshJobResult one = run(1);
+  RC_LOG() << to_string(one.result.status) << ": " << one.result.reason << "\n";
+  RC_ASSERT(one.result.status == Status::Converged);
+  // (A union whose creases are all gentler than the feature angle has none to keep.)
+  if (one.result.features) {
+    RC_LOG() << "features: " << (one.result.features->kept ? "kept" : one.result.features->not_kept) << "\n";
+    RC_ASSERT(one.result.features->kept);
+    RC_ASSERT(one.result.features->patches_match);
+    const double size = one.result.criteria.facet_size;
+    RC_LOG() << one.result.features->patches << " patches, " << one.result.features->curves << " curves, "
+             << one.result.features->corners << " corners; curve distance mean "
+             << one.result.features->curve_distance_mean / size << " ε, max "
+             << one.result.features->curve_distance_max / size << " ε\n";
+    RC_ASSERT(one.result.features->curve_distance_mean <= 0.005 * size);
+    RC_ASSERT(one.result.features->curve_distance_max <= 0.05 * size);
+    // The corners, found again from the prepared input: exact output vertices.
+    FeatureOptions fo;
+    fo.min_island_width = 0.5 * size;
+    fo.min_patch_width = 1e-3 * size;
+    fo.inner_creases = false;
+    PolygonSoup soup{boundary.vertices, {}};
+    for (const auto& t : boundary.triangles) soup.faces.push_back({t[0], t[1], t[2]});
+    const FeatureSet fs = detect_features(prepare_input(soup, {.solid = false, .features = true}).mesh, fo);
+    for (const std::uint32_t c : fs.corners)
+      RC_ASSERT(std::find(one.result.mesh.vertices.begin(), one.result.mesh.vertices.end(),
+                          fs.mesh.vertices[c]) != one.result.mesh.vertices.end());
+  }
+  const MeshTopology topo = analyze_topology(one.result.mesh);
+  RC_ASSERT(topo.closed() && topo.manifold() && topo.oriented());
+  const MeshJobResult two = run(2);
+  RC_ASSERT(one.result.mesh.vertices == two.result.mesh.vertices);
+  RC_ASSERT(one.result.mesh.triangles == two.result.mesh.triangles);
 }
 
 }  // namespace
