@@ -5,8 +5,10 @@
 # rewrites the list with --update.
 #
 # The cases: the side-by-side benchmark's 22 (11 shared meshes at 1% and 0.5% of the
-# diagonal, facet distance 0.1%), bones in --solid mode, the four analytic surfaces, and
-# three random certified surfaces (`rdmesh sample`, the property tests' generator). Every
+# diagonal, facet distance 0.1%, --no-features), three of them with the default features
+# (smooth: the same bytes), bones in --solid mode, six CAD parts and open surfaces with
+# features (their .mesh, patches and curves included), the four analytic surfaces, and three
+# random certified surfaces (`rdmesh sample`, the property tests' generator). Every
 # mesh case runs with one thread and with two, and both must give the listed bytes (the
 # output does not depend on the thread count). About 2 minutes on 2 cores.
 #
@@ -45,6 +47,11 @@ for m in sphere966 blobby knot1; do
   cases+=("$m-0.01-default|mesh $meshes/$m.off --size 0.01 --relative --distance 0.001")
 done
 cases+=("bones-solid|mesh $meshes/bones.off --solid")
+# Features (the default): CAD parts and open surfaces, written as Medit .mesh so that the
+# patches and curves are hashed too.
+for m in cube-meshed fandisk pinion u mesh_with_border mushroom; do
+  cases+=("$m-features-0.01|mesh $meshes/$m.off --size 0.01 --relative|mesh")
+done
 for s in torus sphere ellipsoid two-spheres; do
   cases+=("implicit-$s|mesh --implicit $s")
 done
@@ -66,12 +73,14 @@ new=()
 for c in "${cases[@]}"; do
   name="${c%%|*}"
   args="${c#*|}"
+  ext=off
+  if [[ "$args" == *"|"* ]]; then ext="${args##*|}"; args="${args%|*}"; fi
   [ -n "$only" ] && [[ "$name" != *"$only"* ]] && continue
   threads_list="1 2"
   [[ "$args" == sample* ]] && threads_list="0"   # `sample` has no --threads
   hashes=()
   for t in $threads_list; do
-    out="$tmp/$name-$t.off"
+    out="$tmp/$name-$t.$ext"
     extra=(-q -o "$out")
     [ "$t" != 0 ] && extra+=(--threads "$t")
     # shellcheck disable=SC2086
