@@ -66,6 +66,7 @@ set(RDMESH_REFINE_SOURCES
   src/refine/probes.cpp
   src/refine/mesh_surface.cpp
   src/refine/piecewise.cpp
+  src/refine/patch.cpp
 )
 add_library(rdmesh_refine OBJECT ${RDMESH_REFINE_SOURCES})
 target_include_directories(rdmesh_refine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -6,13 +6,7 @@
 
 namespace rdmesh::refine {
 
-void debug_check_restricted(Refiner& r, const char* where);
-
 void FacetBatch::examine() {
-  struct Check {
-    Refiner& r;
-    ~Check() { debug_check_restricted(r, "batch"); }
-  } check{host_};
   Triangulation& tri = host_.tri();
   RestrictedFacets& facets = host_.facets();
   insertions_ = 0;

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <numeric>
-#include <cstdio>
-#include <cstdlib>
 #include <optional>
 
 #include "refine/refiner.h"
@@ -73,11 +71,6 @@ bool ManifoldRepair::step() {
       mark_dirty(v);
       if (split_curve_edge(id, now.facet.a)) return true;
       ++host_.stats().manifold_repairs_abandoned;
-      if (std::getenv("RDMESH_DEBUG_MANIFOLD"))
-        std::fprintf(stderr, "abandon missing curve edge patch %u v %u w %u samples %u %u edges %zu len %g\n", host_.patch()->patch, id, now.facet.a,
-                     host_.patch()->sample(id), host_.patch()->sample(now.facet.a),
-                     host_.patch()->curves->edges_between(host_.patch()->patch, host_.patch()->sample(id), host_.patch()->sample(now.facet.a)).size(),
-                     distance(host_.patch()->curves->point(host_.patch()->sample(id)), host_.patch()->curves->point(host_.patch()->sample(now.facet.a))));
       continue;
     }
     const LinkEdge& worst = now.facet;
@@ -87,11 +80,6 @@ bool ManifoldRepair::step() {
       // Below the floor the repair is not resolving a feature of S but chasing one that
       // has none at any scale (a sharp blade): leave the vertex; the output is measured.
       ++host_.stats().manifold_repairs_abandoned;
-      if (std::getenv("RDMESH_DEBUG_MANIFOLD")) {
-        const PatchState* ps = host_.patch();
-        std::fprintf(stderr, "abandon kind %d patch %d v %u sample %d r %g at %s\n", (int)kind, ps ? (int)ps->patch : -1, id,
-                     ps && ps->is_sample(id) ? (int)ps->sample_of[id] : -1, std::sqrt(worst.sq_radius), format_point(to_vec(v->point())).c_str());
-      }
       continue;
     }
     const FacetFrame f = host_.facets().frame(worst.cell, worst.index);

@@ -69,4 +69,17 @@ struct PatchState final : AngleExemption {
   }
 };
 
+class Refiner;
+
+// A patch refiner's samples (Refiner's patch mode): the first one, and a curve sample
+// inserted later (a split made by this patch or another along the curve).
+class PatchSampling {
+ public:
+  // The oracle's initial points outside the curves' protecting balls, then the samples of
+  // the curves along the patch, then two far points off a flat patch; every facet examined.
+  static void first_sample(Refiner& r);
+  // Inserts curve sample s, unless it is a vertex already.
+  static void insert_sample(Refiner& r, std::uint32_t s);
+};
+
 }  // namespace rdmesh::refine

@@ -10,8 +10,6 @@
 // none changes: the output depends on the patches' order only, never on the threads.
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -263,13 +261,6 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     bool split = false;
     for (const auto& [key, patches] : taken) {
       if (patches.size() < 2) continue;
-      if (std::getenv("RDMESH_DEBUG_DUPLICATES")) {
-        std::fprintf(stderr, "duplicate facet of samples %u %u %u in patches", key[0], key[1], key[2]);
-        for (const std::uint32_t q : patches) std::fprintf(stderr, " %u", q);
-        for (int k = 0; k < 3; ++k)
-          std::fprintf(stderr, " | edge %d: %zu curve edges", k, curves.edges_between(patches[0], key[k], key[(k + 1) % 3]).size());
-        std::fprintf(stderr, "\n");
-      }
       for (int k = 0; k < 3; ++k)
         for (const FeatureCurves::Edge& e : curves.edges_between(patches[0], key[k], key[(k + 1) % 3]))
           split |= states[patches[0]].split(e);

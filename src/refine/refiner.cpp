@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "threads.h"
@@ -84,47 +82,16 @@ void Refiner::start() {
   started_ = true;
 }
 
-void debug_check_restricted(Refiner& r, const char* where);
-
 void Refiner::refine_more() {
   const double t0 = elapsed();
-  debug_check_restricted(*this, "refine_more start");
   refine();
   examine_pending();  // the facets of the last batch, whatever ended the refinement
-  debug_check_restricted(*this, "refine_more end");
   timings_.refinement_s += elapsed() - t0;
-}
-
-void Refiner::insert_sample(std::uint32_t s) {
-  if (patch_->has_sample(s)) return;
-  const Vec3& p = patch_->curves->point(s);
-  // A neighbour along the curve that is here already is the hint.
-  Cell_handle hint = tri_.by_id().back()->cell();
-  std::vector<std::pair<std::uint32_t, int>> next;
-  patch_->curves->neighbours(patch_->patch, s, next);
-  for (const auto& [n, sides] : next)
-    if (patch_->has_sample(n)) {
-      hint = patch_->vertex_of[n]->cell();
-      break;
-    }
-  const Point point = to_point(p);
-  Delaunay::Locate_type lt;
-  int li, lj;
-  const Cell_handle start = tri_.dt().locate(point, lt, li, lj, hint);
-  if (lt == Delaunay::VERTEX) {  // a vertex there already: it is the sample
-    const Vertex_handle v = start->vertex(li);
-    patch_->record(v->info().id, s, v);
-    return;
-  }
-  tri_.find_conflicts<false>(point, start);
-  fill_hole(point, Reason::Curve);
-  const Vertex_handle v = tri_.by_id().back();
-  patch_->record(v->info().id, s, v);
 }
 
 void Refiner::insert_initial_sample() {
   if (patch_) {
-    insert_patch_sample();
+    PatchSampling::first_sample(*this);
     return;
   }
   const std::vector<Vec3> points =
@@ -144,67 +111,6 @@ void Refiner::insert_initial_sample() {
     std::ostringstream msg;
     msg << "the initial sample (" << tri_.named()
         << " points) spans no volume: the surface is flat or degenerate";
-    throw InvalidInputError(msg.str());
-  }
-  for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it)
-    examine_and_queue(it->first, it->second);
-  if (criteria_.manifold)
-    for (Vertex_handle v : tri_.by_id()) manifold_.mark_dirty(v);
-}
-
-// A patch's first sample: the oracle's initial points outside the curves' protecting balls,
-// then the samples of the curves along the patch; a flat patch (its points coplanar) gets
-// two vertices far off its plane on either side, so that the triangulation spans a volume.
-// Those are never in a restricted facet: every point of the patch is nearer to a sample of
-// it (within the patch's diagonal) than to them (ten diagonals off).
-void Refiner::insert_patch_sample() {
-  const std::vector<Vec3> points =
-      oracle_.initial_points(options_.initial_points_per_component, options_.seed);
-  Delaunay& dt = tri_.dt();
-  Cell_handle hint;
-  const auto add = [&](const Vec3& p) -> Vertex_handle {
-    const std::size_t before = dt.number_of_vertices();
-    const Vertex_handle v = dt.insert(to_point(p), hint);
-    if (dt.number_of_vertices() != before) tri_.name_next(v);
-    hint = v->cell();
-    return v;
-  };
-  for (const Vec3& p : points)
-    if (!patch_->curves->protecting(patch_->patch, p)) add(p);
-  for (const std::uint32_t s : patch_->curves->patch_samples(patch_->patch)) {
-    const Vertex_handle v = add(patch_->curves->point(s));
-    patch_->record(v->info().id, s, v);
-    ++stats_.by_curve;
-  }
-  if (dt.dimension() == 2) {
-    const Box3 box = oracle_.bounding_box();
-    // The plane of the sample, through three of its points far apart: the first, the
-    // farthest from it, and the farthest from the line of those two.
-    const std::vector<Vertex_handle>& v = tri_.by_id();
-    const Vec3 a = to_vec(v.front()->point());
-    Vec3 b = a, c = a;
-    for (const Vertex_handle w : v)
-      if (squared_distance(to_vec(w->point()), a) > squared_distance(b, a)) b = to_vec(w->point());
-    double best = -1.0;
-    for (const Vertex_handle w : v) {
-      const double d = squared_norm(cross(b - a, to_vec(w->point()) - a));
-      if (d > best) {
-        best = d;
-        c = to_vec(w->point());
-      }
-    }
-    const Vec3 n = normalized(cross(b - a, c - a));
-    const double reach = 10.0 * box.diagonal();
-    for (const double side : {1.0, -1.0}) {
-      const Vertex_handle v = add(box.center() + side * reach * n);
-      patch_->record(v->info().id, PatchState::kFar, v);
-    }
-  }
-  stats_.initial_points = tri_.named();
-  if (dt.dimension() < 3) {
-    std::ostringstream msg;
-    msg << "the first sample of patch " << patch_->patch << " (" << tri_.named()
-        << " points) spans no plane: the patch is degenerate";
     throw InvalidInputError(msg.str());
   }
   for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it)
@@ -267,13 +173,6 @@ void Refiner::refine() {
                                    : rules_.badness(d, f);
       if (!b.bad) continue;
       if (!budget_left()) return;
-      if (patch_ && std::getenv("RDMESH_DEBUG_ANGLE")) {
-        int n = 0;
-        for (const std::uint32_t id : f.ids) n += patch_->is_sample(id);
-        const bool protected_point = patch_->curves->protecting(patch_->patch, d.center).has_value();
-        std::fprintf(stderr, "bad %d samples %d protected %d r %.3g\n", (int)b.reason, n, (int)protected_point,
-                     std::sqrt(d.sq_radius / rules_.size().sq_size()));
-      }
       if (insert(d.center, cell, b.reason, index)) protection_.insert_mirror(d.center, d.sq_radius);
       else if (split_instead_ && current(e)) queue_.push(e);
       continue;
@@ -514,28 +413,3 @@ Result Refiner::extract() {
 
 }  // namespace rdmesh::refine
 
-namespace rdmesh::refine {
-// Debugging aid (RDMESH_DEBUG_CHECK): every stored restricted facet examined again.
-void debug_check_restricted(Refiner& r, const char* where) {
-  static const long every = std::getenv("RDMESH_DEBUG_CHECK") ? std::atol(std::getenv("RDMESH_DEBUG_CHECK")) : 0;
-  static long calls = 0;
-  if (every <= 0 || (where[0] == 'b' && ++calls % every != 0)) return;
-  std::vector<SurfaceHit> hits;
-  RestrictedFacets& facets = r.facets();
-  std::size_t bad = 0;
-  facets.for_each([&](Cell_handle c, int i) {
-    const FacetFrame f = facets.frame(c, i);
-    if (!facets.has_circumcenters(c, i)) {
-      if (bad++ == 0)
-        std::fprintf(stderr, "debug %s: patch %d facet %u %u %u stored %g without circumcentres\n", where,
-                     r.patch() ? (int)r.patch()->patch : -1, f.ids[0], f.ids[1], f.ids[2], c->ball_sq_radius[i]);
-      return;
-    }
-    const DualResult d = facets.examine_prepared(c, i, f, hits);
-    if (!d.restricted && bad++ == 0)
-      std::fprintf(stderr, "debug %s: patch %d facet %u %u %u stored %g no longer restricted\n", where,
-                   r.patch() ? (int)r.patch()->patch : -1, f.ids[0], f.ids[1], f.ids[2], c->ball_sq_radius[i]);
-  });
-  if (bad) std::abort();
-}
-}  // namespace rdmesh::refine

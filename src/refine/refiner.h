@@ -81,7 +81,7 @@ class Refiner {
   // the last batch's facets.
   void refine_more();
   // Inserts curve sample `s` of the patch (patch mode), unless it is a vertex already.
-  void insert_sample(std::uint32_t s);
+  void insert_sample(std::uint32_t s) { PatchSampling::insert_sample(*this, s); }
   // The result: the extraction's mesh, the status and statistics (quality is measured by
   // the caller, mesh_surface).
   Result extract();
@@ -182,13 +182,13 @@ class Refiner {
  private:
   friend class Split;
   friend class FacetBatch;
+  friend class PatchSampling;
   friend struct Probes;
 
   Refiner(const SurfaceOracle& oracle, const Criteria& criteria, const Options& options,
           std::size_t budget, Delaunay* shared, bool parity);
 
   void insert_initial_sample();
-  void insert_patch_sample();
   // The number of vertices the budget counts: this triangulation's, or every patch's.
   std::size_t vertices_used() const { return patch_ ? patch_->vertices() : tri_.named(); }
   void refine();

@@ -15,7 +15,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <mutex>
 #include <vector>
 
@@ -364,8 +363,7 @@ class RestrictedFacets {
   // been asked about). Circumcentres cached; safe on several threads.
   enum class DualMiss { Unknown, ByGrid, OutsideBox };
   DualMiss grid_misses_dual(Cell_handle c, int i) const {
-    static const bool off = std::getenv("RDMESH_DEBUG_NO_GRID") != nullptr;
-    if (!grid_ || off) return DualMiss::Unknown;
+    if (!grid_) return DualMiss::Unknown;
     const Cell_handle n = c->neighbor(i);
     if (tri_.is_infinite(c) || tri_.is_infinite(n)) return DualMiss::Unknown;
     const double pad =
@@ -395,8 +393,6 @@ class RestrictedFacets {
   // stored). The circumcentres of c and its neighbour must be cached (prepare_dual); safe
   // on several threads.
   bool kept_ball(Cell_handle c, int i, const FacetFrame& f, Examined& out) const {
-    static const bool off = std::getenv("RDMESH_DEBUG_NO_KEPT") != nullptr;
-    if (off) return false;
     if (parity_ || !f.well_conditioned || f.sq_shortest_edge < sq_tiny_edge_) return false;
     const Cell_handle n = c->neighbor(i);
     const int j = n->index(c);

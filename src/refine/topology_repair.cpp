@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "refine/refiner.h"
 
@@ -36,13 +34,6 @@ bool TopologyRepair::step() {
   // walls), where the restricted facets are likeliest to skip a handle: inserting there
   // changes the mesh in a few places, where refining every ball and sample of a round
   // changes it everywhere.
-  if (std::getenv("RDMESH_DEBUG_TOPOLOGY")) {
-    std::fprintf(stderr, "topology patch %d round %d: mesh", host_.patch() ? (int)host_.patch()->patch : -1, round_);
-    for (const auto& c : topo.components) std::fprintf(stderr, " (chi %d loops %zu tri %zu)", c.euler_characteristic, c.border_loops, c.triangles);
-    std::fprintf(stderr, " nm %zu/%zu input:", topo.non_manifold_edges, topo.non_manifold_vertices);
-    for (std::size_t k = 0; k < input_->component_genus.size(); ++k) std::fprintf(stderr, " (g %d loops %d)", input_->component_genus[k], input_->component_border_loops.empty() ? 0 : input_->component_border_loops[k]);
-    std::fprintf(stderr, "\n");
-  }
   if (!patch && follow_narrow_places(snap)) return true;
   ++round_;
   const double sq_size = host_.rules().size().sq_size();
