@@ -86,7 +86,7 @@ FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job, d
   FeatureOptions fo;
   fo.angle_deg = *job.features_angle_deg;
   fo.min_island_width = kMinIslandWidth * size;
-  fo.inner_creases = false;
+
   fo.min_patch_width = kMinPatchWidth * size;
   if (!job.feature_file.empty()) {
     fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);

@@ -40,10 +40,9 @@ struct FeatureOptions {
   /// export, which no sample could resolve. The mesher sets it to its curves' floor. 0: off.
   double min_patch_width = 0.0;
   /// Whether a sharp edge with one patch on both sides (a crease that fades out, or ends,
-  /// inside a smooth patch: common in scans, rare between the faces of a CAD part) is a
-  /// feature. The mesher keeps only the creases between patches: a crease inside a patch
-  /// whose wedge is narrower than 90° would need that patch's Voronoi cells kept from
-  /// reaching across it, which nothing but the other side being another patch gives.
+  /// inside a smooth patch) is a feature. The mesher keeps them (a CAD part's fillet that
+  /// ends in a face: fandisk, anchor); a scan's crumpled ones make its run fall back to the
+  /// smooth mesh.
   bool inner_creases = true;
   /// The user's feature polylines (read_polylines), each point on the input within rounding
   /// (1e-9 of the bounding-box diagonal). Each becomes a chain of edges of FeatureSet::mesh:

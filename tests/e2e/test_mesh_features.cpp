@@ -41,7 +41,7 @@ FeatureSet input_features(const TriangleMesh& input, double size) {
   FeatureOptions fo;
   fo.min_island_width = 0.5 * size;
   fo.min_patch_width = 1e-3 * size;
-  fo.inner_creases = false;
+
   return detect_features(prepare_input({input.vertices, [&] {
                                           std::vector<std::vector<std::size_t>> faces;
                                           for (const auto& t : input.triangles) faces.push_back({t[0], t[1], t[2]});

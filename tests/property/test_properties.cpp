@@ -336,7 +336,7 @@ RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, (
     FeatureOptions fo;
     fo.min_island_width = 0.5 * size;
     fo.min_patch_width = 1e-3 * size;
-    fo.inner_creases = false;
+
     PolygonSoup soup{boundary.vertices, {}};
     for (const auto& t : boundary.triangles) soup.faces.push_back({t[0], t[1], t[2]});
     const FeatureSet fs = detect_features(prepare_input(soup, {.solid = false, .features = true}).mesh, fo);
