@@ -454,7 +454,7 @@ std::vector<std::uint32_t> FeatureCurves::split_one(const Edge& e) {
   if (a_corner != b_corner) {
     // The corner's shell halves on every curve there.
     const Corner& k = corners_[samples_[a_corner ? e.a : e.b].corner];
-    const Vec3& o = samples_[k.sample].p;
+    const Vec3 o = samples_[k.sample].p;  // a copy: insert_on below grows samples_
     const double r = 0.5 * distance(samples_[a_corner ? e.b : e.a].p, o);
     for (const auto& [curve, at_start] : k.ends) {
       const Curve& other = curves_[curve];
