@@ -18,7 +18,81 @@ std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return static_cast<std::uint64_t>(a) << 32 | b;
 }
 
+// The point at arclength `at` along the polyline `points` whose arclengths are `s`.
+Vec3 point_along(const std::vector<Vec3>& points, const std::vector<double>& s, double at) {
+  if (at <= 0.0) return points.front();
+  if (at >= s.back()) return points.back();
+  const std::size_t k = static_cast<std::size_t>(
+      std::upper_bound(s.begin(), s.end(), at) - s.begin());  // s[k-1] <= at < s[k]
+  const double t = (at - s[k - 1]) / (s[k] - s[k - 1]);
+  return points[k - 1] + t * (points[k] - points[k - 1]);
+}
+
 }  // namespace
+
+std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size) {
+  const TriangleMesh& mesh = features.mesh;
+  std::unordered_map<std::uint32_t, std::uint32_t> corner_of;  // input vertex -> corner index
+  for (const std::uint32_t v : features.corners)
+    corner_of.emplace(v, static_cast<std::uint32_t>(corner_of.size()));
+  std::vector<CornerShape> shapes(features.corners.size());
+  // Each curve as points and arclengths.
+  std::vector<std::vector<Vec3>> points(features.curves.size());
+  std::vector<std::vector<double>> s(features.curves.size());
+  for (std::uint32_t c = 0; c < features.curves.size(); ++c) {
+    for (const std::uint32_t v : features.curves[c].vertices) {
+      const Vec3& p = mesh.vertices[v];
+      s[c].push_back(points[c].empty() ? 0.0 : s[c].back() + distance(points[c].back(), p));
+      points[c].push_back(p);
+    }
+    if (points[c].size() < 2 || !(s[c].back() > 0.0)) continue;
+    const std::vector<std::uint32_t>& v = features.curves[c].vertices;
+    if (const auto it = corner_of.find(v.front()); it != corner_of.end()) shapes[it->second].ends.emplace_back(c, true);
+    if (const auto it = corner_of.find(v.back()); it != corner_of.end()) shapes[it->second].ends.emplace_back(c, false);
+  }
+  for (std::uint32_t k = 0; k < shapes.size(); ++k) {
+    CornerShape& shape = shapes[k];
+    shape.reach = FeatureCurves::kCornerReach * size;
+    for (const auto& [c, at_start] : shape.ends) shape.reach = std::min(shape.reach, s[c].back() / 3.0);
+    const Vec3& o = mesh.vertices[features.corners[k]];
+    for (std::size_t i = 0; i < shape.ends.size(); ++i)
+      for (std::size_t j = i + 1; j < shape.ends.size(); ++j) {
+        const auto [ci, i_start] = shape.ends[i];
+        const auto [cj, j_start] = shape.ends[j];
+        const std::vector<std::uint32_t>& pi = features.curves[ci].patches;
+        const std::vector<std::uint32_t>& pj = features.curves[cj].patches;
+        bool common = false;
+        for (const std::uint32_t p : pi) common |= std::binary_search(pj.begin(), pj.end(), p);
+        if (!common) continue;
+        const double r = shape.reach / 3.0;
+        const Vec3 di = normalized(point_along(points[ci], s[ci], i_start ? r : s[ci].back() - r) - o);
+        const Vec3 dj = normalized(point_along(points[cj], s[cj], j_start ? r : s[cj].back() - r) - o);
+        const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+        shape.min_angle_deg = std::min(shape.min_angle_deg, angle);
+      }
+  }
+  return shapes;
+}
+
+std::array<Vec3, 2> far_points_off_plane(const std::vector<Vec3>& points, const Box3& box) {
+  const Vec3 a = points.front();
+  Vec3 b = a, c = a;
+  for (const Vec3& w : points)
+    if (squared_distance(w, a) > squared_distance(b, a)) b = w;
+  double best = -1.0;
+  for (const Vec3& w : points) {
+    const double d = squared_norm(cross(b - a, w - a));
+    if (d > best) {
+      best = d;
+      c = w;
+    }
+  }
+  const Vec3 n = normalized(cross(b - a, c - a));
+  // Ten diagonals: far enough that no point of the patch is nearer to them than to its
+  // own points, near enough that the triangulation's circumcentres stay well conditioned.
+  const double reach = 10.0 * box.diagonal();
+  return {box.center() + reach * n, box.center() - reach * n};
+}
 
 FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(size) {
   const TriangleMesh& mesh = features.mesh;
@@ -36,13 +110,18 @@ FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(si
       if (it == first_edges.end()) continue;
       for (const std::uint32_t c : it->second) ++sides[c][features.triangle_patch[t]];
     }
-  std::unordered_map<std::uint32_t, int> corner_of;  // input vertex -> corner index
-  for (const std::uint32_t v : features.corners) {
-    corner_of.emplace(v, static_cast<int>(corners_.size()));
-    Corner k;
-    k.sample = static_cast<std::uint32_t>(samples_.size());
-    samples_.push_back({mesh.vertices[v], static_cast<int>(corners_.size()), {}});
-    corners_.push_back(k);
+  // The corners, with the curves that end at each, their reach and smallest angle.
+  std::vector<CornerShape> shapes = corner_shapes(features, size);
+  std::vector<int> start_corner(features.curves.size(), -1), end_corner(features.curves.size(), -1);
+  for (std::uint32_t k = 0; k < shapes.size(); ++k) {
+    for (const auto& [c, at_start] : shapes[k].ends) (at_start ? start_corner : end_corner)[c] = static_cast<int>(k);
+    Corner corner;
+    corner.sample = static_cast<std::uint32_t>(samples_.size());
+    corner.ends = std::move(shapes[k].ends);
+    corner.min_angle_deg = shapes[k].min_angle_deg;
+    corner.reach = shapes[k].reach;
+    samples_.push_back({mesh.vertices[features.corners[k]], static_cast<int>(k), {}});
+    corners_.push_back(std::move(corner));
   }
   patch_bounds_.resize(features.patches.size());
   Box3 box = bounding_box(mesh);
@@ -62,42 +141,15 @@ FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(si
       curves_.push_back(std::move(curve));  // a degenerate curve: no samples of its own
       continue;
     }
-    const auto first = corner_of.find(fc.vertices.front());
-    const auto last = corner_of.find(fc.vertices.back());
-    if (first != corner_of.end()) curve.start_corner = first->second;
-    if (last != corner_of.end()) curve.end_corner = last->second;
-    if (curve.closed && curve.start_corner < 0) curve.end_corner = -1;
+    curve.start_corner = start_corner[c];
+    curve.end_corner = end_corner[c];
     for (const std::uint32_t p : curve.patches) {
       const auto it = sides[c].find(p);
       const int n = it == sides[c].end() ? 1 : std::min(it->second, 2);
       curve.sides.push_back({c, n});
       patch_bounds_[p].push_back({c, n});
     }
-    if (curve.start_corner >= 0) corners_[curve.start_corner].ends.emplace_back(c, true);
-    if (curve.end_corner >= 0) corners_[curve.end_corner].ends.emplace_back(c, false);
     curves_.push_back(std::move(curve));
-  }
-  // Each corner's reach: kCornerReach × ε, at most a third of its shortest curve (so that
-  // the shells of a curve's two corners leave a gap); its smallest angle between two curves
-  // along a common patch, from their directions at a third of the reach.
-  for (Corner& k : corners_) {
-    k.reach = kCornerReach * size;
-    for (const auto& [c, at_start] : k.ends) k.reach = std::min(k.reach, length(curves_[c]) / 3.0);
-    const Vec3& o = samples_[k.sample].p;
-    for (std::size_t i = 0; i < k.ends.size(); ++i)
-      for (std::size_t j = i + 1; j < k.ends.size(); ++j) {
-        const Curve& ci = curves_[k.ends[i].first];
-        const Curve& cj = curves_[k.ends[j].first];
-        bool common = false;
-        for (const std::uint32_t p : ci.patches)
-          common |= std::binary_search(cj.patches.begin(), cj.patches.end(), p);
-        if (!common) continue;
-        const double r = k.reach / 3.0;
-        const Vec3 di = normalized(point_at(ci, k.ends[i].second ? r : length(ci) - r) - o);
-        const Vec3 dj = normalized(point_at(cj, k.ends[j].second ? r : length(cj) - r) - o);
-        const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
-        k.min_angle_deg = std::min(k.min_angle_deg, angle);
-      }
   }
   // The first samples: corners, each corner's shell at its reach on every curve there, then
   // each curve uniformly between, at most kSpacing × ε apart.
@@ -158,14 +210,7 @@ const std::vector<FeatureCurves::Bound>& FeatureCurves::bounds(std::uint32_t pat
   return patch < patch_bounds_.size() ? patch_bounds_[patch] : none;
 }
 
-Vec3 FeatureCurves::point_at(const Curve& c, double s) const {
-  if (s <= 0.0) return c.points.front();
-  if (s >= length(c)) return c.points.back();
-  const std::size_t k = static_cast<std::size_t>(
-      std::upper_bound(c.s.begin(), c.s.end(), s) - c.s.begin());  // c.s[k-1] <= s < c.s[k]
-  const double t = (s - c.s[k - 1]) / (c.s[k] - c.s[k - 1]);
-  return c.points[k - 1] + t * (c.points[k] - c.points[k - 1]);
-}
+Vec3 FeatureCurves::point_at(const Curve& c, double s) const { return point_along(c.points, c.s, s); }
 
 std::optional<double> FeatureCurves::at_distance(const Curve& c, double from, double towards,
                                                  double r) const {

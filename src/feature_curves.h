@@ -20,6 +20,7 @@
 // Owns: the samples (ids shared by every patch), the curve edges and their balls, the
 // corner shells. Knows nothing of the triangulations: the refiners insert the samples.
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -31,6 +32,31 @@
 #include "rdmesh/geometry.h"
 
 namespace rdmesh {
+
+// A corner as the angle rule sees it (FeatureCurves::at_small_corner): the curves that end
+// there, how far from it the rule reaches, and the smallest angle its curves make. A function
+// of the input's curves alone, so that `verify --features` recomputes the rule from the
+// input as the refinement applied it.
+struct CornerShape {
+  std::vector<std::pair<std::uint32_t, bool>> ends;  // (curve, at its start), by curve
+  double reach = 0.0;            // kCornerReach × size, at most a third of its shortest curve
+  double min_angle_deg = 180.0;  // between two of its curves along a common patch
+};
+
+// One per corner of `features` (in the order of features.corners). The reach is at most a
+// third of the corner's shortest curve so that the shells of a curve's two corners leave a
+// gap; the angle between two curves is that of their directions from the corner to their
+// points at a third of the reach (a curved crease turns little over that). Degenerate
+// curves (fewer than two points, or of zero length) end at no corner.
+std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size);
+
+// Two points far off the plane of `points` (coplanar, three of them not collinear), one on
+// either side, ten diagonals of `box` from its centre: the triangulation of a flat patch's
+// points spans a volume with them, and every point of the patch (within the box) is nearer
+// to the patch's own points than to them, so they are in no restricted facet. The plane is
+// taken through three points far apart (the first, the farthest from it, the farthest from
+// the line of those two). The refinement of a flat patch and `verify --features` add them.
+std::array<Vec3, 2> far_points_off_plane(const std::vector<Vec3>& points, const Box3& box);
 
 class FeatureCurves {
  public:
@@ -105,6 +131,7 @@ class FeatureCurves {
   bool at_small_corner(const std::array<std::uint32_t, 3>& samples, double angle_deg) const;
   // The corners where two curves along a common patch meet at less than `angle_deg`.
   std::size_t small_corners(double angle_deg) const;
+  // The reach of the angle rule at a corner, in sizes (see corner_shapes).
   static constexpr double kCornerReach = 1.0;
 
  private:

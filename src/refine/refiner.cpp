@@ -177,26 +177,11 @@ void Refiner::insert_patch_sample() {
     ++stats_.by_curve;
   }
   if (dt.dimension() == 2) {
-    const Box3 box = oracle_.bounding_box();
-    // The plane of the sample, through three of its points far apart: the first, the
-    // farthest from it, and the farthest from the line of those two.
-    const std::vector<Vertex_handle>& v = tri_.by_id();
-    const Vec3 a = to_vec(v.front()->point());
-    Vec3 b = a, c = a;
-    for (const Vertex_handle w : v)
-      if (squared_distance(to_vec(w->point()), a) > squared_distance(b, a)) b = to_vec(w->point());
-    double best = -1.0;
-    for (const Vertex_handle w : v) {
-      const double d = squared_norm(cross(b - a, to_vec(w->point()) - a));
-      if (d > best) {
-        best = d;
-        c = to_vec(w->point());
-      }
-    }
-    const Vec3 n = normalized(cross(b - a, c - a));
-    const double reach = 10.0 * box.diagonal();
-    for (const double side : {1.0, -1.0}) {
-      const Vertex_handle v = add(box.center() + side * reach * n);
+    std::vector<Vec3> flat;
+    flat.reserve(tri_.by_id().size());
+    for (const Vertex_handle w : tri_.by_id()) flat.push_back(to_vec(w->point()));
+    for (const Vec3& far : far_points_off_plane(flat, oracle_.bounding_box())) {
+      const Vertex_handle v = add(far);
       patch_->record(v->info().id, PatchState::kFar, v);
     }
   }
