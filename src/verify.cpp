@@ -31,8 +31,11 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/mesh_oracles.h"
+#include "feature_curves.h"
+#include "verify_parts.h"
 
 namespace rdmesh {
+namespace verify_parts {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -50,53 +53,16 @@ using Point = K::Point_3;
 constexpr double kBallTolerance = 1e-9;
 constexpr double kCoordinateUlps = 64.0;
 
-std::string point_text(const Vec3& p) {
-  std::ostringstream s;
-  s << std::setprecision(9) << "(" << p.x << ", " << p.y << ", " << p.z << ")";
-  return s.str();
-}
-
-Vec3 centroid(const TriangleMesh& m, std::size_t f) {
-  const auto& t = m.triangles[f];
-  return (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]) / 3.0;
-}
-
-using Triple = std::array<std::uint32_t, 3>;
-Triple sorted(Triple t) {
-  std::sort(t.begin(), t.end());
-  return t;
-}
-
-struct TripleHash {
-  std::size_t operator()(const Triple& t) const {
-    std::uint64_t h = t[0];
-    h = h * 0x9E3779B97F4A7C15ull ^ t[1];
-    h = h * 0x9E3779B97F4A7C15ull ^ t[2];
-    return static_cast<std::size_t>(h ^ (h >> 31));
-  }
-};
-
-// Records the worst offender of a check (the first among equals) and counts the rest.
-struct Tally {
-  CheckVerdict& v;
-  double worst = -std::numeric_limits<double>::infinity();
-  void fail(const std::string& what, std::optional<Vec3> where, std::int64_t facet = -1,
-            std::int64_t vertex = -1, double severity = 0.0) {
-    if (v.failures++ == 0 || severity > worst) {
-      worst = severity;
-      v.passed = false;
-      v.detail = what;
-      v.where = where;
-      v.facet = facet;
-      v.vertex = vertex;
-    }
-  }
-};
+// The id of a vertex far off a flat patch (far_points_off_plane), no vertex of the mesh.
+constexpr std::uint32_t kFarVertex = 0xFFFFFFFEu;
 
 // --- closed_oriented_manifold --------------------------------------------------------
 
-// False when an index is out of range (nothing else can be checked then).
-bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, CheckVerdict& v) {
+}  // namespace
+
+bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, CheckVerdict& v,
+                         const EdgeAllowance* allowed) {
+  const auto allows = [](const auto& rule, auto... ids) { return rule && rule(ids...); };
   Tally tally{v};
   const std::size_t n = m.vertices.size();
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
@@ -184,12 +150,17 @@ bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, Ch
     const Vec3 mid = (m.vertices[h.lo] + m.vertices[h.hi]) / 2.0;
     const std::string edge = "edge " + std::to_string(h.lo) + "-" + std::to_string(h.hi);
     if (j - i == 1) {
-      tally.fail(edge + " is a border (in facet " + std::to_string(h.facet) + " only)", mid,
-                 h.facet);
-      edges_ok = false;
+      if (!(allowed && allows(allowed->border, h.lo, h.hi))) {
+        tally.fail(edge + " is a border (in facet " + std::to_string(h.facet) + " only)" +
+                       (allowed ? ", not along the input's border" : ""),
+                   mid, h.facet);
+        edges_ok = false;
+      }
     } else if (j - i > 2) {
-      tally.fail(edge + " is in " + std::to_string(j - i) + " facets", mid, h.facet);
-      edges_ok = false;
+      if (!(allowed && allows(allowed->non_manifold, h.lo, h.hi))) {
+        tally.fail(edge + " is in " + std::to_string(j - i) + " facets", mid, h.facet);
+        edges_ok = false;
+      }
     } else if (halves[i].forward == halves[i + 1].forward) {
       tally.fail(edge + ": facets " + std::to_string(h.facet) + " and " +
                      std::to_string(halves[i + 1].facet) + " are oriented inconsistently",
@@ -199,7 +170,7 @@ bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, Ch
     i = j;
   }
   // Vertex links: with every edge in two facets, the link of v is a union of cycles; it
-  // must be one.
+  // must be one (on the input's border: one cycle or one path, a fan).
   if (edges_ok) {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> link(n);
     for (const auto& t : m.triangles)
@@ -207,16 +178,28 @@ bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, Ch
     for (std::size_t v0 = 0; v0 < n; ++v0) {
       auto& l = link[v0];
       if (l.empty()) continue;
+      const auto id = static_cast<std::uint32_t>(v0);
+      if (allowed && allows(allowed->any_link, id)) continue;
       std::sort(l.begin(), l.end());
+      // A fan starts where no link edge ends; a cycle anywhere.
+      std::uint32_t start = l[0].first;
+      std::size_t starts = 0;
+      if (allowed && allows(allowed->fan, id)) {
+        std::vector<std::uint32_t> ends;
+        for (const auto& e : l) ends.push_back(e.second);
+        std::sort(ends.begin(), ends.end());
+        for (const auto& e : l)
+          if (!std::binary_search(ends.begin(), ends.end(), e.first)) start = e.first, ++starts;
+      }
       std::size_t steps = 0;
-      std::uint32_t at = l[0].first;
+      std::uint32_t at = start;
       do {
         const auto it = std::lower_bound(l.begin(), l.end(), std::make_pair(at, 0u));
         if (it == l.end() || it->first != at) break;
         at = it->second;
         ++steps;
-      } while (at != l[0].first && steps <= l.size());
-      if (steps != l.size())
+      } while (at != start && steps <= l.size());
+      if (steps != l.size() || starts > 1)
         tally.fail("the facets around vertex " + std::to_string(v0) +
                        " form several fans (a pinched vertex)",
                    m.vertices[v0], -1, static_cast<std::int64_t>(v0));
@@ -243,12 +226,16 @@ bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, Ch
   }
   if (v.passed) {
     std::ostringstream s;
-    s << m.vertices.size() << " vertices, " << m.triangles.size()
-      << " facets: closed, oriented as the surface, every vertex a disk";
+    s << m.vertices.size() << " vertices, " << m.triangles.size() << " facets: "
+      << (allowed ? "a manifold but along the input's border and non-manifold curves"
+                  : "closed")
+      << ", oriented as the surface, every vertex a disk";
     v.detail = s.str();
   }
   return true;
 }
+
+namespace {
 
 // --- facet geometry ------------------------------------------------------------------
 
@@ -273,7 +260,10 @@ AxisLine axis_of(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 class BallChecker {
  public:
-  BallChecker(const TriangleMesh& m, const SurfaceOracle& surface)
+  // The triangulation of `vertices` of m (all of them when null), and with `far_if_flat`, of
+  // far_points_off_plane when they are coplanar (as the mesher does for a flat patch).
+  BallChecker(const TriangleMesh& m, const SurfaceOracle& surface,
+              const std::vector<std::uint32_t>* vertices = nullptr, bool far_if_flat = false)
       : m_(m), surface_(surface) {
     const Box3 box = surface.bounding_box();
     clip_ = box.inflated(0.01 * box.diagonal());
@@ -282,13 +272,31 @@ class BallChecker {
                   std::abs(clip_.max.x), std::abs(clip_.max.y), std::abs(clip_.max.z)});
     slack_ = kCoordinateUlps * std::numeric_limits<double>::epsilon() * magnitude;
     std::vector<std::pair<Point, std::uint32_t>> points;
-    points.reserve(m.vertices.size());
-    for (std::uint32_t i = 0; i < m.vertices.size(); ++i)
+    const auto add = [&](std::uint32_t i) {
       points.push_back({Point(m.vertices[i].x, m.vertices[i].y, m.vertices[i].z), i});
+    };
+    if (vertices) {
+      points.reserve(vertices->size());
+      for (const std::uint32_t i : *vertices) add(i);
+    } else {
+      points.reserve(m.vertices.size());
+      for (std::uint32_t i = 0; i < m.vertices.size(); ++i) add(i);
+    }
+    expected_ = points.size();
     dt_.insert(points.begin(), points.end());
+    if (far_if_flat && dt_.dimension() == 2) {
+      std::vector<Vec3> flat;
+      for (const auto& [q, i] : points) flat.push_back(m.vertices[i]);
+      for (const Vec3& far : far_points_off_plane(flat, box)) {
+        dt_.insert(Point(far.x, far.y, far.z))->info() = kFarVertex;
+        ++expected_;
+      }
+    }
   }
 
   const Delaunay& triangulation() const { return dt_; }
+  // The vertices inserted (the triangulation has fewer when some coincide).
+  std::size_t expected_vertices() const { return expected_; }
 
   // Radius of the smallest empty ball centred on S along the axis of (a, b, c), if any.
   // `reach`: consider only centres within this distance of the circumcentre (infinity: the
@@ -414,6 +422,7 @@ class BallChecker {
 
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   const TriangleMesh& m_;
+  std::size_t expected_ = 0;
   const SurfaceOracle& surface_;
   Box3 clip_;
   double slack_ = 0.0;  // absolute tolerance of the empty-ball test (kCoordinateUlps)
@@ -423,11 +432,15 @@ class BallChecker {
   std::vector<std::pair<double, Vec3>> radii_;
 };
 
+}  // namespace
+
 CheckVerdict make(const std::string& name) {
   CheckVerdict v;
   v.name = name;
   return v;
 }
+
+const char* const kNeedsIndices = "the mesh has indices out of range or non-finite vertices";
 
 CheckVerdict skipped(const std::string& name, const std::string& why) {
   CheckVerdict v = make(name);
@@ -436,7 +449,282 @@ CheckVerdict skipped(const std::string& name, const std::string& why) {
   return v;
 }
 
-}  // namespace
+
+std::string point_text(const Vec3& p) {
+  std::ostringstream s;
+  s << std::setprecision(9) << "(" << p.x << ", " << p.y << ", " << p.z << ")";
+  return s.str();
+}
+
+Vec3 centroid(const TriangleMesh& m, std::size_t f) {
+  const auto& t = m.triangles[f];
+  return (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]) / 3.0;
+}
+
+
+void check_self_intersection(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
+                             VerifyReport& report) {
+  if (!options.self_intersection) {
+    report.checks.push_back(skipped("self_intersection", "not requested"));
+    return;
+  }
+  if (!any_facet) {
+    report.checks.push_back(skipped("self_intersection", kNeedsIndices));
+    return;
+  }
+  CheckVerdict v = make("self_intersection");
+  if (const auto pair = find_self_intersection(mesh)) {
+    v.passed = false;
+    v.failures = 1;
+    v.facet = pair->first;
+    v.where = centroid(mesh, pair->first);
+    v.detail = pair->first == pair->second
+                   ? "facet " + std::to_string(pair->first) + " is degenerate"
+                   : "facets " + std::to_string(pair->first) + " and " +
+                         std::to_string(pair->second) + " intersect";
+  } else {
+    v.detail = "no two facets meet except in shared vertices and edges (exact predicates)";
+  }
+  report.checks.push_back(v);
+}
+
+void check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
+                  const std::string& name, const std::function<bool(std::size_t)>& exempt,
+                  std::size_t& exempted, VerifyReport& report) {
+  exempted = 0;
+  if (!any_facet) {
+    report.checks.push_back(skipped(name, kNeedsIndices));
+    return;
+  }
+  CheckVerdict v = make(name);
+  Tally tally{v};
+  double lo = 180.0, hi = 0.0, lo_elsewhere = 180.0;
+  std::size_t worst = 0;
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    const auto a = triangle_angles_deg(mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                       mesh.vertices[t[2]]);
+    const double m = std::min({a[0], a[1], a[2]});
+    lo = std::min(lo, m);
+    hi = std::max({hi, a[0], a[1], a[2]});
+    if (m < options.angle_deg - options.angle_tolerance_deg && exempt && exempt(f)) {
+      ++exempted;
+      continue;
+    }
+    if (m < lo_elsewhere) lo_elsewhere = m, worst = f;
+    if (m < options.angle_deg - options.angle_tolerance_deg) {
+      std::ostringstream s;
+      s << "facet " << f << " has an angle of " << std::setprecision(9) << m << " deg < "
+        << options.angle_deg;
+      tally.fail(s.str(), centroid(mesh, f), static_cast<std::int64_t>(f), -1, -m);
+    }
+  }
+  report.min_angle_deg = lo;
+  report.max_angle_deg = hi;
+  if (v.passed) {
+    std::ostringstream s;
+    s << "smallest angle " << std::setprecision(9) << lo_elsewhere << " deg (facet " << worst
+      << ") >= " << options.angle_deg;
+    if (exempt)
+      s << " but at small corners, where " << exempted
+        << " facets are below it (the input's own angle is)";
+    v.detail = s.str();
+    v.facet = static_cast<std::int64_t>(worst);
+  }
+  report.checks.push_back(v);
+}
+
+void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,
+                      const RestrictedScope& scope, const VerifyOptions& options,
+                      RestrictedTallies& out) {
+  BallChecker balls(mesh, surface, scope.vertices, scope.far_points_if_flat);
+  const double reach = 4 * options.size;
+  std::unordered_set<Triple, TripleHash> facets;
+  const std::size_t count = scope.facets ? scope.facets->size() : mesh.triangles.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t f = scope.facets ? (*scope.facets)[k] : k;
+    const Triple& t = mesh.triangles[f];
+    facets.insert(sorted(t));
+    // Balls up to about 4ε first (a short query); the whole line only when none is empty.
+    std::optional<double> r = balls.smallest_empty_ball(t, reach);
+    if (!r) r = balls.smallest_empty_ball(t, std::numeric_limits<double>::infinity());
+    if (!r) {
+      out.rd.fail("facet " + std::to_string(f) + scope.label +
+                      " has no empty ball centred on the surface: it is not a restricted "
+                      "Delaunay facet",
+                  centroid(mesh, f), static_cast<std::int64_t>(f));
+      continue;
+    }
+    if (*r > out.max_ball_radius) out.max_ball_radius = *r, out.worst_facet = static_cast<std::int64_t>(f);
+    if (*r > options.size * (1 + 1e-9)) {
+      std::ostringstream s;
+      s << "facet " << f << scope.label << " has its smallest surface Delaunay ball of radius "
+        << std::setprecision(9) << *r << " = " << *r / options.size << " x size";
+      out.ball.fail(s.str(), centroid(mesh, f), static_cast<std::int64_t>(f), -1, *r);
+    }
+  }
+  const Delaunay& dt = balls.triangulation();
+  if (dt.number_of_vertices() != balls.expected_vertices()) {
+    if (out.complete_skipped.empty())
+      out.complete_skipped = "coincident vertices: the triangulation of the vertices merged some";
+    return;
+  }
+  if (dt.dimension() < 3) {
+    if (out.complete_skipped.empty()) out.complete_skipped = "the vertices span no volume";
+    return;
+  }
+  for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it) {
+    const auto [cell, i] = *it;
+    Triple t;
+    for (int k = 0; k < 3; ++k) t[k] = cell->vertex((i + 1 + k) & 3)->info();
+    if (facets.count(sorted(t))) {
+      ++out.restricted_facets;
+      continue;
+    }
+    if (const auto hit = balls.restricted_dual_hit(cell, i, options.solid)) {
+      ++out.restricted_facets;
+      ++out.missing_facets;
+      std::ostringstream s;
+      s << "the restricted Delaunay facet (" << t[0] << ", " << t[1] << ", " << t[2] << ")"
+        << scope.label << ", ball radius " << std::setprecision(9) << hit->second << ", centre "
+        << point_text(hit->first) << ", is missing";
+      out.full.fail(s.str(), hit->first, -1, -1, hit->second);
+    }
+  }
+}
+
+void add_restricted(RestrictedTallies& t, double size, const std::string& complete_what,
+                    VerifyReport& report) {
+  if (t.restricted.passed) t.restricted.detail = "every facet has an empty ball centred on the surface";
+  if (t.radius.passed) {
+    std::ostringstream s;
+    s << "largest ball radius " << std::setprecision(9) << t.max_ball_radius << " = "
+      << t.max_ball_radius / size << " x size (facet " << t.worst_facet << ")";
+    t.radius.detail = s.str();
+    t.radius.facet = t.worst_facet;
+  }
+  if (!t.complete_skipped.empty()) {
+    t.complete.skipped = true;
+    t.complete.detail = t.complete_skipped;
+    // A check that could not be made fails only by what it found before.
+  } else if (t.complete.passed) {
+    t.complete.detail = complete_what + " (" + std::to_string(t.restricted_facets) + ")";
+  }
+  report.max_ball_radius = t.max_ball_radius;
+  report.restricted_facets = t.restricted_facets;
+  report.missing_restricted_facets = t.missing_facets;
+  report.checks.push_back(t.restricted);
+  report.checks.push_back(t.radius);
+  report.checks.push_back(t.complete);
+}
+
+void check_on_surface(const TriangleMesh& mesh, const SurfaceOracle& reference, bool indices_ok,
+                      const VerifyOptions& options, VerifyReport& report) {
+  if (!indices_ok || mesh.vertices.empty()) {
+    report.checks.push_back(skipped("on_surface", kNeedsIndices));
+    return;
+  }
+  CheckVerdict v = make("on_surface");
+  Tally tally{v};
+  const double tolerance = options.surface_tolerance * report.diagonal;
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const double d = reference.closest_point(mesh.vertices[i]).distance;
+    if (d > report.max_vertex_distance) report.max_vertex_distance = d, worst = i;
+    if (d > tolerance) {
+      std::ostringstream s;
+      s << "vertex " << i << " is " << std::setprecision(6) << d << " ("
+        << d / report.diagonal << " x diagonal) off the surface";
+      tally.fail(s.str(), mesh.vertices[i], -1, static_cast<std::int64_t>(i), d);
+    }
+  }
+  if (v.passed) {
+    std::ostringstream s;
+    s << "largest vertex distance " << std::setprecision(6) << report.max_vertex_distance
+      << " (" << report.max_vertex_distance / report.diagonal << " x diagonal)";
+    v.detail = s.str();
+    v.vertex = static_cast<std::int64_t>(worst);
+  }
+  report.checks.push_back(v);
+}
+
+void check_topology(const TriangleMesh& mesh, const SurfaceOracle& reference, bool indices_ok,
+                    bool manifold, const VerifyOptions& options, VerifyReport& report) {
+  const auto genera_text = [](const std::vector<int>& g) {
+    std::ostringstream s;
+    s << g.size() << " component" << (g.size() == 1 ? "" : "s") << ", genus";
+    for (std::size_t k = 0; k < g.size(); ++k) s << (k ? " " : " ") << g[k];
+    return s.str();
+  };
+  if (indices_ok) report.mesh_genera = analyze_topology(mesh).sorted_genera();
+  if (const auto t = reference.topology()) {
+    report.reference_genera = t->component_genus;
+    std::sort(report.reference_genera.begin(), report.reference_genera.end());
+  }
+  if (!options.topology || report.reference_genera.empty()) {
+    report.checks.push_back(skipped("topology", options.topology
+                                                    ? "the reference's topology is unknown"
+                                                    : "not requested"));
+  } else if (!indices_ok || !manifold) {
+    report.checks.push_back(
+        skipped("topology", "genus is defined for closed oriented manifolds only"));
+  } else {
+    CheckVerdict v = make("topology");
+    if (report.mesh_genera != report.reference_genera) {
+      v.passed = false;
+      v.failures = 1;
+      v.detail = "the mesh has " + genera_text(report.mesh_genera) + "; the surface has " +
+                 genera_text(report.reference_genera);
+    } else {
+      v.detail = genera_text(report.mesh_genera) + ", as the surface";
+    }
+    report.checks.push_back(v);
+  }
+}
+
+void check_hausdorff(const TriangleMesh& mesh, const SurfaceOracle& reference, bool any_facet,
+                     const VerifyOptions& options, VerifyReport& report) {
+  if (!options.hausdorff) {
+    report.checks.push_back(skipped("hausdorff", "not requested"));
+    return;
+  }
+  if (!any_facet) {
+    report.checks.push_back(skipped("hausdorff", kNeedsIndices));
+    return;
+  }
+  CheckVerdict v = make("hausdorff");
+  const double spacing =
+      options.hausdorff_spacing > 0 ? options.hausdorff_spacing : options.size / 20;
+  const std::unique_ptr<SurfaceOracle> mesh_oracle = make_aabb_oracle(mesh);
+  const double sample_spacing = options.hausdorff_sample_spacing > 0
+                                    ? options.hausdorff_sample_spacing
+                                    : options.size / 10;
+  const HausdorffDistance h =
+      hausdorff_distance(mesh, *mesh_oracle, reference, spacing, 0, sample_spacing);
+  report.hausdorff_forward = h.forward;
+  report.hausdorff_backward = h.backward;
+  std::ostringstream s;
+  s << std::setprecision(6) << "two-sided " << h.value() << " = " << h.value() / options.size
+    << " x size = " << h.value() / report.diagonal << " x diagonal (mesh to surface "
+    << h.forward << ", surface to mesh " << h.backward;
+  if (!h.within_tolerance)
+    s << "; upper bounds, wider than " << spacing
+      << ": the query budget ran out before that tolerance)";
+  else if (reference.triangle_mesh())
+    s << "; upper bounds, each within " << spacing << " of the true distance)";
+  else
+    s << "; mesh to surface an upper bound within " << spacing
+      << ", surface to mesh sampled every " << sample_spacing << ")";
+  if (options.max_hausdorff && h.value() > *options.max_hausdorff) {
+    v.passed = false;
+    v.failures = 1;
+    s << " > " << *options.max_hausdorff;
+  }
+  v.detail = s.str();
+  report.checks.push_back(v);
+}
+
+}  // namespace verify_parts
 
 bool VerifyReport::passed() const {
   return std::all_of(checks.begin(), checks.end(),
@@ -458,6 +746,7 @@ std::string VerifyReport::failed_names() const {
 
 VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& reference,
                          const VerifyOptions& options) {
+  using namespace verify_parts;
   if (!(options.size > 0) || !std::isfinite(options.size))
     throw CriteriaError("verify: the size bound must be positive and finite");
   const auto start = std::chrono::steady_clock::now();
@@ -467,241 +756,25 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
   CheckVerdict manifold = make("closed_oriented_manifold");
   const bool indices_ok = check_combinatorics(mesh, reference, manifold);
   report.checks.push_back(manifold);
-  const char* const kNeedsIndices = "the mesh has indices out of range or non-finite vertices";
   const bool any_facet = indices_ok && !mesh.triangles.empty();
 
-  // self_intersection
-  if (!options.self_intersection) {
-    report.checks.push_back(skipped("self_intersection", "not requested"));
-  } else if (!any_facet) {
-    report.checks.push_back(skipped("self_intersection", kNeedsIndices));
-  } else {
-    CheckVerdict v = make("self_intersection");
-    if (const auto pair = find_self_intersection(mesh)) {
-      v.passed = false;
-      v.failures = 1;
-      v.facet = pair->first;
-      v.where = centroid(mesh, pair->first);
-      v.detail = pair->first == pair->second
-                     ? "facet " + std::to_string(pair->first) + " is degenerate"
-                     : "facets " + std::to_string(pair->first) + " and " +
-                           std::to_string(pair->second) + " intersect";
-    } else {
-      v.detail = "no two facets meet except in shared vertices and edges (exact predicates)";
-    }
-    report.checks.push_back(v);
-  }
-
-  // min_angle
-  if (!any_facet) {
-    report.checks.push_back(skipped("min_angle", kNeedsIndices));
-  } else {
-    CheckVerdict v = make("min_angle");
-    Tally tally{v};
-    double lo = 180.0, hi = 0.0;
-    std::size_t worst = 0;
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-      const auto& t = mesh.triangles[f];
-      const auto a = triangle_angles_deg(mesh.vertices[t[0]], mesh.vertices[t[1]],
-                                         mesh.vertices[t[2]]);
-      const double m = std::min({a[0], a[1], a[2]});
-      if (m < lo) lo = m, worst = f;
-      hi = std::max({hi, a[0], a[1], a[2]});
-      if (m < options.angle_deg - options.angle_tolerance_deg) {
-        std::ostringstream s;
-        s << "facet " << f << " has an angle of " << std::setprecision(9) << m << " deg < "
-          << options.angle_deg;
-        tally.fail(s.str(), centroid(mesh, f), static_cast<std::int64_t>(f), -1, -m);
-      }
-    }
-    report.min_angle_deg = lo;
-    report.max_angle_deg = hi;
-    if (v.passed) {
-      std::ostringstream s;
-      s << "smallest angle " << std::setprecision(9) << lo << " deg (facet " << worst
-        << ") >= " << options.angle_deg;
-      v.detail = s.str();
-      v.facet = static_cast<std::int64_t>(worst);
-    }
-    report.checks.push_back(v);
-  }
-
-  // restricted_delaunay, ball_radius, complete
+  check_self_intersection(mesh, any_facet, options, report);
+  std::size_t exempted = 0;
+  check_angles(mesh, any_facet, options, "min_angle", nullptr, exempted, report);
   if (!any_facet) {
     for (const char* n : {"restricted_delaunay", "ball_radius", "complete"})
       report.checks.push_back(skipped(n, kNeedsIndices));
   } else {
-    BallChecker balls(mesh, reference);
-    CheckVerdict rd = make("restricted_delaunay"), radius = make("ball_radius");
-    Tally rd_tally{rd}, radius_tally{radius};
-    std::size_t worst = 0;
-    const double reach = 4 * options.size;
-    std::unordered_set<Triple, TripleHash> facets;
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-      const Triple& t = mesh.triangles[f];
-      facets.insert(sorted(t));
-      // Balls up to about 4ε first (a short query); the whole line only when none is empty.
-      std::optional<double> r = balls.smallest_empty_ball(t, reach);
-      if (!r) r = balls.smallest_empty_ball(t, std::numeric_limits<double>::infinity());
-      if (!r) {
-        rd_tally.fail("facet " + std::to_string(f) +
-                          " has no empty ball centred on the surface: it is not a restricted "
-                          "Delaunay facet",
-                      centroid(mesh, f), static_cast<std::int64_t>(f));
-        continue;
-      }
-      if (*r > report.max_ball_radius) report.max_ball_radius = *r, worst = f;
-      if (*r > options.size * (1 + 1e-9)) {
-        std::ostringstream s;
-        s << "facet " << f << " has its smallest surface Delaunay ball of radius "
-          << std::setprecision(9) << *r << " = " << *r / options.size << " x size";
-        radius_tally.fail(s.str(), centroid(mesh, f), static_cast<std::int64_t>(f), -1, *r);
-      }
-    }
-    if (rd.passed)
-      rd.detail = "every facet has an empty ball centred on the surface";
-    if (radius.passed) {
-      std::ostringstream s;
-      s << "largest ball radius " << std::setprecision(9) << report.max_ball_radius << " = "
-        << report.max_ball_radius / options.size << " x size (facet " << worst << ")";
-      radius.detail = s.str();
-      radius.facet = static_cast<std::int64_t>(worst);
-    }
-    CheckVerdict complete = make("complete");
-    Tally complete_tally{complete};
-    const Delaunay& dt = balls.triangulation();
-    if (dt.number_of_vertices() != mesh.vertices.size()) {
-      complete.skipped = true;
-      complete.detail = "coincident vertices: the triangulation of the vertices merged some";
-    } else if (dt.dimension() < 3) {
-      complete.skipped = true;
-      complete.detail = "the vertices span no volume";
-    } else {
-      for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it) {
-        const auto [cell, i] = *it;
-        Triple t;
-        for (int k = 0; k < 3; ++k) t[k] = cell->vertex((i + 1 + k) & 3)->info();
-        if (facets.count(sorted(t))) {
-          ++report.restricted_facets;
-          continue;
-        }
-        if (const auto hit = balls.restricted_dual_hit(cell, i, options.solid)) {
-          ++report.restricted_facets;
-          ++report.missing_restricted_facets;
-          std::ostringstream s;
-          s << "the restricted Delaunay facet (" << t[0] << ", " << t[1] << ", " << t[2]
-            << "), ball radius " << std::setprecision(9) << hit->second << ", centre "
-            << point_text(hit->first) << ", is missing";
-          complete_tally.fail(s.str(), hit->first, -1, -1, hit->second);
-        }
-      }
-      if (complete.passed)
-        complete.detail = "every restricted facet of the Delaunay triangulation of the "
-                          "vertices is in the mesh (" +
-                          std::to_string(report.restricted_facets) + ")";
-    }
-    report.checks.push_back(rd);
-    report.checks.push_back(radius);
-    report.checks.push_back(complete);
+    RestrictedTallies tallies;
+    check_restricted(mesh, reference, {}, options, tallies);
+    add_restricted(tallies, options.size,
+                   "every restricted facet of the Delaunay triangulation of the vertices is in "
+                   "the mesh",
+                   report);
   }
-
-  // on_surface
-  if (!indices_ok || mesh.vertices.empty()) {
-    report.checks.push_back(skipped("on_surface", kNeedsIndices));
-  } else {
-    CheckVerdict v = make("on_surface");
-    Tally tally{v};
-    const double tolerance = options.surface_tolerance * report.diagonal;
-    std::size_t worst = 0;
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      const double d = reference.closest_point(mesh.vertices[i]).distance;
-      if (d > report.max_vertex_distance) report.max_vertex_distance = d, worst = i;
-      if (d > tolerance) {
-        std::ostringstream s;
-        s << "vertex " << i << " is " << std::setprecision(6) << d << " ("
-          << d / report.diagonal << " x diagonal) off the surface";
-        tally.fail(s.str(), mesh.vertices[i], -1, static_cast<std::int64_t>(i), d);
-      }
-    }
-    if (v.passed) {
-      std::ostringstream s;
-      s << "largest vertex distance " << std::setprecision(6) << report.max_vertex_distance
-        << " (" << report.max_vertex_distance / report.diagonal << " x diagonal)";
-      v.detail = s.str();
-      v.vertex = static_cast<std::int64_t>(worst);
-    }
-    report.checks.push_back(v);
-  }
-
-  // topology
-  const auto genera_text = [](const std::vector<int>& g) {
-    std::ostringstream s;
-    s << g.size() << " component" << (g.size() == 1 ? "" : "s") << ", genus";
-    for (std::size_t k = 0; k < g.size(); ++k) s << (k ? " " : " ") << g[k];
-    return s.str();
-  };
-  if (indices_ok) report.mesh_genera = analyze_topology(mesh).sorted_genera();
-  if (const auto t = reference.topology()) {
-    report.reference_genera = t->component_genus;
-    std::sort(report.reference_genera.begin(), report.reference_genera.end());
-  }
-  if (!options.topology || report.reference_genera.empty()) {
-    report.checks.push_back(skipped("topology", options.topology
-                                                    ? "the reference's topology is unknown"
-                                                    : "not requested"));
-  } else if (!indices_ok || !report.checks[0].passed) {
-    report.checks.push_back(
-        skipped("topology", "genus is defined for closed oriented manifolds only"));
-  } else {
-    CheckVerdict v = make("topology");
-    if (report.mesh_genera != report.reference_genera) {
-      v.passed = false;
-      v.failures = 1;
-      v.detail = "the mesh has " + genera_text(report.mesh_genera) + "; the surface has " +
-                 genera_text(report.reference_genera);
-    } else {
-      v.detail = genera_text(report.mesh_genera) + ", as the surface";
-    }
-    report.checks.push_back(v);
-  }
-
-  // hausdorff
-  if (!options.hausdorff) {
-    report.checks.push_back(skipped("hausdorff", "not requested"));
-  } else if (!any_facet) {
-    report.checks.push_back(skipped("hausdorff", kNeedsIndices));
-  } else {
-    CheckVerdict v = make("hausdorff");
-    const double spacing =
-        options.hausdorff_spacing > 0 ? options.hausdorff_spacing : options.size / 20;
-    const std::unique_ptr<SurfaceOracle> mesh_oracle = make_aabb_oracle(mesh);
-    const double sample_spacing = options.hausdorff_sample_spacing > 0
-                                      ? options.hausdorff_sample_spacing
-                                      : options.size / 10;
-    const HausdorffDistance h =
-        hausdorff_distance(mesh, *mesh_oracle, reference, spacing, 0, sample_spacing);
-    report.hausdorff_forward = h.forward;
-    report.hausdorff_backward = h.backward;
-    std::ostringstream s;
-    s << std::setprecision(6) << "two-sided " << h.value() << " = " << h.value() / options.size
-      << " x size = " << h.value() / report.diagonal << " x diagonal (mesh to surface "
-      << h.forward << ", surface to mesh " << h.backward;
-    if (!h.within_tolerance)
-      s << "; upper bounds, wider than " << spacing
-        << ": the query budget ran out before that tolerance)";
-    else if (reference.triangle_mesh())
-      s << "; upper bounds, each within " << spacing << " of the true distance)";
-    else
-      s << "; mesh to surface an upper bound within " << spacing
-        << ", surface to mesh sampled every " << sample_spacing << ")";
-    if (options.max_hausdorff && h.value() > *options.max_hausdorff) {
-      v.passed = false;
-      v.failures = 1;
-      s << " > " << *options.max_hausdorff;
-    }
-    v.detail = s.str();
-    report.checks.push_back(v);
-  }
+  check_on_surface(mesh, reference, indices_ok, options, report);
+  check_topology(mesh, reference, indices_ok, report.checks[0].passed, options, report);
+  check_hausdorff(mesh, reference, any_facet, options, report);
 
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -713,7 +786,7 @@ std::string format_verdicts(const VerifyReport& report) {
   for (const CheckVerdict& c : report.checks) {
     s << (c.skipped ? "SKIP " : c.passed ? "PASS " : "FAIL ") << c.name << ": " << c.detail;
     if (!c.passed && c.failures > 1) s << " (and " << c.failures - 1 << " more)";
-    if (!c.passed && c.where) s << " at " << point_text(*c.where);
+    if (!c.passed && c.where) s << " at " << verify_parts::point_text(*c.where);
     s << "\n";
   }
   return s.str();
