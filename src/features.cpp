@@ -576,4 +576,43 @@ std::vector<Polyline> read_polylines(const std::string& path, std::vector<std::s
   return out;
 }
 
+std::vector<TriangleMesh> split_by_label(const TriangleMesh& mesh,
+                                         const std::vector<std::uint32_t>& label, std::size_t count) {
+  std::vector<TriangleMesh> out(count);
+  std::vector<std::vector<std::uint32_t>> of_label(count);
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    if (label[t] < count) of_label[label[t]].push_back(t);
+  std::vector<std::uint32_t> local(mesh.vertices.size());
+  std::vector<std::uint32_t> stamp(mesh.vertices.size(), UINT32_MAX);
+  for (std::uint32_t k = 0; k < count; ++k)
+    for (const std::uint32_t t : of_label[k]) {
+      std::array<std::uint32_t, 3> tri;
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t v = mesh.triangles[t][i];
+        if (stamp[v] != k) {
+          stamp[v] = k;
+          local[v] = static_cast<std::uint32_t>(out[k].vertices.size());
+          out[k].vertices.push_back(mesh.vertices[v]);
+        }
+        tri[i] = local[v];
+      }
+      out[k].triangles.push_back(tri);
+    }
+  return out;
+}
+
+PatchTopology facets_topology(const TriangleMesh& facets) {
+  const MeshTopology t = analyze_topology(facets);
+  PatchTopology p;
+  p.triangles = t.triangles;
+  for (const ComponentTopology& c : t.components) {
+    p.euler_characteristic += c.euler_characteristic;
+    p.border_loops += c.border_loops;
+    p.area += c.area;
+  }
+  p.genus = (2 * static_cast<int>(t.components.size()) - p.euler_characteristic -
+             static_cast<int>(p.border_loops)) / 2;
+  return p;
+}
+
 }  // namespace rdmesh

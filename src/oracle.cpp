@@ -85,4 +85,24 @@ std::optional<SurfaceHit> SurfaceOracle::first_hit(const Ray3& ray) const {
   return hit;
 }
 
+namespace {
+
+class KnownTopologyOracle final : public ForwardingOracle {
+ public:
+  KnownTopologyOracle(std::unique_ptr<SurfaceOracle> inner, SurfaceTopology topology)
+      : ForwardingOracle(*inner), inner_(std::move(inner)), topology_(std::move(topology)) {}
+  std::optional<SurfaceTopology> topology() const override { return topology_; }
+
+ private:
+  std::unique_ptr<SurfaceOracle> inner_;
+  SurfaceTopology topology_;
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceOracle> with_topology(std::unique_ptr<SurfaceOracle> inner,
+                                             SurfaceTopology topology) {
+  return std::make_unique<KnownTopologyOracle>(std::move(inner), std::move(topology));
+}
+
 }  // namespace rdmesh

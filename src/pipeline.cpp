@@ -54,71 +54,24 @@ void check_job(const MeshJob& job) {
                             "the input's own surface)");
 }
 
-// A patch's oracle: the Embree oracle over its triangles, answering with the patch's topology
-// (its components' genera and border loops), which a mesh oracle of an open mesh does not know.
-class PatchOracle final : public ForwardingOracle {
- public:
-  PatchOracle(std::unique_ptr<SurfaceOracle> inner, SurfaceTopology topology)
-      : ForwardingOracle(*inner), inner_(std::move(inner)), topology_(std::move(topology)) {}
-  std::optional<SurfaceTopology> topology() const override { return topology_; }
-
- private:
-  std::unique_ptr<SurfaceOracle> inner_;
-  SurfaceTopology topology_;
-};
-
 // The features of a prepared input and one oracle per patch.
 struct FeatureInput {
   FeatureSet features;
   std::vector<std::unique_ptr<SurfaceOracle>> patches;
 };
 
-// Islands thinner than this many sizes join the patch around them (FeatureOptions::
-// min_island_width): detail below the size is not kept.
-constexpr double kMinIslandWidth = 0.5;
-// Patches thinner than the curves' floor (FeatureCurves::kFloor, 1e-3 of the size) join a
-// neighbour: no sample could resolve them.
-constexpr double kMinPatchWidth = 1e-3;
-
 FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job, double size,
                                  const EmbreeOracleOptions& eo) {
   FeatureInput in;
-  FeatureOptions fo;
-  fo.angle_deg = *job.features_angle_deg;
-  fo.min_island_width = kMinIslandWidth * size;
-  fo.inner_creases = false;
-  fo.min_patch_width = kMinPatchWidth * size;
-  if (!job.feature_file.empty()) {
-    fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);
-    fo.polylines_path = job.feature_file;
-  }
-  in.features = detect_features(mesh, fo);
+  in.features = detect_features(mesh, mesher_feature_options(job, size));
   const FeatureSet& fs = in.features;
-  // Each patch's triangles on the vertices they use (patch by patch, so that a vertex gets
-  // one copy in each patch).
-  std::vector<TriangleMesh> sub(fs.patches.size());
-  std::vector<std::vector<std::uint32_t>> of_patch(fs.patches.size());
-  for (std::uint32_t t = 0; t < fs.mesh.triangles.size(); ++t) of_patch[fs.triangle_patch[t]].push_back(t);
-  std::vector<std::uint32_t> local(fs.mesh.vertices.size());
-  std::vector<std::uint32_t> stamp(fs.mesh.vertices.size(), UINT32_MAX);
-  for (std::uint32_t p = 0; p < of_patch.size(); ++p)
-    for (const std::uint32_t t : of_patch[p]) {
-      std::array<std::uint32_t, 3> tri;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t v = fs.mesh.triangles[t][k];
-        if (stamp[v] != p) {
-          stamp[v] = p;
-          local[v] = static_cast<std::uint32_t>(sub[p].vertices.size());
-          sub[p].vertices.push_back(fs.mesh.vertices[v]);
-        }
-        tri[k] = local[v];
-      }
-      sub[p].triangles.push_back(tri);
-    }
+  // Each patch's triangles on the vertices they use (a vertex gets one copy in each patch).
+  std::vector<TriangleMesh> sub = split_by_label(fs.mesh, fs.triangle_patch, fs.patches.size());
+  // Each patch's oracle answers with the patch's topology (its components' genera and border
+  // loops), which an oracle over an open mesh does not know.
   for (TriangleMesh& m : sub) {
     SurfaceTopology topology = SurfaceTopology::of(analyze_topology(m));
-    in.patches.push_back(
-        std::make_unique<PatchOracle>(make_embree_oracle(std::move(m), eo), std::move(topology)));
+    in.patches.push_back(with_topology(make_embree_oracle(std::move(m), eo), std::move(topology)));
   }
   return in;
 }
@@ -316,7 +269,31 @@ Criteria job_criteria(const MeshJob& job, double diagonal) {
   return criteria;
 }
 
+// Islands thinner than this many sizes join the patch around them (FeatureOptions::
+// min_island_width): detail below the size is not kept.
+constexpr double kMinIslandWidth = 0.5;
+// Patches thinner than the curves' floor (FeatureCurves::kFloor, 1e-3 of the size) join a
+// neighbour: no sample could resolve them.
+constexpr double kMinPatchWidth = 1e-3;
+
 }  // namespace
+
+FeatureOptions mesher_feature_options(const MeshJob& job, double size) {
+  if (!job.features_angle_deg)
+    throw InvalidInputError("mesher_feature_options: the job has no features (--no-features)");
+  FeatureOptions fo;
+  fo.angle_deg = *job.features_angle_deg;
+  fo.min_island_width = kMinIslandWidth * size;
+  // A crease inside a patch whose wedge is narrower than 90° would need that patch's Voronoi
+  // cells kept from reaching across it, which only another patch on the other side gives.
+  fo.inner_creases = false;
+  fo.min_patch_width = kMinPatchWidth * size;
+  if (!job.feature_file.empty()) {
+    fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);
+    fo.polylines_path = job.feature_file;
+  }
+  return fo;
+}
 
 double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal) {
   return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;

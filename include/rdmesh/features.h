@@ -143,6 +143,20 @@ struct FeatureSet {
 ///         its midpoint).
 FeatureSet detect_features(const TriangleMesh& mesh, const FeatureOptions& options);
 
+/// The triangles of `mesh` by `label` (one per triangle): mesh k holds those labelled k, in
+/// their order, on the vertices they use, numbered as first used (a vertex used by several
+/// labels gets a copy in each). Triangles labelled `count` or more are left out. How a patch
+/// becomes a surface of its own: its oracle (FeatureSet::triangle_patch), the topology of the
+/// output's facets on it (SurfaceLabels::facet_patch).
+/// \pre `label` has one entry per triangle; the indices of `mesh` are in range.
+std::vector<TriangleMesh> split_by_label(const TriangleMesh& mesh,
+                                         const std::vector<std::uint32_t>& label, std::size_t count);
+
+/// The topology of some facets taken as one patch (PatchTopology): their Euler characteristic,
+/// border loops and area as analyze_topology counts them over their components, and the genus
+/// from those. What an output patch is compared with its input patch by.
+PatchTopology facets_topology(const TriangleMesh& facets);
+
 /// Reads CGAL's polylines format: one polyline a line, `n x1 y1 z1 … xn yn zn`, blank
 /// lines and lines starting with `#` ignored. `lines`, when given, receives the 1-based
 /// line of each polyline (for FeatureOptions::polyline_lines).

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -215,5 +216,10 @@ class ForwardingOracle : public SurfaceOracle {
  private:
   const SurfaceOracle& inner_;
 };
+
+/// `inner`, answering topology() with `topology`: a patch's or an open surface's, which an
+/// oracle over its triangles does not know (it knows the genera of closed surfaces only).
+std::unique_ptr<SurfaceOracle> with_topology(std::unique_ptr<SurfaceOracle> inner,
+                                             SurfaceTopology topology);
 
 }  // namespace rdmesh

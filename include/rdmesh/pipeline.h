@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "rdmesh/features.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/mesh_surface.h"
@@ -166,6 +167,16 @@ std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job);
 ///         boundary (`run.solid->reference_error`); else as make_reference_oracle(job).
 std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
                                                      const MeshJobResult& run);
+
+/// The FeatureOptions with which a run of `job` finds its input's features at the size
+/// `size` (ε, absolute): the job's angle and polylines (read from `job.feature_file`),
+/// islands thinner than ε/2 and patches thinner than 1e-3 ε joined to their neighbours, no
+/// creases inside a patch. `rdmesh verify --features` finds the input's features with the
+/// same options, so that it checks the curves and patches the mesher meant to keep.
+/// \throws InvalidInputError when the job has no features (`features_angle_deg` unset), or
+///         as read_polylines when the feature file cannot be parsed (naming its line);
+///         IoError when it cannot be read.
+FeatureOptions mesher_feature_options(const MeshJob& job, double size);
 
 /// The ε that `size` and `relative` ask for on a surface of this bounding-box diagonal
 /// (MeshJob::size): without a size, 0.01 of the diagonal, a size at which most shapes keep

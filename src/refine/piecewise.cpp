@@ -134,20 +134,6 @@ void add_stats(RefinementStats& to, const RefinementStats& s) {
   to.oracle_queries_spared += s.oracle_queries_spared;
 }
 
-PatchTopology topology_of(const TriangleMesh& mesh) {
-  const MeshTopology t = analyze_topology(mesh);
-  PatchTopology p;
-  p.triangles = t.triangles;
-  for (const ComponentTopology& c : t.components) {
-    p.euler_characteristic += c.euler_characteristic;
-    p.border_loops += c.border_loops;
-    p.area += c.area;
-  }
-  p.genus = (2 * static_cast<int>(t.components.size()) - p.euler_characteristic -
-             static_cast<int>(p.border_loops)) / 2;
-  return p;
-}
-
 }  // namespace
 
 Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& criteria,
@@ -389,33 +375,12 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     fq.min_angle_deg_elsewhere = angles.min_deg;
   }
   // Each patch's topology against the input's (its facets, on the vertices they use).
-  std::vector<TriangleMesh> per_patch(n);
-  {
-    std::vector<std::uint32_t> local(result.mesh.vertices.size(), PatchState::kNone);
-    std::vector<std::uint32_t> stamp(result.mesh.vertices.size(), PatchState::kNone);
-    std::vector<std::vector<std::uint32_t>> facets_of(n);
-    for (std::uint32_t f = 0; f < result.mesh.triangles.size(); ++f)
-      facets_of[result.labels.facet_patch[f]].push_back(f);
-    for (std::uint32_t p = 0; p < n; ++p)
-      for (const std::uint32_t f : facets_of[p]) {
-        std::array<std::uint32_t, 3> t;
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t v = result.mesh.triangles[f][k];
-          if (stamp[v] != p) {
-            stamp[v] = p;
-            local[v] = static_cast<std::uint32_t>(per_patch[p].vertices.size());
-            per_patch[p].vertices.push_back(result.mesh.vertices[v]);
-          }
-          t[k] = local[v];
-        }
-        per_patch[p].triangles.push_back(t);
-      }
-  }
+  const std::vector<TriangleMesh> per_patch = split_by_label(result.mesh, result.labels.facet_patch, n);
   fq.patches_match = true;
   for (std::uint32_t p = 0; p < n; ++p) {
     FeatureQuality::Patch pq;
     pq.input = features.patches[p];
-    pq.output = topology_of(per_patch[p]);
+    pq.output = facets_topology(per_patch[p]);
     pq.matches = pq.output.euler_characteristic == pq.input.euler_characteristic &&
                  pq.output.border_loops == pq.input.border_loops;
     fq.patches_match &= pq.matches;
