@@ -152,7 +152,7 @@ target_compile_options(rdmesh_oracle_implicit PRIVATE ${RDMESH_WARNINGS})
 # ---------------------------------------------------------------------------------------
 # rdmesh::verify — the independent certificate (its own Delaunay triangulation, the exact
 # AABB oracle).
-add_library(rdmesh_verify STATIC src/verify.cpp src/solid_reference.cpp)
+add_library(rdmesh_verify STATIC src/verify.cpp src/verify_features.cpp src/solid_reference.cpp)
 add_library(rdmesh::verify ALIAS rdmesh_verify)
 target_link_libraries(rdmesh_verify PUBLIC rdmesh::core PRIVATE rdmesh::oracle_aabb CGAL::CGAL)
 target_compile_options(rdmesh_verify PRIVATE ${RDMESH_WARNINGS})

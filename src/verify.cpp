@@ -227,9 +227,9 @@ bool check_combinatorics(const TriangleMesh& m, const SurfaceOracle& surface, Ch
   if (v.passed) {
     std::ostringstream s;
     s << m.vertices.size() << " vertices, " << m.triangles.size() << " facets: "
-      << (allowed ? "a manifold but along the input's border and non-manifold curves"
-                  : "closed")
-      << ", oriented as the surface, every vertex a disk";
+      << (allowed ? "a manifold but along the input's border and non-manifold curves, "
+                    "oriented as the surface, every vertex a disk (a half-disk on the border)"
+                  : "closed, oriented as the surface, every vertex a disk");
     v.detail = s.str();
   }
   return true;
@@ -440,8 +440,6 @@ CheckVerdict make(const std::string& name) {
   return v;
 }
 
-const char* const kNeedsIndices = "the mesh has indices out of range or non-finite vertices";
-
 CheckVerdict skipped(const std::string& name, const std::string& why) {
   CheckVerdict v = make(name);
   v.skipped = true;
@@ -488,13 +486,13 @@ void check_self_intersection(const TriangleMesh& mesh, bool any_facet, const Ver
   report.checks.push_back(v);
 }
 
-void check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
-                  const std::string& name, const std::function<bool(std::size_t)>& exempt,
-                  std::size_t& exempted, VerifyReport& report) {
+double check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
+                    const std::string& name, const std::function<bool(std::size_t)>& exempt,
+                    std::size_t& exempted, VerifyReport& report) {
   exempted = 0;
   if (!any_facet) {
     report.checks.push_back(skipped(name, kNeedsIndices));
-    return;
+    return 180.0;
   }
   CheckVerdict v = make(name);
   Tally tally{v};
@@ -525,13 +523,14 @@ void check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions&
     std::ostringstream s;
     s << "smallest angle " << std::setprecision(9) << lo_elsewhere << " deg (facet " << worst
       << ") >= " << options.angle_deg;
-    if (exempt)
-      s << " but at small corners, where " << exempted
-        << " facets are below it (the input's own angle is)";
+    if (exempted > 0)
+      s << " but for " << exempted
+        << " facets at the input's small corners (where its own angle is below it)";
     v.detail = s.str();
     v.facet = static_cast<std::int64_t>(worst);
   }
   report.checks.push_back(v);
+  return lo_elsewhere;
 }
 
 void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,

@@ -17,6 +17,8 @@
 
 namespace rdmesh::verify_parts {
 
+inline constexpr const char* kNeedsIndices = "the mesh has indices out of range or non-finite vertices";
+
 CheckVerdict make(const std::string& name);
 CheckVerdict skipped(const std::string& name, const std::string& why);
 std::string point_text(const Vec3& p);
@@ -84,10 +86,10 @@ void check_hausdorff(const TriangleMesh& mesh, const SurfaceOracle& reference, b
 
 // The smallest angles: `name` fails on a facet below the bound unless `exempt` says it may be
 // (then counted in `exempted`); report.min_angle_deg is the smallest over every facet, the
-// detail of a pass the smallest over the others.
-void check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
-                  const std::string& name, const std::function<bool(std::size_t)>& exempt,
-                  std::size_t& exempted, VerifyReport& report);
+// detail of a pass (and the return value) the smallest over the others.
+double check_angles(const TriangleMesh& mesh, bool any_facet, const VerifyOptions& options,
+                    const std::string& name, const std::function<bool(std::size_t)>& exempt,
+                    std::size_t& exempted, VerifyReport& report);
 
 // The verdicts of restricted_delaunay, ball_radius and complete, added to by one or more
 // calls of check_restricted (one per patch). Not copyable: the tallies refer to the verdicts.

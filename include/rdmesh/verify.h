@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rdmesh/features.h"
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/oracle.h"
@@ -57,6 +58,42 @@ struct CheckVerdict {
   std::int64_t vertex = -1;   ///< index into the mesh's vertices
 };
 
+/// What verify_piecewise_mesh measured of the input's features on the mesh
+/// (VerifyReport::features).
+struct FeatureVerifyReport {
+  /// Of the input, as verify found them (detect_features).
+  std::size_t curves = 0;
+  std::size_t corners = 0;
+  std::size_t patches = 0;
+  /// Output vertices within the surface tolerance of an input curve (corners included).
+  std::size_t curve_vertices = 0;
+  /// Curves that are not chains of output edges along them, and corners that are no output
+  /// vertex (feature_curves_kept).
+  std::size_t curves_broken = 0;
+  std::size_t corners_missing = 0;
+  /// From the input's curves, sampled every ε/50, to the output edges whose two vertices lie
+  /// on a common curve (to every output edge when none does): mean and largest, absolute.
+  double curve_distance_mean = 0.0;
+  double curve_distance_max = 0.0;
+  /// Facets whose three vertices share no patch (facets_on_one_patch).
+  std::size_t straddling_facets = 0;
+  /// Corners where two curves along a common patch meet at less than the angle bound, and
+  /// the facets below the bound within reach of one (facet_angle).
+  std::size_t small_corners = 0;
+  std::size_t facets_below_angle_at_small_corners = 0;
+  /// The smallest facet angle over the other facets, degrees.
+  double min_angle_deg_elsewhere = 180.0;
+  /// Per patch: the input's topology, that of the output facets assigned to it, and whether
+  /// their Euler characteristics and border loops agree (patch_topology).
+  struct Patch {
+    PatchTopology input;
+    PatchTopology output;
+    std::size_t vertices = 0;  ///< output vertices on the patch
+    bool matches = false;
+  };
+  std::vector<Patch> per_patch;
+};
+
 struct VerifyReport {
   std::vector<CheckVerdict> checks;
   // Measurements (meaningful when the corresponding check ran).
@@ -72,6 +109,8 @@ struct VerifyReport {
   std::size_t restricted_facets = 0;      ///< of the Delaunay triangulation of the vertices
   std::size_t missing_restricted_facets = 0;
   double seconds = 0.0;
+  /// Set by verify_piecewise_mesh only.
+  std::optional<FeatureVerifyReport> features;
 
   bool passed() const;
   /// The named verdict, or nullptr.
@@ -101,6 +140,42 @@ struct VerifyReport {
 /// and the geometric checks that need a valid mesh are then skipped.
 VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& reference,
                          const VerifyOptions& options);
+
+/// Checks `mesh` as a piecewise-smooth mesh of the surface `features.mesh` (what `rdmesh mesh`
+/// makes with features): its own restricted Delaunay certificate per patch, the feature
+/// curves and corners kept, each facet on one patch, each patch's topology. It trusts nothing
+/// of the mesher's run: `features` is meant to be found afresh from the input file
+/// (detect_features with mesher_feature_options), and every oracle is an exact AABB one
+/// built here. A vertex lies on a patch (a curve) when within surface_tolerance × diagonal of
+/// one of the patch's triangles (of the curve's polyline). The checks:
+/// - closed_oriented_manifold as verify_mesh's, or, for an input with a border or
+///   non-manifold edges, oriented_manifold_with_border: the same, but that an edge whose two
+///   vertices lie on one input border curve may be in one facet (such a vertex's facets one
+///   fan) and one on a non-manifold curve in three or more;
+/// - self_intersection as verify_mesh's;
+/// - facet_angle: every facet angle ≥ angle_deg (to angle_tolerance_deg) but for facets whose
+///   three vertices lie on curves within reach of a small corner (corner_shapes: two curves
+///   along a common patch meeting at less than angle_deg; reach min(ε, a third of the
+///   corner's shortest curve)) or at it, which are counted;
+/// - feature_curves_kept: every corner is a vertex; along every curve the vertices on it, by
+///   arclength, run from end to end (around a closed one), each joined to the next by an
+///   output edge; the distance from the curve to those edges is measured;
+/// - facets_on_one_patch: the three vertices of every facet share a patch;
+/// - patch_topology: each facet assigned to the patch its vertices share (when they share
+///   several, the one nearest to its centroid), every patch's facets have the Euler
+///   characteristic and border loops of the input patch (FeatureSet::patches);
+/// - restricted_delaunay, ball_radius, complete as verify_mesh's, patch by patch: the
+///   Delaunay triangulation of the patch's vertices (with two points far off a flat patch,
+///   as the mesher adds them: far_points_off_plane), against the patch's triangles alone;
+///   every facet of the patch restricted with a ball ≤ size, and every restricted facet of
+///   the triangulation a facet of the patch;
+/// - on_surface, topology (components and genera of the input, border loops counted),
+///   hausdorff as verify_mesh's, against the whole of `features.mesh`.
+/// \throws CriteriaError when options.size is not positive and finite.
+/// \throws InvalidInputError when `features.mesh` has no triangle, an index out of range or
+///         a non-finite coordinate.
+VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& features,
+                                   const VerifyOptions& options);
 
 /// One line per check ("PASS name: detail" / "FAIL ..." / "SKIP ..."), for terminals.
 std::string format_verdicts(const VerifyReport& report);

@@ -41,6 +41,7 @@
 #include "threads.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/export.h"
+#include "rdmesh/features.h"
 #include "rdmesh/implicit_oracle.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh_surface.h"
@@ -139,6 +140,8 @@ struct VerifyArgs {
   bool no_hausdorff = false;
   bool quiet = false;
   bool solid = false;
+  std::optional<double> features_deg;  // --features: the piecewise certificate
+  std::string feature_file;
   std::string report;
 };
 
@@ -374,6 +377,15 @@ int run_sample(const SampleArgs& args) {
   return kExitOk;
 }
 
+// The piecewise certificate of a mesh of `job`'s input: the input's features found afresh
+// from the reference's triangles (the prepared input) with the options the mesher uses.
+rdmesh::VerifyReport verify_features(const rdmesh::MeshJob& job, const rdmesh::SurfaceOracle& reference,
+                                     const rdmesh::TriangleMesh& mesh, const rdmesh::VerifyOptions& vo) {
+  const rdmesh::FeatureSet features =
+      rdmesh::detect_features(*reference.triangle_mesh(), rdmesh::mesher_feature_options(job, vo.size));
+  return rdmesh::verify_piecewise_mesh(mesh, features, vo);
+}
+
 int run_verify(const VerifyArgs& args) {
   if (g_dry_run) return kExitOk;
   if (!args.input.empty() && !args.implicit.empty())
@@ -383,10 +395,21 @@ int run_verify(const VerifyArgs& args) {
     return fail(kExitUsage, "--solid needs the input file");
   if (!args.implicit.empty() && !is_implicit_name(args.implicit))
     return fail(kExitUsage, "unknown --implicit surface '" + args.implicit + "'");
+  if (!args.feature_file.empty() && !args.features_deg)
+    return fail(kExitUsage, "--feature-file needs --features DEG (the piecewise checks)");
+  if (args.features_deg && args.input.empty())
+    return fail(kExitUsage, "--features needs the input file (an analytic surface has no features)");
+  if (args.features_deg && args.solid)
+    return fail(kExitUsage, "--features cannot go with --solid (features are kept on the input's "
+                            "own surface)");
   rdmesh::MeshJob job;
   job.input_path = args.input;
   job.implicit = args.implicit;
   job.solid = args.solid;
+  if (args.features_deg) {
+    job.features_angle_deg = *args.features_deg;
+    job.feature_file = args.feature_file;
+  }
   const auto reference = rdmesh::make_reference_oracle(job);
   const rdmesh::PolygonSoup soup = rdmesh::read_polygon_soup(args.mesh);
   rdmesh::TriangleMesh mesh;
@@ -409,12 +432,18 @@ int run_verify(const VerifyArgs& args) {
   vo.hausdorff = !args.no_hausdorff;
   vo.solid = args.solid;
   if (args.max_hausdorff) vo.max_hausdorff = *args.max_hausdorff * (args.relative ? diag : 1.0);
-  const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(mesh, *reference, vo);
+  const rdmesh::VerifyReport verdict =
+      args.features_deg ? verify_features(job, *reference, mesh, vo)
+                        : rdmesh::verify_mesh(mesh, *reference, vo);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
                            {"size", vo.size},
                            {"angle_deg", vo.angle_deg},
                            {"seconds", seconds_since(t)}};
+  if (args.features_deg) {
+    report["features_angle_deg"] = *args.features_deg;
+    report["feature_file"] = args.feature_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.feature_file);
+  }
   report["verify"] = rdmesh::verify_json(verdict);
   if (!write_report(args.report, report)) return kExitWriteFailed;
   if (!args.quiet || !verdict.passed()) {
@@ -514,7 +543,14 @@ int run_mesh(const MeshArgs& args) {
     vo.size = run.meshed.result.criteria.facet_size;
     vo.angle_deg = run.meshed.result.criteria.facet_angle_deg;
     vo.solid = args.job.solid;
-    const rdmesh::VerifyReport verdict = rdmesh::verify_mesh(run.mesh(), *reference, vo);
+    // A run that kept its input's features gets the piecewise certificate, with the run's
+    // angle and feature file; one that fell back to the smooth mode (or had no features), the
+    // smooth one.
+    const auto& features = run.meshed.result.features;
+    const rdmesh::VerifyReport verdict =
+        features && features->kept && run.job.features_angle_deg
+            ? verify_features(run.job, *reference, run.mesh(), vo)
+            : rdmesh::verify_mesh(run.mesh(), *reference, vo);
     report["verify"] = rdmesh::verify_json(verdict);
     report["timings_s"]["verify"] = seconds_since(t_verify);
     if (!args.quiet) std::cerr << rdmesh::format_verdicts(verdict);
@@ -621,6 +657,23 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
   return finish(args, report, tail, code);
 }
 
+// --features DEG, of `mesh`, `tet` and `verify`: a sharpness angle strictly between 0 and 180.
+CLI::Validator feature_angle_check() {
+  return CLI::Validator(
+      [](std::string& text) {
+        double v = 0.0;
+        try {
+          v = std::stod(text);
+        } catch (const std::exception&) {
+          return std::string("not a number: ") + text;
+        }
+        return v > 0.0 && v < 180.0
+                   ? std::string()
+                   : std::string("the feature angle must lie strictly between 0 and 180 degrees");
+      },
+      "DEG in (0, 180)");
+}
+
 // The options `mesh` and `tet` share: the input, the criteria, the run.
 void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& output_help) {
   cmd->footer(kExitCodesHelp);
@@ -680,19 +733,7 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "edges, and each smooth patch between them is meshed on its own (an input "
                   "without any is meshed as with --no-features). In (0, 180).")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            double v = 0.0;
-            try {
-              v = std::stod(text);
-            } catch (const std::exception&) {
-              return std::string("not a number: ") + text;
-            }
-            return v > 0.0 && v < 180.0
-                       ? std::string()
-                       : std::string("the feature angle must lie strictly between 0 and 180 degrees");
-          },
-          "DEG in (0, 180)"));
+      ->check(feature_angle_check());
   cmd->add_flag("--no-features", args.no_features,
                 "Mesh the input as one smooth closed surface: its creases are cut, an open or "
                 "non-manifold input is refused.");
@@ -784,6 +825,17 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
                    "The mesh represents the boundary of the solid the input encloses (as "
                    "`mesh --solid` makes): it is checked against that boundary, computed by "
                    "CGAL's exact autorefinement of the input.");
+  verify->add_option("--features", vargs.features_deg,
+                     "Check the mesh as `mesh --features DEG` makes it (piecewise smooth): the "
+                     "input's feature curves (sharp edges at this angle, borders, non-manifold "
+                     "edges), found afresh from the input, are chains of output edges and its "
+                     "corners output vertices; every facet lies on one patch; each patch has "
+                     "its input topology and is the restricted Delaunay triangulation of its "
+                     "own vertices against its own triangles. Default: the smooth checks.")
+      ->check(feature_angle_check());
+  verify->add_option("--feature-file", vargs.feature_file,
+                     "The feature polylines the mesh was made with (`mesh --feature-file`); "
+                     "needs --features.");
   verify->add_flag("--no-hausdorff", vargs.no_hausdorff,
                    "Skip the Hausdorff measurement (the slowest check).");
   verify->add_option("--report", vargs.report,

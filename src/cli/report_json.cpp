@@ -274,7 +274,7 @@ nlohmann::json verify_json(const VerifyReport& v) {
     if (c.vertex >= 0) j["vertex"] = c.vertex;
     checks[c.name] = j;
   }
-  return {{"passed", v.passed()},
+  json out = {{"passed", v.passed()},
           {"failed", failed},
           {"checks", checks},
           {"min_angle_deg", v.min_angle_deg},
@@ -292,6 +292,33 @@ nlohmann::json verify_json(const VerifyReport& v) {
           {"restricted_facets", v.restricted_facets},
           {"missing_restricted_facets", v.missing_restricted_facets},
           {"seconds", v.seconds}};
+  if (v.features) {
+    const FeatureVerifyReport& f = *v.features;
+    json patches = json::array();
+    for (const FeatureVerifyReport::Patch& p : f.per_patch)
+      patches.push_back({{"input", {{"euler_characteristic", p.input.euler_characteristic},
+                                    {"border_loops", p.input.border_loops},
+                                    {"triangles", p.input.triangles}}},
+                         {"output", {{"euler_characteristic", p.output.euler_characteristic},
+                                     {"border_loops", p.output.border_loops},
+                                     {"facets", p.output.triangles}}},
+                         {"vertices", p.vertices},
+                         {"matches", p.matches}});
+    out["features"] = {{"curves", f.curves},
+                       {"corners", f.corners},
+                       {"patches", f.patches},
+                       {"curve_vertices", f.curve_vertices},
+                       {"curves_broken", f.curves_broken},
+                       {"corners_missing", f.corners_missing},
+                       {"curve_distance_mean", f.curve_distance_mean},
+                       {"curve_distance_max", f.curve_distance_max},
+                       {"straddling_facets", f.straddling_facets},
+                       {"small_corners", f.small_corners},
+                       {"facets_below_angle_at_small_corners", f.facets_below_angle_at_small_corners},
+                       {"min_angle_deg_elsewhere", f.min_angle_deg_elsewhere},
+                       {"per_patch", patches}};
+  }
+  return out;
 }
 
 namespace {
