@@ -360,17 +360,19 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
                              "restricted_delaunay", "ball_radius", "complete"})
       report.checks.push_back(skipped(name, kNeedsIndices));
   } else {
-    // feature_curves_kept, with the distance from the curves to the chains' edges.
+    // feature_curves_kept, with the distance from the curves to the chains' edges; where a
+    // chain is broken, to every output edge instead (how far the mesh cuts the curve off:
+    // a few chain edges would be far from most of the curves, and slow to search from them).
     TriangleMesh chain;
     CheckVerdict curves = check_curves(mesh, f, index, at, corners, tolerance, chain, fr);
-    const CurveDistance cd = curve_distance(curve_polylines(f), chain.triangles.empty() ? mesh : chain,
-                                            options.size / 50.0);
+    const bool chains = curves.passed && !chain.triangles.empty();
+    const CurveDistance cd = curve_distance(curve_polylines(f), chains ? chain : mesh, options.size / 50.0);
     fr.curve_distance_mean = cd.mean;
     fr.curve_distance_max = cd.max;
     std::ostringstream s;
     s << std::setprecision(6) << "; from the curves (every size/50) to "
-      << (chain.triangles.empty() ? "the output's edges (none lies along a curve)" : "the edges along them")
-      << ": mean " << cd.mean << ", largest " << cd.max << " = " << cd.max / options.size << " x size";
+      << (chains ? "the edges along them" : "the output's edges") << ": mean " << cd.mean
+      << ", largest " << cd.max << " = " << cd.max / options.size << " x size";
     if (curves.passed)
       curves.detail = std::to_string(fr.curves) + " curves, each a chain of output edges, and " +
                       std::to_string(fr.corners) + " corners, each an output vertex (" +

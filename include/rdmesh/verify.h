@@ -71,8 +71,8 @@ struct FeatureVerifyReport {
   /// vertex (feature_curves_kept).
   std::size_t curves_broken = 0;
   std::size_t corners_missing = 0;
-  /// From the input's curves, sampled every ε/50, to the output edges whose two vertices lie
-  /// on a common curve (to every output edge when none does): mean and largest, absolute.
+  /// From the input's curves, sampled every ε/50, to the chains' output edges (to every output
+  /// edge when a curve or a corner is not kept): mean and largest, absolute.
   double curve_distance_mean = 0.0;
   double curve_distance_max = 0.0;
   /// Facets whose three vertices share no patch (facets_on_one_patch).

@@ -126,6 +126,52 @@ std::size_t crack_around_vertex(TriangleMesh& mesh, std::uint32_t v, const Vec3&
   return copy.size();
 }
 
+TriangleMesh cylinder(int around, int rows, double height, bool caps) {
+  TriangleMesh m;
+  for (int j = 0; j <= rows; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * std::numbers::pi * i / around;
+      m.vertices.push_back({std::cos(a), std::sin(a), height * j / rows});
+    }
+  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * around + (i % around)); };
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < around; ++i) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  if (caps) {
+    const auto bottom = static_cast<std::uint32_t>(m.vertices.size());
+    m.vertices.push_back({0, 0, 0});
+    const auto top = static_cast<std::uint32_t>(m.vertices.size());
+    m.vertices.push_back({0, 0, height});
+    for (int i = 0; i < around; ++i) {
+      m.triangles.push_back({bottom, id(i + 1, 0), id(i, 0)});
+      m.triangles.push_back({top, id(i, rows), id(i + 1, rows)});
+    }
+  }
+  return m;
+}
+
+TriangleMesh half_sphere(int around, int rings) {
+  TriangleMesh m;
+  m.vertices.push_back({0, 0, 1});
+  for (int j = 1; j <= rings; ++j) {
+    const double polar = 0.5 * std::numbers::pi * j / rings;
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * std::numbers::pi * i / around;
+      m.vertices.push_back({std::sin(polar) * std::cos(a), std::sin(polar) * std::sin(a), std::cos(polar)});
+    }
+  }
+  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(1 + (j - 1) * around + (i % around)); };
+  for (int i = 0; i < around; ++i) m.triangles.push_back({0, id(i, 1), id(i + 1, 1)});
+  for (int j = 1; j < rings; ++j)
+    for (int i = 0; i < around; ++i) {
+      m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  return m;
+}
+
 TriangleMesh box(Vec3 lo, Vec3 hi, double turn) {
   TriangleMesh m;
   for (int k = 0; k < 8; ++k)

@@ -42,6 +42,14 @@ TriangleMesh flipped(TriangleMesh mesh);
 /// a = `deg` degrees: a blade along the z axis, outward oriented.
 TriangleMesh blade_prism(double deg);
 
+/// A cylinder of radius 1 around z from z = 0 to `height`: `around` facets round, `rows` rows
+/// up, with a fan cap at each end when `caps`; outward oriented.
+TriangleMesh cylinder(int around, int rows, double height, bool caps);
+
+/// The upper half of the unit sphere: a pole and `rings` rings of `around` vertices down to
+/// the equator; outward oriented, open along the equator.
+TriangleMesh half_sphere(int around, int rings);
+
 /// The box [lo, hi] as 12 triangles, outward oriented, turned by `turn` radians about the
 /// z axis through the origin (0: axis-aligned, its vertices exactly the corners given).
 TriangleMesh box(Vec3 lo, Vec3 hi, double turn = 0.0);

@@ -58,56 +58,6 @@ TriangleMesh rotated(TriangleMesh m, Vec3 axis, double angle, Vec3 shift = {}) {
   return m;
 }
 
-// A cylinder of radius 1 around z from z = 0 to `height`: `around` facets round, `rows` rows
-// up, with a fan cap at each end when `caps`; outward oriented.
-TriangleMesh cylinder(int around, int rows, double height, bool caps) {
-  TriangleMesh m;
-  for (int j = 0; j <= rows; ++j)
-    for (int i = 0; i < around; ++i) {
-      const double a = 2 * std::numbers::pi * i / around;
-      m.vertices.push_back({std::cos(a), std::sin(a), height * j / rows});
-    }
-  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * around + (i % around)); };
-  for (int j = 0; j < rows; ++j)
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  if (caps) {
-    const auto bottom = static_cast<std::uint32_t>(m.vertices.size());
-    m.vertices.push_back({0, 0, 0});
-    const auto top = static_cast<std::uint32_t>(m.vertices.size());
-    m.vertices.push_back({0, 0, height});
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({bottom, id(i + 1, 0), id(i, 0)});
-      m.triangles.push_back({top, id(i, rows), id(i + 1, rows)});
-    }
-  }
-  return m;
-}
-
-// The upper half of the unit sphere: a pole and `rings` rings of `around` vertices down to
-// the equator; outward oriented, open along the equator.
-TriangleMesh half_sphere(int around, int rings) {
-  TriangleMesh m;
-  m.vertices.push_back({0, 0, 1});
-  for (int j = 1; j <= rings; ++j) {
-    const double polar = 0.5 * std::numbers::pi * j / rings;
-    for (int i = 0; i < around; ++i) {
-      const double a = 2 * std::numbers::pi * i / around;
-      m.vertices.push_back({std::sin(polar) * std::cos(a), std::sin(polar) * std::sin(a), std::cos(polar)});
-    }
-  }
-  const auto id = [&](int i, int j) { return static_cast<std::uint32_t>(1 + (j - 1) * around + (i % around)); };
-  for (int i = 0; i < around; ++i) m.triangles.push_back({0, id(i, 1), id(i + 1, 1)});
-  for (int j = 1; j < rings; ++j)
-    for (int i = 0; i < around; ++i) {
-      m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
-    }
-  return m;
-}
-
 // Three unit squares hinged on the segment (0,0,0)-(0,0,1), 120° apart.
 TriangleMesh three_quads_on_one_edge() {
   TriangleMesh m;
@@ -273,7 +223,7 @@ TEST(Features, AZeroAreaSeamTriangleNeitherMakesNorHidesACrease) {
 
 TEST(Features, ACappedCylinderHasThreePatchesAndTwoClosedCurvesWithoutCorners) {
   // 32 facets round: neighbours turn by 11.25°.
-  const FeatureSet fs = detect_features(cylinder(32, 5, 2.0, true), {});
+  const FeatureSet fs = detect_features(test::cylinder(32, 5, 2.0, true), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 3u);
   std::multiset<int> chi;
@@ -295,7 +245,7 @@ TEST(Features, ACappedCylinderHasThreePatchesAndTwoClosedCurvesWithoutCorners) {
 }
 
 TEST(Features, AnOpenCylinderIsOneAnnulusBetweenTwoClosedBorders) {
-  const FeatureSet fs = detect_features(cylinder(24, 4, 1.5, false), {});
+  const FeatureSet fs = detect_features(test::cylinder(24, 4, 1.5, false), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 1u);
   EXPECT_EQ(fs.patches[0].euler_characteristic, 0);
@@ -313,7 +263,7 @@ TEST(Features, AnOpenCylinderIsOneAnnulusBetweenTwoClosedBorders) {
 }
 
 TEST(Features, AHalfSphereIsADiskWithOneBorderLoop) {
-  const FeatureSet fs = detect_features(half_sphere(24, 8), {});
+  const FeatureSet fs = detect_features(test::half_sphere(24, 8), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 1u);
   EXPECT_EQ(fs.patches[0].euler_characteristic, 1);
@@ -384,7 +334,7 @@ TEST(Features, ThreeQuadsOnOneEdgeMakeANonManifoldCurveOfThreePatches) {
 }
 
 TEST(Features, SharpEdgesOffLeavesBordersOnly) {
-  const FeatureSet fs = detect_features(cylinder(8, 2, 1.0, false), {.sharp_edges = false});
+  const FeatureSet fs = detect_features(test::cylinder(8, 2, 1.0, false), {.sharp_edges = false});
   EXPECT_EQ(fs.curves.size(), 2u);
   const FeatureSet box = detect_features(test::box({0, 0, 0}, {1, 1, 1}), {.sharp_edges = false});
   EXPECT_TRUE(box.empty());
@@ -416,7 +366,7 @@ TEST(Features, ACornerIsWhereACurveTurnsByMoreThanTheCornerAngle) {
 }
 
 TEST(Features, ResultsDependOnTheInputOnly) {
-  const TriangleMesh b = rotated(subdivided(cylinder(20, 3, 1.0, true)), {1, 2, 3}, 0.5);
+  const TriangleMesh b = rotated(subdivided(test::cylinder(20, 3, 1.0, true)), {1, 2, 3}, 0.5);
   const FeatureSet x = detect_features(b, {});
   const FeatureSet y = detect_features(b, {});
   EXPECT_EQ(x.triangle_patch, y.triangle_patch);
@@ -969,7 +919,7 @@ TEST(FeaturesPolylines, APointOffTheSurfaceIsRefusedNamingThePolylineItsLineAndT
 TEST(FeaturesPolylines, ARingAroundACylinderStaysInItsPlaneAndCutsTheSide) {
   // Points at z = 0.37 in the middle of each of the 32 facets, closed: each segment's
   // plane is z = 0.37 (the mean normal at its ends is horizontal).
-  const TriangleMesh cyl = cylinder(32, 5, 2.0, true);
+  const TriangleMesh cyl = test::cylinder(32, 5, 2.0, true);
   Polyline ring;
   for (int i = 0; i <= 32; ++i) {
     const double a0 = 2 * std::numbers::pi * (i % 32) / 32, a1 = 2 * std::numbers::pi * ((i + 1) % 32) / 32;
@@ -1066,7 +1016,7 @@ TEST(FeaturesPolylines, ATraceThatCannotReachItsEndIsRefusedNamingTheSegment) {
   EXPECT_NE(border.find("reached a border"), std::string::npos) << border;
   EXPECT_NE(border.find("(at (1.149999"), std::string::npos) << border;  // at y = 1
   // Across a cylinder, between opposite vertices of its middle ring: their normals cancel.
-  const TriangleMesh open = cylinder(16, 2, 1.0, false);
+  const TriangleMesh open = test::cylinder(16, 2, 1.0, false);
   const std::string across = refusal([&] {
     detect_features(open, {.polylines = {{open.vertices[16], open.vertices[16 + 8]}}});
   });
