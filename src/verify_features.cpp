@@ -399,8 +399,7 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
       FeatureVerifyReport::Patch pq;
       pq.input = f.patches[p];
       pq.output = facets_topology(output_patch[p]);
-      pq.matches = pq.output.euler_characteristic == pq.input.euler_characteristic &&
-                   pq.output.border_loops == pq.input.border_loops;
+      pq.matches = same_patch_topology(pq.output, pq.input);
       if (!pq.matches) {
         std::ostringstream m;
         m << "patch " << p << ": its " << pq.output.triangles << " facets have Euler characteristic "

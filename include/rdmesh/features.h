@@ -157,6 +157,13 @@ std::vector<TriangleMesh> split_by_label(const TriangleMesh& mesh,
 /// from those. What an output patch is compared with its input patch by.
 PatchTopology facets_topology(const TriangleMesh& facets);
 
+/// Whether an output patch's facets have the topology of the input patch: the same Euler
+/// characteristic and border loops (FeatureQuality::Patch::matches, verify's patch_topology).
+inline bool same_patch_topology(const PatchTopology& output, const PatchTopology& input) {
+  return output.euler_characteristic == input.euler_characteristic &&
+         output.border_loops == input.border_loops;
+}
+
 /// Reads CGAL's polylines format: one polyline a line, `n x1 y1 z1 … xn yn zn`, blank
 /// lines and lines starting with `#` ignored. `lines`, when given, receives the 1-based
 /// line of each polyline (for FeatureOptions::polyline_lines).

@@ -10,6 +10,19 @@ namespace {
 // Slack for comparing a measured value with its bound: measurements are rounded doubles.
 constexpr double kRelativeSlack = 1e-9;
 
+// One patch's topology in the input and in the output (the mesh report's and verify's).
+nlohmann::json patch_json(const PatchTopology& input, const PatchTopology& output, bool matches) {
+  return {{"input", {{"triangles", input.triangles},
+                     {"euler_characteristic", input.euler_characteristic},
+                     {"border_loops", input.border_loops},
+                     {"genus", input.genus}}},
+          {"output", {{"facets", output.triangles},
+                      {"euler_characteristic", output.euler_characteristic},
+                      {"border_loops", output.border_loops},
+                      {"genus", output.genus}}},
+          {"matches", matches}};
+}
+
 nlohmann::json guarantee(bool holds, double measured, double bound) {
   return {{"holds", holds}, {"measured", measured}, {"bound", bound}};
 }
@@ -219,15 +232,7 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
     const FeatureQuality& f = *result.features;
     json patches = json::array();
     for (const FeatureQuality::Patch& p : f.per_patch)
-      patches.push_back({{"input", {{"triangles", p.input.triangles},
-                                    {"euler_characteristic", p.input.euler_characteristic},
-                                    {"border_loops", p.input.border_loops},
-                                    {"genus", p.input.genus}}},
-                         {"output", {{"facets", p.output.triangles},
-                                     {"euler_characteristic", p.output.euler_characteristic},
-                                     {"border_loops", p.output.border_loops},
-                                     {"genus", p.output.genus}}},
-                         {"matches", p.matches}});
+      patches.push_back(patch_json(p.input, p.output, p.matches));
     report["features"] = {{"kept", f.kept},
                           {"not_kept", f.kept ? json(nullptr) : json(f.not_kept)},
                           {"angle_deg", f.angle_deg},
@@ -275,35 +280,30 @@ nlohmann::json verify_json(const VerifyReport& v) {
     checks[c.name] = j;
   }
   json out = {{"passed", v.passed()},
-          {"failed", failed},
-          {"checks", checks},
-          {"min_angle_deg", v.min_angle_deg},
-          {"max_angle_deg", v.max_angle_deg},
-          {"max_ball_radius", v.max_ball_radius},
-          {"max_vertex_distance", v.max_vertex_distance},
-          {"max_vertex_distance_relative", v.diagonal > 0 ? v.max_vertex_distance / v.diagonal : 0.0},
-          {"hausdorff", std::max(v.hausdorff_forward, v.hausdorff_backward)},
-          {"hausdorff_relative",
-           v.diagonal > 0 ? std::max(v.hausdorff_forward, v.hausdorff_backward) / v.diagonal : 0.0},
-          {"hausdorff_mesh_to_surface", v.hausdorff_forward},
-          {"hausdorff_surface_to_mesh", v.hausdorff_backward},
-          {"mesh_component_genus", v.mesh_genera},
-          {"surface_component_genus", v.reference_genera},
-          {"restricted_facets", v.restricted_facets},
-          {"missing_restricted_facets", v.missing_restricted_facets},
-          {"seconds", v.seconds}};
+              {"failed", failed},
+              {"checks", checks},
+              {"min_angle_deg", v.min_angle_deg},
+              {"max_angle_deg", v.max_angle_deg},
+              {"max_ball_radius", v.max_ball_radius},
+              {"max_vertex_distance", v.max_vertex_distance},
+              {"max_vertex_distance_relative", v.diagonal > 0 ? v.max_vertex_distance / v.diagonal : 0.0},
+              {"hausdorff", std::max(v.hausdorff_forward, v.hausdorff_backward)},
+              {"hausdorff_relative",
+               v.diagonal > 0 ? std::max(v.hausdorff_forward, v.hausdorff_backward) / v.diagonal : 0.0},
+              {"hausdorff_mesh_to_surface", v.hausdorff_forward},
+              {"hausdorff_surface_to_mesh", v.hausdorff_backward},
+              {"mesh_component_genus", v.mesh_genera},
+              {"surface_component_genus", v.reference_genera},
+              {"restricted_facets", v.restricted_facets},
+              {"missing_restricted_facets", v.missing_restricted_facets},
+              {"seconds", v.seconds}};
   if (v.features) {
     const FeatureVerifyReport& f = *v.features;
     json patches = json::array();
-    for (const FeatureVerifyReport::Patch& p : f.per_patch)
-      patches.push_back({{"input", {{"euler_characteristic", p.input.euler_characteristic},
-                                    {"border_loops", p.input.border_loops},
-                                    {"triangles", p.input.triangles}}},
-                         {"output", {{"euler_characteristic", p.output.euler_characteristic},
-                                     {"border_loops", p.output.border_loops},
-                                     {"facets", p.output.triangles}}},
-                         {"vertices", p.vertices},
-                         {"matches", p.matches}});
+    for (const FeatureVerifyReport::Patch& p : f.per_patch) {
+      patches.push_back(patch_json(p.input, p.output, p.matches));
+      patches.back()["vertices"] = p.vertices;
+    }
     out["features"] = {{"curves", f.curves},
                        {"corners", f.corners},
                        {"patches", f.patches},

@@ -381,8 +381,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     FeatureQuality::Patch pq;
     pq.input = features.patches[p];
     pq.output = facets_topology(per_patch[p]);
-    pq.matches = pq.output.euler_characteristic == pq.input.euler_characteristic &&
-                 pq.output.border_loops == pq.input.border_loops;
+    pq.matches = same_patch_topology(pq.output, pq.input);
     fq.patches_match &= pq.matches;
     fq.per_patch.push_back(pq);
   }
