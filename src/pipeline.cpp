@@ -284,9 +284,6 @@ FeatureOptions mesher_feature_options(const MeshJob& job, double size) {
   FeatureOptions fo;
   fo.angle_deg = *job.features_angle_deg;
   fo.min_island_width = kMinIslandWidth * size;
-  // A crease inside a patch whose wedge is narrower than 90° would need that patch's Voronoi
-  // cells kept from reaching across it, which only another patch on the other side gives.
-  fo.inner_creases = false;
   fo.min_patch_width = kMinPatchWidth * size;
   if (!job.feature_file.empty()) {
     fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);

@@ -170,8 +170,8 @@ std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
 
 /// The FeatureOptions with which a run of `job` finds its input's features at the size
 /// `size` (ε, absolute): the job's angle and polylines (read from `job.feature_file`),
-/// islands thinner than ε/2 and patches thinner than 1e-3 ε joined to their neighbours, no
-/// creases inside a patch. `rdmesh verify --features` finds the input's features with the
+/// islands thinner than ε/2 and patches thinner than 1e-3 ε joined to their neighbours,
+/// creases inside a patch kept. `rdmesh verify --features` finds the input's features with the
 /// same options, so that it checks the curves and patches the mesher meant to keep.
 /// \throws InvalidInputError when the job has no features (`features_angle_deg` unset), or
 ///         as read_polylines when the feature file cannot be parsed (naming its line);

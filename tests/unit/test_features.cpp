@@ -21,6 +21,10 @@
 #include "test_support.h"
 
 namespace rdmesh {
+using test::cylinder;
+using test::half_sphere;
+using test::rotated;
+
 namespace {
 
 using Kind = FeatureCurve::Kind;
@@ -47,15 +51,6 @@ TriangleMesh subdivided(const TriangleMesh& m) {
     out.triangles.push_back({ab, bc, ca});
   }
   return out;
-}
-
-// Turned by `angle` radians about the unit axis (Rodrigues), then moved by `shift`.
-TriangleMesh rotated(TriangleMesh m, Vec3 axis, double angle, Vec3 shift = {}) {
-  axis = normalized(axis);
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (Vec3& v : m.vertices)
-    v = c * v + s * cross(axis, v) + (1 - c) * dot(axis, v) * axis + shift;
-  return m;
 }
 
 // Three unit squares hinged on the segment (0,0,0)-(0,0,1), 120° apart.
@@ -223,7 +218,7 @@ TEST(Features, AZeroAreaSeamTriangleNeitherMakesNorHidesACrease) {
 
 TEST(Features, ACappedCylinderHasThreePatchesAndTwoClosedCurvesWithoutCorners) {
   // 32 facets round: neighbours turn by 11.25°.
-  const FeatureSet fs = detect_features(test::cylinder(32, 5, 2.0, true), {});
+  const FeatureSet fs = detect_features(cylinder(32, 5, 2.0, true), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 3u);
   std::multiset<int> chi;
@@ -245,7 +240,7 @@ TEST(Features, ACappedCylinderHasThreePatchesAndTwoClosedCurvesWithoutCorners) {
 }
 
 TEST(Features, AnOpenCylinderIsOneAnnulusBetweenTwoClosedBorders) {
-  const FeatureSet fs = detect_features(test::cylinder(24, 4, 1.5, false), {});
+  const FeatureSet fs = detect_features(cylinder(24, 4, 1.5, false), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 1u);
   EXPECT_EQ(fs.patches[0].euler_characteristic, 0);
@@ -263,7 +258,7 @@ TEST(Features, AnOpenCylinderIsOneAnnulusBetweenTwoClosedBorders) {
 }
 
 TEST(Features, AHalfSphereIsADiskWithOneBorderLoop) {
-  const FeatureSet fs = detect_features(test::half_sphere(24, 8), {});
+  const FeatureSet fs = detect_features(half_sphere(24, 8), {});
   expect_consistent(fs);
   ASSERT_EQ(fs.patches.size(), 1u);
   EXPECT_EQ(fs.patches[0].euler_characteristic, 1);
@@ -334,7 +329,7 @@ TEST(Features, ThreeQuadsOnOneEdgeMakeANonManifoldCurveOfThreePatches) {
 }
 
 TEST(Features, SharpEdgesOffLeavesBordersOnly) {
-  const FeatureSet fs = detect_features(test::cylinder(8, 2, 1.0, false), {.sharp_edges = false});
+  const FeatureSet fs = detect_features(cylinder(8, 2, 1.0, false), {.sharp_edges = false});
   EXPECT_EQ(fs.curves.size(), 2u);
   const FeatureSet box = detect_features(test::box({0, 0, 0}, {1, 1, 1}), {.sharp_edges = false});
   EXPECT_TRUE(box.empty());
@@ -366,7 +361,7 @@ TEST(Features, ACornerIsWhereACurveTurnsByMoreThanTheCornerAngle) {
 }
 
 TEST(Features, ResultsDependOnTheInputOnly) {
-  const TriangleMesh b = rotated(subdivided(test::cylinder(20, 3, 1.0, true)), {1, 2, 3}, 0.5);
+  const TriangleMesh b = rotated(subdivided(cylinder(20, 3, 1.0, true)), {1, 2, 3}, 0.5);
   const FeatureSet x = detect_features(b, {});
   const FeatureSet y = detect_features(b, {});
   EXPECT_EQ(x.triangle_patch, y.triangle_patch);
@@ -919,7 +914,7 @@ TEST(FeaturesPolylines, APointOffTheSurfaceIsRefusedNamingThePolylineItsLineAndT
 TEST(FeaturesPolylines, ARingAroundACylinderStaysInItsPlaneAndCutsTheSide) {
   // Points at z = 0.37 in the middle of each of the 32 facets, closed: each segment's
   // plane is z = 0.37 (the mean normal at its ends is horizontal).
-  const TriangleMesh cyl = test::cylinder(32, 5, 2.0, true);
+  const TriangleMesh cyl = cylinder(32, 5, 2.0, true);
   Polyline ring;
   for (int i = 0; i <= 32; ++i) {
     const double a0 = 2 * std::numbers::pi * (i % 32) / 32, a1 = 2 * std::numbers::pi * ((i + 1) % 32) / 32;
@@ -1016,7 +1011,7 @@ TEST(FeaturesPolylines, ATraceThatCannotReachItsEndIsRefusedNamingTheSegment) {
   EXPECT_NE(border.find("reached a border"), std::string::npos) << border;
   EXPECT_NE(border.find("(at (1.149999"), std::string::npos) << border;  // at y = 1
   // Across a cylinder, between opposite vertices of its middle ring: their normals cancel.
-  const TriangleMesh open = test::cylinder(16, 2, 1.0, false);
+  const TriangleMesh open = cylinder(16, 2, 1.0, false);
   const std::string across = refusal([&] {
     detect_features(open, {.polylines = {{open.vertices[16], open.vertices[16 + 8]}}});
   });
