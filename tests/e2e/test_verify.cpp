@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -330,7 +331,8 @@ const std::vector<PiecewiseCase>& piecewise_cases() {
       {"OpenHalfSphere", [] { return mesh_piecewise(test::half_sphere(24, 8), 0.04); }, 1, true, false},
       {"OpenCylinder", [] { return mesh_piecewise(test::cylinder(24, 4, 1.5, false), 0.04); }, 1, true,
        false},
-      {"Fandisk", [] { return mesh_piecewise("fandisk.off", 0.01); }, 12, false, false},
+      // Fandisk's inner crease meets a curve at less than 30°: a small corner.
+      {"Fandisk", [] { return mesh_piecewise("fandisk.off", 0.01); }, 12, false, true},
       {"U", [] { return mesh_piecewise("u.off", 0.01); }, 8, false, false},
       {"MeshWithBorder", [] { return mesh_piecewise("mesh_with_border.off", 0.01); }, 1, true, false},
   };
@@ -380,7 +382,7 @@ TEST_P(VerifyFeaturesOfTheMesher, PassesEveryCheck) {
   EXPECT_LE(r.max_ball_radius, p.size * (1 + 1e-9));
   EXPECT_EQ(f.small_corners > 0, c.small_corners);
   if (c.small_corners) {
-    // The blade's 10° corners: facets below 30° there, and only there.
+    // Facets below 30° at the input's own small angles (the blade's 10°), and only there.
     EXPECT_GT(f.facets_below_angle_at_small_corners, 0u);
     EXPECT_LT(r.min_angle_deg, 30.0);
   }
@@ -444,20 +446,35 @@ TEST(VerifyFeatures, CatchesAFacetAcrossACreaseFromAFlippedEdge) {
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) by_edge[{m.triangles[f][k], m.triangles[f][(k + 1) % 3]}] = f;
   const VerifyReport before = check_piecewise(p, m);
-  const auto patch_of = [&](std::size_t f) {  // the facets' patches by the normals' turn
+  const auto normal = [&](std::size_t f) {
     const auto& t = m.triangles[f];
     return normalized(cross(m.vertices[t[1]] - m.vertices[t[0]], m.vertices[t[2]] - m.vertices[t[0]]));
+  };
+  // The patch of the input triangle nearest to a point (by brute force).
+  const TriangleMesh& in = p.features.mesh;
+  const auto patch_at = [&](const Vec3& x) {
+    std::size_t best = 0;
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t t = 0; t < in.triangles.size(); ++t) {
+      const auto& tri = in.triangles[t];
+      const double e = distance(x, closest_point_on_triangle(x, in.vertices[tri[0]], in.vertices[tri[1]],
+                                                              in.vertices[tri[2]]));
+      if (e < d) d = e, best = t;
+    }
+    return p.features.triangle_patch[best];
   };
   bool flipped = false;
   for (std::size_t f = 0; f < m.triangles.size() && !flipped; ++f) {
     const auto t = m.triangles[f];
     const std::uint32_t a = t[0], b = t[1], c = t[2];
     const std::size_t g = by_edge.at({b, a});
-    if (dot(patch_of(f), patch_of(g)) > 0.5) continue;  // not across a crease of 60° or more
+    if (dot(normal(f), normal(g)) > 0.5) continue;  // not across a crease of 60° or more
     std::uint32_t d = 0;
     for (std::uint32_t x : m.triangles[g])
       if (x != a && x != b) d = x;
     if (by_edge.count({c, d}) || by_edge.count({d, c})) continue;
+    // Across a crease between two patches (not one inside a patch).
+    if (patch_at(m.vertices[c]) == patch_at(m.vertices[d])) continue;
     m.triangles[f] = {a, d, c};
     m.triangles[g] = {b, c, d};
     flipped = true;
