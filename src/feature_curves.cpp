@@ -544,22 +544,13 @@ void FeatureCurves::refine_chords(std::uint32_t curve) {
   }
 }
 
-bool FeatureCurves::at_small_corner(const std::array<std::uint32_t, 3>& samples, double angle_deg) const {
+bool FeatureCurves::at_small_corner(const std::array<Vec3, 3>& points, double angle_deg) const {
   for (const Corner& k : corners_) {
     if (!(k.min_angle_deg < angle_deg)) continue;
     const Vec3& o = samples_[k.sample].p;
-    bool all = true;
-    for (const std::uint32_t s : samples) {
-      if (s == k.sample) continue;
-      bool on = false;
-      for (const auto& [c, x] : samples_[s].along)
-        for (const auto& [curve, at_start] : k.ends) on |= c == curve;
-      if (!on || distance(samples_[s].p, o) > k.reach * (1.0 + 1e-9)) {
-        all = false;
-        break;
-      }
-    }
-    if (all) return true;
+    const double reach = k.reach * (1.0 + 1e-9);
+    if (distance(points[0], o) <= reach && distance(points[1], o) <= reach && distance(points[2], o) <= reach)
+      return true;
   }
   return false;
 }

@@ -126,10 +126,11 @@ class FeatureCurves {
   // The curve edges along `patch` between a and b (usually one).
   std::vector<Edge> edges_between(std::uint32_t patch, std::uint32_t a, std::uint32_t b) const;
 
-  // Whether a facet of three samples lies at a corner where the curves make an angle below
-  // `angle_deg` within kCornerReach × size of it (the angle bound does not hold there: the
-  // input's own angle is smaller).
-  bool at_small_corner(const std::array<std::uint32_t, 3>& samples, double angle_deg) const;
+  // Whether a facet with these corners lies at a corner where two curves make an angle below
+  // `angle_deg`: all three within the corner's reach (the angle bound does not hold there:
+  // the input's own angle is smaller, and a point inside the wedge makes a facet thinner
+  // still, at every scale).
+  bool at_small_corner(const std::array<Vec3, 3>& points, double angle_deg) const;
   // The corners where two curves along a common patch meet at less than `angle_deg`.
   std::size_t small_corners(double angle_deg) const;
   // The reach of the angle rule at a corner, in sizes (see corner_shapes).

@@ -269,21 +269,16 @@ std::vector<std::uint32_t> assign_facets(const TriangleMesh& mesh, const Places&
   return facet_patch;
 }
 
-// Whether facet `ids` lies at a small corner: each vertex at the corner, or on one of the
-// curves that end there within its reach (FeatureCurves::at_small_corner, from the input).
-bool at_small_corner(const TriangleMesh& mesh, const FeatureSet& features, const Places& at,
+// Whether facet `ids` lies at a small corner: each vertex within its reach (the corner's
+// shape from the input; FeatureCurves::at_small_corner).
+bool at_small_corner(const TriangleMesh& mesh, const FeatureSet& features,
                      const std::vector<CornerShape>& corners, const std::vector<std::uint32_t>& small,
                      const std::array<std::uint32_t, 3>& ids, double tolerance) {
   for (const std::uint32_t k : small) {
     const Vec3& o = features.mesh.vertices[features.corners[k]];
     const auto near = [&](std::uint32_t v) {
       const double d = distance(mesh.vertices[v], o);
-      if (d <= tolerance) return true;
-      if (d > corners[k].reach * (1.0 + 1e-9)) return false;
-      for (const auto& [c, s] : at.curves[v])
-        for (const auto& [curve, at_start] : corners[k].ends)
-          if (c == curve) return true;
-      return false;
+      return d <= tolerance || d <= corners[k].reach * (1.0 + 1e-9);
     };
     if (near(ids[0]) && near(ids[1]) && near(ids[2])) return true;
   }
@@ -347,7 +342,7 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
     if (corners[k].min_angle_deg < options.angle_deg) small.push_back(k);
   fr.small_corners = small.size();
   const auto exempt = [&](std::size_t facet) {
-    return at_small_corner(mesh, f, at, corners, small, mesh.triangles[facet], tolerance);
+    return at_small_corner(mesh, f, corners, small, mesh.triangles[facet], tolerance);
   };
   fr.min_angle_deg_elsewhere = check_angles(mesh, any_facet, options, "facet_angle", exempt,
                                             fr.facets_below_angle_at_small_corners, report);

@@ -79,8 +79,7 @@ class SizeRule {
 class AngleExemption {
  public:
   virtual ~AngleExemption() = default;
-  // `ids`: the facet's vertices (FacetFrame::ids).
-  virtual bool exempt(const std::array<std::uint32_t, 3>& ids) const = 0;
+  virtual bool exempt(const FacetFrame& f) const = 0;
 };
 
 // Angle: the facet's smallest angle against α (off when α = 0).
@@ -96,7 +95,7 @@ class AngleRule {
     // Law of sines: shortest edge = 2R·sin(smallest angle).
     const double sq_sin = f.sq_shortest_edge / (4.0 * f.sq_circumradius);
     if (!(sq_sin >= sq_sin_angle_)) {
-      if (exemption_ && exemption_->exempt(f.ids)) return;
+      if (exemption_ && exemption_->exempt(f)) return;
       b.fail(sq_sin > 0.0 ? std::sqrt(sq_sin_angle_ / sq_sin) : kInfinity, Reason::Angle);
     }
   }

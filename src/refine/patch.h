@@ -58,15 +58,8 @@ struct PatchState final : AngleExemption {
     vertex_of[s] = v;
   }
   bool has_sample(std::uint32_t s) const { return s < vertex_of.size() && vertex_of[s] != Vertex_handle(); }
-  // Whether facet `ids` lies at a corner where the input's own angle is below the bound.
-  bool exempt(const std::array<std::uint32_t, 3>& ids) const override {
-    std::array<std::uint32_t, 3> s;
-    for (int k = 0; k < 3; ++k) {
-      if (!is_sample(ids[k])) return false;
-      s[k] = sample_of[ids[k]];
-    }
-    return curves->at_small_corner(s, angle_deg);
-  }
+  // Whether the facet lies at a corner where the input's own angle is below the bound.
+  bool exempt(const FacetFrame& f) const override { return curves->at_small_corner(f.p, angle_deg); }
 };
 
 class Refiner;

@@ -345,19 +345,15 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   fq.curve_distance_max = cd.max;
   // Facets below the angle bound: each at a small corner (the exemption), counted.
   if (criteria.facet_angle_deg > 0.0) {
-    std::vector<std::uint32_t> sample_of_vertex(result.mesh.vertices.size(), PatchState::kNone);
-    for (std::uint32_t s = 0; s < joined.vertex_of_sample.size(); ++s)
-      if (joined.vertex_of_sample[s] != PatchState::kNone) sample_of_vertex[joined.vertex_of_sample[s]] = s;
     for (const auto& t : result.mesh.triangles) {
       const auto a = triangle_angles_deg(result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
                                          result.mesh.vertices[t[2]]);
       const double smallest = std::min({a[0], a[1], a[2]});
       bool exempt = false;
-      if (smallest < criteria.facet_angle_deg) {
-        std::array<std::uint32_t, 3> s{sample_of_vertex[t[0]], sample_of_vertex[t[1]], sample_of_vertex[t[2]]};
-        exempt = std::find(s.begin(), s.end(), PatchState::kNone) == s.end() &&
-                 curves.at_small_corner(s, criteria.facet_angle_deg);
-      }
+      if (smallest < criteria.facet_angle_deg)
+        exempt = curves.at_small_corner({result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
+                                         result.mesh.vertices[t[2]]},
+                                        criteria.facet_angle_deg);
       if (exempt) ++fq.facets_below_angle_at_features;
       else fq.min_angle_deg_elsewhere = std::min(fq.min_angle_deg_elsewhere, smallest);
     }

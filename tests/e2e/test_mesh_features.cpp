@@ -113,16 +113,22 @@ void expect_features_kept(const std::string& what, const TriangleMesh& input, co
   EXPECT_GT(on_curves, 0u);
   // Each patch's topology is the input patch's.
   EXPECT_TRUE(r.features->patches_match);
-  // Angles: a facet below the bound has its three vertices on the curves (the small corners).
-  std::vector<char> on_curve(out.vertices.size(), 0);
-  for (const auto& chain : r.labels.curves)
-    for (const std::uint32_t v : chain) on_curve[v] = 1;
+  // Angles: a facet below the bound lies at a corner, its three vertices within ε of it (a
+  // small corner's reach is at most ε), and the report counts every such facet.
+  std::size_t below = 0;
   for (const auto& t : out.triangles) {
     const auto a = triangle_angles_deg(out.vertices[t[0]], out.vertices[t[1]], out.vertices[t[2]]);
     if (std::min({a[0], a[1], a[2]}) >= r.criteria.facet_angle_deg - 1e-9) continue;
-    EXPECT_TRUE(on_curve[t[0]] && on_curve[t[1]] && on_curve[t[2]])
-        << "a facet below the angle bound away from the curves";
+    ++below;
+    bool at_corner = false;
+    for (const std::uint32_t c : fs.corners) {
+      const Vec3& o = fs.mesh.vertices[c];
+      at_corner |= distance(out.vertices[t[0]], o) <= size && distance(out.vertices[t[1]], o) <= size &&
+                   distance(out.vertices[t[2]], o) <= size;
+    }
+    EXPECT_TRUE(at_corner) << "a facet below the angle bound away from the corners";
   }
+  EXPECT_EQ(below, r.features->facets_below_angle_at_features);
   EXPECT_GE(r.features->min_angle_deg_elsewhere, r.criteria.facet_angle_deg - 1e-9);
 }
 

@@ -281,14 +281,13 @@ RC_GTEST_PROP(SolidUnions, MeshesPassVerifyWithTheUnionsComponents, ()) {
 
 
 // Random piecewise-smooth solids: two or three boxes and cylinders, each turned about a random
-// axis and placed at random, apart from each other, meshed with features at 4% of the
-// diagonal. Every corner is an output vertex, every crease within 0.05 ε of the output's
-// edges (0.005 ε on average), each patch's topology kept, the output closed, and the same
-// bytes on one thread and two. (Overlapping shapes, whose union's boundary has the corners
-// two curves between the same two patches meet at, fail in about one case in twenty and
-// fall back to the smooth mesh: README, limits; MeshFeatures.UnionOfABoxAndACylinder keeps a
-// union that has none.)
-RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, ()) {
+// axis and placed at random, meshed with features at 4% of the diagonal. Every corner is an
+// output vertex, every crease within 0.05 ε of the output's edges (0.005 ε on average), each
+// patch's topology kept, the output closed, and the same bytes on one thread and two. Apart
+// (each shape its own component) or overlapping (their union's boundary, as `--solid`'s
+// reference computes it: the crossings of the shapes' faces are creases, with corners where
+// they meet the shapes' edges).
+void check_random_piecewise_solid(bool overlapping) {
   const int shapes = *rc::gen::inRange(2, 4);
   TriangleMesh input;
   for (int k = 0; k < shapes; ++k) {
@@ -300,15 +299,20 @@ RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, (
       for (Vec3& v : shape.vertices) v = {b * 0.5 * v.x, b * 0.5 * v.y, v.z - a};
     const Vec3 axis{*rc::gen::inRange(-100, 101) / 100.0, *rc::gen::inRange(-100, 101) / 100.0, 1.0};
     const double angle = *rc::gen::inRange(0, 628) / 100.0;
-    // Two and a half units apart along x: every shape lies within 1.3 of its centre.
-    const Vec3 shift{2.5 * k + *rc::gen::inRange(-20, 21) / 100.0, *rc::gen::inRange(-40, 41) / 100.0,
-                     *rc::gen::inRange(-40, 41) / 100.0};
+    // Apart: two and a half units apart along x (every shape lies within 1.3 of its centre).
+    // Overlapping: centres within 0.3 of each other along each axis.
+    const double spacing = overlapping ? 0.0 : 2.5;
+    const int jitter = overlapping ? 30 : 20;
+    const Vec3 shift{spacing * k + *rc::gen::inRange(-jitter, jitter + 1) / 100.0,
+                     *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0,
+                     *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0};
     RC_LOG() << (box ? "box " : "cylinder ") << a << " x " << b << ", turned " << angle << " about ("
              << axis.x << ", " << axis.y << ", 1), moved (" << shift.x << ", " << shift.y << ", "
              << shift.z << ")\n";
     input = test::concatenate(input, test::rotated(shape, axis, angle, shift));
   }
-  const TriangleMesh& boundary = input;
+  const TriangleMesh boundary =
+      overlapping ? solid_boundary_reference(orient_for_solid(input).mesh) : input;
   const auto run = [&](int threads) {
     MeshJob job;
     job.input_mesh = boundary;
@@ -321,7 +325,11 @@ RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, (
   RC_LOG() << to_string(one.result.status) << ": " << one.result.reason << "\n";
   RC_ASSERT(one.result.status == Status::Converged);
   // (A union whose creases are all gentler than the feature angle has none to keep.)
-  if (one.result.features) {
+  // Overlapping shapes may leave corners the mesher cannot keep (two curves meeting at a
+  // few degrees inside a flat face: README, limits); the run then falls back to the smooth
+  // mesh, closed and converged, and says so. How often is reported (RC_CLASSIFY).
+  if (overlapping && one.result.features) RC_CLASSIFY(!one.result.features->kept, "features not kept");
+  if (one.result.features && (one.result.features->kept || !overlapping)) {
     RC_LOG() << "features: " << (one.result.features->kept ? "kept" : one.result.features->not_kept) << "\n";
     RC_ASSERT(one.result.features->kept);
     RC_ASSERT(one.result.features->patches_match);
@@ -349,6 +357,14 @@ RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, (
   const MeshJobResult two = run(2);
   RC_ASSERT(one.result.mesh.vertices == two.result.mesh.vertices);
   RC_ASSERT(one.result.mesh.triangles == two.result.mesh.triangles);
+}
+
+RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, ()) {
+  check_random_piecewise_solid(false);
+}
+
+RC_GTEST_PROP(RandomPiecewiseUnions, KeepEveryCreaseAndCornerOnAnyThreadCount, ()) {
+  check_random_piecewise_solid(true);
 }
 
 }  // namespace
