@@ -36,6 +36,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# fast_float (header-only; Debian's libfast-float-dev): the mesh readers' numbers.
+find_package(FastFloat REQUIRED)
 
 # Embree 3 from Debian exports a plain `embree` target.
 if(NOT TARGET rdmesh::embree)
@@ -110,7 +112,7 @@ add_library(rdmesh_core STATIC
 add_library(rdmesh::core ALIAS rdmesh_core)
 target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc)
+target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc FastFloat::fast_float)
 # CGAL compiles its Parallel_tag code only when told that TBB is linked: the
 # self-intersection check's box intersection.
 set_source_files_properties(src/exact_checks.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)

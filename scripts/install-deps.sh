@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev                        # Eigen 3.4 (CGAL's linear algebra)
   libtbb-dev                           # oneTBB: parallel phases, Embree's BVH build
   libcli11-dev nlohmann-json3-dev      # command line and JSON report
+  libfast-float-dev                    # fast_float (header-only): the mesh readers' numbers
   libtet1.5-dev                        # TetGen 1.5 library: rdmesh tet
   tetgen                               # TetGen executable: the tests feed it rdmesh's surfaces
   libgtest-dev librapidcheck-dev       # tests

@@ -19,6 +19,10 @@
 #include <CGAL/IO/OFF.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/IO/STL.h>
+#include <fast_float/fast_float.h>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,6 +31,7 @@
 #include <bit>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -37,8 +42,11 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
+#include "io_readers.h"
 #include "rdmesh/errors.h"
 
 namespace rdmesh {
@@ -76,19 +84,261 @@ std::string unsupported_extension_problem(const std::string& path) {
   throw IoError("cannot write '" + path + "': " + problem);
 }
 
-std::ifstream open_input(const std::string& path) {
-  std::ifstream is(path, std::ios::binary);
-  if (!is) fail_read(path, std::string("the file cannot be opened (") + std::strerror(errno) + ")");
-  return is;
-}
+// ---------------------------------------------------------------------------------------
+// The file's bytes: mapped read-only, or read whole into a buffer when mmap fails (a file
+// system without mmap, or the tests asking for it).
+
+class FileBytes {
+ public:
+  FileBytes(const std::string& path, bool memory_map) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+      fail_read(path, std::string("the file cannot be opened (") + std::strerror(errno) + ")");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || st.st_size < 0) {
+      const int error = errno;
+      ::close(fd);
+      fail_read(path, std::string("the file cannot be opened (") + std::strerror(error) + ")");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (memory_map && size_ > 0) {
+      int flags = MAP_PRIVATE;
+#ifdef MAP_POPULATE
+      flags |= MAP_POPULATE;  // one system call instead of a page fault per 4 KiB
+#endif
+      void* map = ::mmap(nullptr, size_, PROT_READ, flags, fd, 0);
+      if (map != MAP_FAILED) {
+        ::madvise(map, size_, MADV_SEQUENTIAL);
+        map_ = map;
+        data_ = static_cast<const char*>(map);
+      }
+    }
+    if (map_ == nullptr) {
+      buffer_.resize(size_);
+      std::size_t done = 0;
+      while (done < size_) {
+        const ssize_t n = ::read(fd, buffer_.data() + done, size_ - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        done += static_cast<std::size_t>(n);
+      }
+      buffer_.resize(done);
+      size_ = done;
+      data_ = buffer_.data();
+    }
+    ::close(fd);
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes() {
+    if (map_ != nullptr) ::munmap(map_, size_);
+  }
+  std::string_view view() const { return {data_, size_}; }
+  std::uintmax_t size() const { return size_; }
+
+ private:
+  void* map_ = nullptr;
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::string buffer_;
+};
+
+// An istream over bytes in memory, for CGAL's readers and the header checks: no copy.
+class MemoryBuffer : public std::streambuf {
+ public:
+  explicit MemoryBuffer(std::string_view bytes) {
+    char* begin = const_cast<char*>(bytes.data());  // never written: the get area only
+    setg(begin, begin, begin + bytes.size());
+  }
+
+ protected:
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
+    if ((which & std::ios_base::in) == 0) return pos_type(off_type(-1));
+    char* base = dir == std::ios_base::beg ? eback() : dir == std::ios_base::cur ? gptr() : egptr();
+    const off_type target = (base - eback()) + off;
+    if (target < 0 || target > egptr() - eback()) return pos_type(off_type(-1));
+    setg(eback(), eback() + target, egptr());
+    return pos_type(target);
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    return seekoff(off_type(pos), std::ios_base::beg, which);
+  }
+};
+
+class MemoryStream : public std::istream {
+ public:
+  explicit MemoryStream(std::string_view bytes) : std::istream(nullptr), buffer_(bytes) {
+    rdbuf(&buffer_);
+  }
+
+ private:
+  MemoryBuffer buffer_;
+};
 
 template <class PointRange, class PolygonRange>
 PolygonSoup to_soup(const PointRange& points, const PolygonRange& polygons) {
   PolygonSoup soup;
   soup.points.reserve(points.size());
   for (const auto& p : points) soup.points.push_back({p[0], p[1], p[2]});
-  soup.faces.reserve(polygons.size());
-  for (const auto& polygon : polygons) soup.faces.emplace_back(polygon.begin(), polygon.end());
+  std::vector<std::size_t> corners;
+  std::vector<std::size_t> starts;
+  starts.reserve(polygons.size() + 1);
+  starts.push_back(0);
+  for (const auto& polygon : polygons) {
+    corners.insert(corners.end(), polygon.begin(), polygon.end());
+    starts.push_back(corners.size());
+  }
+  soup.faces = FaceList(std::move(corners), std::move(starts));
+  return soup;
+}
+
+// ---------------------------------------------------------------------------------------
+// The fast parsers' tokens. Each parser returns nullopt on anything it does not take, and
+// the caller then runs CGAL's reader on the same bytes: so a fast parse must give exactly
+// what CGAL's reader (and so the istream operators it uses) gives, and otherwise give up.
+
+// std::isspace in the "C" locale, which is what istream skips.
+inline bool is_space(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+inline bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+inline const char* skip_spaces(const char* p, const char* end) {
+  while (p != end && is_space(*p)) ++p;
+  return p;
+}
+
+inline const char* token_end(const char* p, const char* end) {
+  while (p != end && !is_space(*p)) ++p;
+  return p;
+}
+
+// A real number as `istream >> T` reads it, from `p`, that ends at a space or `end`.
+// istream takes [+-]?(digits[.digits]|.digits)([eE][+-]?digits)? and fails on overflow;
+// fast_float rounds as strtod/strtof do (correctly), but also takes "nan", "inf" and
+// "infinity" and refuses a leading '+'. So: a '+' is skipped, a number must then start with a
+// digit, '.' or '-', and an infinite result is refused. Underflow gives 0 or a subnormal in
+// both. False (and `p` unchanged) otherwise.
+template <class T>
+bool parse_real(const char*& p, const char* end, T& value) {
+  const char* s = p;
+  if (s != end && *s == '+') {
+    ++s;
+    if (s == end || !(is_digit(*s) || *s == '.')) return false;
+  }
+  if (s == end || !(is_digit(*s) || *s == '.' || *s == '-')) return false;
+  const auto result = fast_float::from_chars(s, end, value);
+  if (result.ec != std::errc() || (result.ptr != end && !is_space(*result.ptr))) return false;
+  if (!std::isfinite(value)) return false;
+  p = result.ptr;
+  return true;
+}
+
+// Skips spaces, then parses a real that must end at a space or `end`.
+template <class T>
+bool next_real(const char*& p, const char* end, T& value) {
+  p = skip_spaces(p, end);
+  return parse_real(p, end, value);
+}
+
+// A decimal integer with an optional '-' (no '+': rare, and left to CGAL), ending at a space
+// or `end`, within [min, max].
+bool parse_integer(const char*& p, const char* end, std::int64_t min, std::int64_t max,
+                   std::int64_t& value) {
+  const char* s = p;
+  const bool negative = s != end && *s == '-';
+  if (negative) ++s;
+  std::uint64_t magnitude = 0;
+  const auto result = std::from_chars(s, end, magnitude);
+  if (result.ec != std::errc() || result.ptr == s ||
+      (result.ptr != end && !is_space(*result.ptr)))
+    return false;
+  if (magnitude > (std::uint64_t{1} << 62)) return false;
+  value = negative ? -static_cast<std::int64_t>(magnitude) : static_cast<std::int64_t>(magnitude);
+  if (value < min || value > max) return false;
+  p = result.ptr;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// Merging equal points, as CGAL's STL reader does with a std::map<StlPoint, int>: points that
+// compare equal by value (so -0 == 0), NaNs equal to each other, get the index of the first
+// of them, and indices are handed out in order of first appearance. Here with a hash table
+// (open addressing, linear probing) of canonical bit patterns: +0 for both zeros, one NaN.
+
+template <class Coord>
+class PointMerger {
+  using Bits = std::conditional_t<sizeof(Coord) == 4, std::uint32_t, std::uint64_t>;
+  struct Slot {
+    std::array<Bits, 3> key;
+    std::uint32_t index_plus_one;  // 0: empty
+  };
+
+ public:
+  // `expected` unique points: the table starts at twice that, rounded up to a power of two.
+  explicit PointMerger(std::size_t expected) { rehash(std::bit_ceil(std::max<std::size_t>(16, 2 * expected))); }
+
+  static std::array<Bits, 3> canonical(const std::array<Coord, 3>& c) {
+    std::array<Bits, 3> key{};
+    for (int k = 0; k < 3; ++k) {
+      Coord v = c[k];
+      if (v == 0) v = 0;
+      if (std::isnan(v)) v = std::numeric_limits<Coord>::quiet_NaN();
+      key[k] = std::bit_cast<Bits>(v);
+    }
+    return key;
+  }
+  static std::uint64_t hash(const std::array<Bits, 3>& key) {
+    auto mix = [](std::uint64_t k) {  // MurmurHash3's finalizer
+      k ^= k >> 33;
+      k *= 0xff51afd7ed558ccdULL;
+      k ^= k >> 33;
+      k *= 0xc4ceb9fe1a85ec53ULL;
+      k ^= k >> 33;
+      return k;
+    };
+    return mix(mix(std::uint64_t{key[0]} * 0x9E3779B97F4A7C15ULL ^ key[1]) ^ key[2]);
+  }
+  void prefetch(std::uint64_t h) const { __builtin_prefetch(&slots_[h & mask_]); }
+
+  // The index of the point (appended to `points` when new).
+  std::size_t index_of(const std::array<Coord, 3>& c, const std::array<Bits, 3>& key,
+                       std::uint64_t h, std::vector<Vec3>& points) {
+    for (std::size_t i = h & mask_;; i = (i + 1) & mask_) {
+      Slot& s = slots_[i];
+      if (s.index_plus_one == 0) {
+        s.key = key;
+        s.index_plus_one = static_cast<std::uint32_t>(points.size() + 1);
+        points.push_back({static_cast<double>(c[0]), static_cast<double>(c[1]),
+                          static_cast<double>(c[2])});
+        if (points.size() * 10 > slots_.size() * 7) rehash(2 * slots_.size());
+        return points.size() - 1;
+      }
+      if (s.key == key) return s.index_plus_one - 1;
+    }
+  }
+
+ private:
+  void rehash(std::size_t capacity) {
+    std::vector<Slot> old(capacity, Slot{{}, 0});
+    old.swap(slots_);
+    mask_ = capacity - 1;
+    for (const Slot& s : old) {
+      if (s.index_plus_one == 0) continue;
+      std::size_t i = hash(s.key) & mask_;
+      while (slots_[i].index_plus_one != 0) i = (i + 1) & mask_;
+      slots_[i] = s;
+    }
+  }
+
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+};
+
+PolygonSoup triangle_soup(std::vector<Vec3> points, std::vector<std::size_t> corners) {
+  std::vector<std::size_t> starts(corners.size() / 3 + 1);
+  for (std::size_t f = 0; f < starts.size(); ++f) starts[f] = 3 * f;
+  PolygonSoup soup;
+  soup.points = std::move(points);
+  soup.faces = FaceList(std::move(corners), std::move(starts));
   return soup;
 }
 
@@ -166,8 +416,7 @@ class OffPolygons : public std::vector<OffPolygon> {
 // is undefined behaviour for a huge count, before any data is read. So the header's counts are
 // read first, the way CGAL reads them, and each must fit in the file: a vertex, a face and an
 // edge (at most one per corner) all take at least a byte.
-void check_off_header(const std::string& path, std::uintmax_t file_size) {
-  std::ifstream is = open_input(path);
+void check_off_header(std::istream& is, const std::string& path, std::uintmax_t file_size) {
   char c = 0;
   while ((is >> c) && c == '#') is >> CGAL::skip_until_EOL;
   if (!is) return;  // CGAL's reader reports it
@@ -206,9 +455,119 @@ void check_off_header(const std::string& path, std::uintmax_t file_size) {
   }
 }
 
-PolygonSoup read_off(const std::string& path, std::uintmax_t file_size) {
-  check_off_header(path, file_size);
-  std::ifstream is = open_input(path);
+
+// Skips white space and comment lines as CGAL's skip_comment_OFF does; false at the end.
+bool skip_off_comments(const char*& p, const char* end) {
+  for (;;) {
+    p = skip_spaces(p, end);
+    if (p == end) return false;
+    if (*p != '#') return true;
+    const void* eol = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+    p = eol == nullptr ? end : static_cast<const char*>(eol) + 1;
+  }
+}
+
+// One line of an OFF body as File_scanner_OFF reads it (getline, then cut at '#'): `p` moves
+// past the line, [line, content_end) is what precedes the comment, `at_end` says the line had
+// no '\n' (std::getline then sets eofbit).
+struct OffLine {
+  const char* content_end;
+  bool at_end;
+};
+OffLine next_off_line(const char*& p, const char* end) {
+  const void* eol = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+  const char* line_end = eol == nullptr ? end : static_cast<const char*>(eol);
+  const void* hash = std::memchr(p, '#', static_cast<std::size_t>(line_end - p));
+  OffLine line{hash == nullptr ? line_end : static_cast<const char*>(hash), eol == nullptr};
+  return line;
+}
+
+// Plain ASCII "OFF" (no colors, normals, texture, homogeneous or n-dimensional coordinates),
+// each vertex line starting with three plain numbers and each face line with its corner count
+// and indices as plain integers. The header is CGAL's own parse. The body follows
+// CGAL::IO::internal::read_OFF and File_scanner_OFF: a vertex or face is the next line that is
+// not blank or a comment; numbers beyond those used are ignored; a vertex line without '\n'
+// (the last line of a file without faces) fails; so does a face count or an index CGAL would
+// read differently (see parse_real) or refuse.
+std::optional<PolygonSoup> parse_off(std::string_view bytes, std::uintmax_t file_size) {
+  MemoryStream is(bytes);
+  CGAL::File_header_OFF header(false);
+  is >> header;
+  if (is.fail() || header.binary() || header.skel() || header.has_textures() ||
+      header.has_colors() || header.has_normals() || header.is_homogeneous() ||
+      header.n_dimensional() || header.index_offset() != 0)
+    return std::nullopt;
+  const std::streamoff body = is.tellg();
+  if (body < 0) return std::nullopt;
+  const std::size_t n_vertices = header.size_of_vertices();
+  const std::size_t n_faces = header.size_of_facets();
+  ByteBudget budget(file_size);
+  try {
+    budget.claim(n_vertices, kOffMinBytesPerVertex, "vertices");
+    budget.claim(n_faces, kOffMinBytesPerFace, "faces");
+  } catch (const CountExceedsFile&) {
+    return std::nullopt;
+  }
+
+  const char* p = bytes.data() + body;
+  const char* const end = bytes.data() + bytes.size();
+  PolygonSoup soup;
+  soup.points.resize(n_vertices);
+  for (Vec3& v : soup.points) {
+    if (!skip_off_comments(p, end)) return std::nullopt;
+    const OffLine line = next_off_line(p, end);
+    if (line.at_end) return std::nullopt;
+    if (!next_real(p, line.content_end, v.x) || !next_real(p, line.content_end, v.y) ||
+        !next_real(p, line.content_end, v.z))
+      return std::nullopt;
+    p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p))) + 1;
+  }
+
+  // A count or an index of up to 15 digits: CGAL reads them as doubles, exact up to 2^53.
+  constexpr std::int64_t kMaxExactInteger = 999999999999999;
+  std::vector<std::size_t> corners;
+  std::vector<std::size_t> starts;
+  corners.reserve(3 * n_faces);
+  starts.reserve(n_faces + 1);
+  starts.push_back(0);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    if (!skip_off_comments(p, end)) return std::nullopt;
+    const OffLine line = next_off_line(p, end);
+    std::int64_t n = 0;
+    if (!parse_integer(p, line.content_end, 0, kMaxExactInteger, n)) return std::nullopt;
+    try {
+      budget.claim(static_cast<std::size_t>(n), kOffMinBytesPerCorner, "corners in one face");
+    } catch (const CountExceedsFile&) {
+      return std::nullopt;
+    }
+    for (std::int64_t k = 0; k < n; ++k) {
+      std::int64_t index = 0;
+      p = skip_spaces(p, line.content_end);
+      if (!parse_integer(p, line.content_end, 0, kMaxExactInteger, index) ||
+          static_cast<std::uint64_t>(index) >= n_vertices)
+        return std::nullopt;
+      corners.push_back(static_cast<std::size_t>(index));
+    }
+    starts.push_back(corners.size());
+    if (line.at_end) {
+      p = end;
+    } else {
+      p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p))) + 1;
+    }
+  }
+  soup.faces = FaceList(std::move(corners), std::move(starts));
+  return soup;
+}
+
+PolygonSoup read_off(const FileBytes& file, const std::string& path, bool fast) {
+  const std::uintmax_t file_size = file.size();
+  {
+    MemoryStream header(file.view());
+    check_off_header(header, path, file_size);
+  }
+  if (fast)
+    if (std::optional<PolygonSoup> soup = parse_off(file.view(), file_size)) return std::move(*soup);
+  MemoryStream is(file.view());
   ByteBudget budget(file_size);
   OffPoints points(budget);
   OffPolygons polygons(budget);
@@ -230,8 +589,101 @@ PolygonSoup read_off(const std::string& path, std::uintmax_t file_size) {
 // ---------------------------------------------------------------------------------------
 // OBJ: CGAL grows its containers one element at a time, so no size check is needed.
 
-PolygonSoup read_obj(const std::string& path) {
-  std::ifstream is = open_input(path);
+// The statements CGAL's OBJ reader accepts and ignores besides vt, vn and comments.
+bool is_ignored_obj_statement(std::string_view s) {
+  static constexpr std::array<std::string_view, 43> kIgnored = {
+      "vp",      "bevel",  "lod",      "ctech",      "c_interp", "usemap",   "usemtl", "stech",
+      "d_interp", "mtllib", "shadow_obj", "trace_obj", "o",      "g",        "s",      "p",
+      "cstype",  "deg",    "step",     "bmat",       "con",      "curv",     "curv2",  "surf",
+      "parm",    "trim",   "hole",     "scrv",       "sp",       "end",      "surf_1", "q0_1",
+      "q1_1",    "curv2d_1", "surf_2", "q0_2",       "q1_2",     "curv2d_2", "bsp",    "bzp",
+      "cdc",     "cdp",    "res"};
+  return std::find(kIgnored.begin(), kIgnored.end(), s) != kIgnored.end();
+}
+
+// `istream >> int` on [p, end): skips spaces, then [+-]?digits within int's range; the
+// digits end wherever a non-digit is. False where the extraction fails.
+bool extract_int(const char*& p, const char* end, int& value) {
+  const char* s = skip_spaces(p, end);
+  const bool negative = s != end && *s == '-';
+  if (s != end && (*s == '-' || *s == '+')) ++s;
+  const char* digits = s;
+  std::int64_t magnitude = 0;
+  for (; s != end && is_digit(*s); ++s) {
+    magnitude = magnitude * 10 + (*s - '0');
+    if (magnitude > std::int64_t{1} << 32) magnitude = std::int64_t{1} << 32;  // saturate
+  }
+  if (s == digits) return false;
+  const std::int64_t v = negative ? -magnitude : magnitude;
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) return false;
+  value = static_cast<int>(v);
+  p = s;
+  return true;
+}
+
+// Follows CGAL::IO::internal::read_OBJ line by line: "v" takes three plain numbers (anything
+// else after "v" is left to CGAL), "f" reads ints as `iss >> i` does and skips to the next
+// ' ' after each (how "v/vt/vn" is read; a tab does not separate), a negative (or zero) index
+// counts back from the points read so far, an unknown statement is left to CGAL, and so are
+// the failures at the end (no points or faces, an index out of the range CGAL checks).
+std::optional<PolygonSoup> parse_obj(std::string_view bytes) {
+  const char* p = bytes.data();
+  const char* const end = bytes.data() + bytes.size();
+  PolygonSoup soup;
+  std::vector<std::size_t> corners;
+  std::vector<std::size_t> starts{0};
+  int mini = 1;
+  int maxi = -1;
+  while (p != end) {
+    const void* eol = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+    const char* line_end = eol == nullptr ? end : static_cast<const char*>(eol);
+    const char* q = skip_spaces(p, line_end);
+    p = eol == nullptr ? end : line_end + 1;
+    if (q == line_end) continue;
+    const char* word_end = token_end(q, line_end);
+    const std::string_view word(q, static_cast<std::size_t>(word_end - q));
+    q = word_end;
+    if (word == "v") {
+      Vec3 v;
+      if (!next_real(q, line_end, v.x) || !next_real(q, line_end, v.y) ||
+          !next_real(q, line_end, v.z))
+        return std::nullopt;
+      soup.points.push_back(v);
+    } else if (word == "f") {
+      const int n_points = static_cast<int>(soup.points.size());
+      int i = 0;
+      while (extract_int(q, line_end, i)) {
+        if (i < 1) {
+          corners.push_back(static_cast<std::size_t>(n_points + i));
+          mini = std::min(mini, i);
+        } else {
+          corners.push_back(static_cast<std::size_t>(i - 1));
+          maxi = std::max(maxi, i - 1);
+        }
+        // iss.ignore(256, ' ')
+        for (int k = 0; k < 256 && q != line_end;) {
+          ++k;
+          if (*q++ == ' ') break;
+        }
+      }
+      starts.push_back(corners.size());
+    } else if (word == "vt" || word == "vn" || word.front() == '#' ||
+               is_ignored_obj_statement(word)) {
+    } else {
+      return std::nullopt;
+    }
+  }
+  const int n_points = static_cast<int>(soup.points.size());
+  if (soup.points.empty() || starts.size() == 1 || maxi > n_points || mini < -n_points)
+    return std::nullopt;
+  soup.faces = FaceList(std::move(corners), std::move(starts));
+  return soup;
+}
+
+PolygonSoup read_obj(const FileBytes& file, const std::string& path, bool fast) {
+  if (fast)
+    if (std::optional<PolygonSoup> soup = parse_obj(file.view())) return std::move(*soup);
+  MemoryStream is(file.view());
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
   if (!CGAL::IO::read_OBJ(is, points, polygons, CGAL::parameters::verbose(false)))
@@ -605,11 +1057,228 @@ void walk_ascii_ply(std::istream& is, const PlyHeader& header, const std::string
   }
 }
 
-PolygonSoup read_ply(const std::string& path, std::uintmax_t file_size) {
-  std::ifstream is = open_input(path);
+
+// What the fast PLY parse does with each property: the coordinates and the face's corner
+// list CGAL reads (first property of each name, as PLY_element::assign finds it), the rest is
+// read and dropped.
+enum class PlyRole { Skip, X, Y, Z, Corners };
+
+std::vector<PlyRole> ply_roles(const PlyElement& e) {
+  std::vector<PlyRole> roles(e.properties.size(), PlyRole::Skip);
+  auto mark = [&](const PlyProperty* p, PlyRole role) {
+    if (p != nullptr) roles[static_cast<std::size_t>(p - e.properties.data())] = role;
+  };
+  if (e.name == "vertex" || e.name == "vertices") {
+    mark(e.find("x"), PlyRole::X);
+    mark(e.find("y"), PlyRole::Y);
+    mark(e.find("z"), PlyRole::Z);
+  } else if (e.name == "face" || e.name == "faces") {
+    // read_PLY's order: vertex_indices as int, as uint, then vertex_index as int, as uint.
+    for (const char* tag : {"vertex_indices", "vertex_index"})
+      for (PlyType t : {PlyType::Int32, PlyType::Uint32}) {
+        const PlyProperty* p = e.find(tag);
+        if (p != nullptr && p->is_list && p->type == t) {
+          mark(p, PlyRole::Corners);
+          return roles;
+        }
+      }
+  }
+  return roles;
+}
+
+// The value range of `istream >> T` for the type CGAL reads each PLY integer type with
+// (short for the 8- and 16-bit signed types, unsigned short for the unsigned ones).
+std::pair<std::int64_t, std::int64_t> ply_ascii_range(PlyType t) {
+  switch (t) {
+    case PlyType::Int8:
+    case PlyType::Int16:
+      return {-32768, 32767};
+    case PlyType::Uint8:
+    case PlyType::Uint16:
+      return {0, 65535};
+    case PlyType::Int32:
+      return {std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()};
+    default:
+      return {0, std::numeric_limits<std::uint32_t>::max()};
+  }
+}
+
+// Reads a binary value of type t at p (size checked by the caller) as CGAL does: a
+// corner index of int type is sign-extended to size_t, of uint type zero-extended.
+template <bool kBigEndian>
+struct PlyBinary {
+  template <class T>
+  static T load(const char* p) {
+    std::array<char, sizeof(T)> raw;
+    std::memcpy(raw.data(), p, sizeof(T));
+    if constexpr (kBigEndian != (std::endian::native == std::endian::big))
+      std::reverse(raw.begin(), raw.end());
+    return std::bit_cast<T>(raw);
+  }
+  static double real(PlyType t, const char* p) {
+    return t == PlyType::Float32 ? static_cast<double>(load<float>(p)) : load<double>(p);
+  }
+  static std::int64_t integer(PlyType t, const char* p) {
+    switch (t) {
+      case PlyType::Int8:
+        return load<std::int8_t>(p);
+      case PlyType::Uint8:
+        return load<std::uint8_t>(p);
+      case PlyType::Int16:
+        return load<std::int16_t>(p);
+      case PlyType::Uint16:
+        return load<std::uint16_t>(p);
+      case PlyType::Int32:
+        return load<std::int32_t>(p);
+      default:
+        return load<std::uint32_t>(p);
+    }
+  }
+};
+
+// The corner index CGAL stores: std::size_t(Integer), Integer being int32 or uint32.
+std::size_t ply_corner(PlyType t, std::int64_t value) {
+  return t == PlyType::Int32 ? static_cast<std::size_t>(static_cast<std::int32_t>(value))
+                             : static_cast<std::size_t>(static_cast<std::uint32_t>(value));
+}
+
+struct PlySoupBuilder {
+  PolygonSoup soup;
+  std::vector<std::size_t> corners;
+  std::vector<std::size_t> starts{0};
+};
+
+// The binary data, element after element, every read bounded by the end of the data: a file
+// that walk_binary_ply would refuse (or any list CGAL could not read) makes it give up.
+template <bool kBigEndian>
+std::optional<PolygonSoup> parse_binary_ply(const PlyHeader& header, std::string_view data) {
+  using B = PlyBinary<kBigEndian>;
+  const char* p = data.data();
+  const char* const end = data.data() + data.size();
+  PlySoupBuilder out;
+  for (const PlyElement& e : header.elements) {
+    const std::vector<PlyRole> roles = ply_roles(e);
+    const bool is_vertex = std::find(roles.begin(), roles.end(), PlyRole::X) != roles.end();
+    if (is_vertex)
+      out.soup.points.reserve(out.soup.points.size() +
+                              static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size())));
+    for (std::uint64_t item = 0; item < e.count; ++item) {
+      Vec3 v;
+      for (std::size_t k = 0; k < e.properties.size(); ++k) {
+        const PlyProperty& prop = e.properties[k];
+        if (!prop.is_list) {
+          const std::size_t bytes = ply_type_bytes(prop.type);
+          if (static_cast<std::size_t>(end - p) < bytes) return std::nullopt;
+          switch (roles[k]) {
+            case PlyRole::X:
+              v.x = B::real(prop.type, p);
+              break;
+            case PlyRole::Y:
+              v.y = B::real(prop.type, p);
+              break;
+            case PlyRole::Z:
+              v.z = B::real(prop.type, p);
+              break;
+            default:
+              break;
+          }
+          p += bytes;
+          continue;
+        }
+        const std::size_t count_bytes = ply_type_bytes(prop.count_type);
+        if (static_cast<std::size_t>(end - p) < count_bytes) return std::nullopt;
+        const std::int64_t count = B::integer(prop.count_type, p);
+        p += count_bytes;
+        const std::size_t bytes = ply_type_bytes(prop.type);
+        if (count < 0 || static_cast<std::uint64_t>(count) > static_cast<std::size_t>(end - p) / bytes)
+          return std::nullopt;
+        if (roles[k] == PlyRole::Corners) {
+          for (std::int64_t c = 0; c < count; ++c, p += bytes)
+            out.corners.push_back(ply_corner(prop.type, B::integer(prop.type, p)));
+          out.starts.push_back(out.corners.size());
+        } else {
+          p += static_cast<std::size_t>(count) * bytes;
+        }
+      }
+      if (is_vertex) out.soup.points.push_back(v);
+    }
+  }
+  out.soup.faces = FaceList(std::move(out.corners), std::move(out.starts));
+  return std::move(out.soup);
+}
+
+// The ASCII data: white-space separated tokens across lines, each one whole and of its
+// property's type (a real as parse_real reads it, an integer within the range of the type
+// CGAL reads it with, no '+').
+std::optional<PolygonSoup> parse_ascii_ply(const PlyHeader& header, std::string_view data) {
+  const char* p = data.data();
+  const char* const end = data.data() + data.size();
+  PlySoupBuilder out;
+  auto integer = [&](PlyType t, std::int64_t& value) {
+    p = skip_spaces(p, end);
+    const auto [min, max] = ply_ascii_range(t);
+    return parse_integer(p, end, min, max, value);
+  };
+  auto real = [&](PlyType t, double& value) {
+    p = skip_spaces(p, end);
+    if (t == PlyType::Float64) return parse_real(p, end, value);
+    float f = 0;
+    if (!parse_real(p, end, f)) return false;
+    value = f;
+    return true;
+  };
+  for (const PlyElement& e : header.elements) {
+    const std::vector<PlyRole> roles = ply_roles(e);
+    const bool is_vertex = std::find(roles.begin(), roles.end(), PlyRole::X) != roles.end();
+    for (std::uint64_t item = 0; item < e.count; ++item) {
+      Vec3 v;
+      for (std::size_t k = 0; k < e.properties.size(); ++k) {
+        const PlyProperty& prop = e.properties[k];
+        std::int64_t n = 0;
+        double d = 0;
+        if (!prop.is_list) {
+          if (ply_type_is_integer(prop.type) ? !integer(prop.type, n) : !real(prop.type, d))
+            return std::nullopt;
+          if (roles[k] == PlyRole::X) v.x = d;
+          if (roles[k] == PlyRole::Y) v.y = d;
+          if (roles[k] == PlyRole::Z) v.z = d;
+          continue;
+        }
+        std::int64_t count = 0;
+        if (!integer(prop.count_type, count) || count < 0 ||
+            static_cast<std::uint64_t>(count) > ply_type_max(prop.count_type))
+          return std::nullopt;
+        for (std::int64_t c = 0; c < count; ++c) {
+          if (ply_type_is_integer(prop.type) ? !integer(prop.type, n) : !real(prop.type, d))
+            return std::nullopt;
+          if (roles[k] == PlyRole::Corners) out.corners.push_back(ply_corner(prop.type, n));
+        }
+        if (roles[k] == PlyRole::Corners) out.starts.push_back(out.corners.size());
+      }
+      if (is_vertex) out.soup.points.push_back(v);
+    }
+  }
+  out.soup.faces = FaceList(std::move(out.corners), std::move(out.starts));
+  return std::move(out.soup);
+}
+
+PolygonSoup read_ply(const FileBytes& file, const std::string& path, bool fast) {
+  const std::uintmax_t file_size = file.size();
+  MemoryStream is(file.view());
   const PlyHeader header = read_ply_header(is, path);
   check_ply_semantics(header, path);
   const std::uint64_t data_offset = static_cast<std::uint64_t>(is.tellg());
+  if (fast) {
+    const std::string_view data = file.view().substr(static_cast<std::size_t>(data_offset));
+    std::optional<PolygonSoup> soup;
+    if (header.format == PlyFormat::Ascii)
+      soup = parse_ascii_ply(header, data);
+    else if (header.format == PlyFormat::BinaryLittleEndian)
+      soup = parse_binary_ply<false>(header, data);
+    else
+      soup = parse_binary_ply<true>(header, data);
+    if (soup) return std::move(*soup);
+  }
   if (header.format == PlyFormat::Ascii)
     walk_ascii_ply(is, header, path);
   else
@@ -650,29 +1319,115 @@ struct StlPoint {
 constexpr std::uintmax_t kStlHeaderBytes = 84;
 constexpr std::uintmax_t kStlBytesPerTriangle = 50;
 
-PolygonSoup read_stl(const std::string& path, std::uintmax_t file_size) {
-  std::ifstream is = open_input(path);
+// Binary STL triangles from byte 84 (the caller checked that `count` of them fit), their
+// corners merged as CGAL's reader merges them. The table lookups are the cost: the corners of
+// a block of triangles are hashed first and their slots prefetched, then looked up in order.
+PolygonSoup parse_binary_stl(std::string_view bytes, std::uint32_t count) {
+  constexpr std::size_t kBlock = 16;  // triangles per prefetch round
+  // A closed mesh has about half as many points as triangles.
+  PointMerger<float> merger(count / 2);
+  std::vector<Vec3> points;
+  points.reserve(count / 2 + 3);
+  std::vector<std::size_t> corners(3 * std::size_t{count});
+  const char* data = bytes.data() + kStlHeaderBytes;
+  std::array<std::array<float, 3>, 3 * kBlock> c{};
+  std::array<std::array<std::uint32_t, 3>, 3 * kBlock> keys{};
+  std::array<std::uint64_t, 3 * kBlock> hashes{};
+  for (std::size_t first = 0; first < count; first += kBlock) {
+    const std::size_t n = std::min<std::size_t>(kBlock, count - first);
+    for (std::size_t t = 0; t < n; ++t) {
+      // 12 bytes of normal, then three corners of three little-endian float32.
+      const char* corner = data + (first + t) * kStlBytesPerTriangle + 12;
+      for (std::size_t k = 0; k < 3; ++k) {
+        std::array<float, 3>& v = c[3 * t + k];
+        for (std::size_t i = 0; i < 3; ++i) {
+          std::uint32_t raw = 0;
+          std::memcpy(&raw, corner + 12 * k + 4 * i, 4);
+          if constexpr (std::endian::native == std::endian::big) raw = __builtin_bswap32(raw);
+          v[i] = std::bit_cast<float>(raw);
+        }
+        keys[3 * t + k] = PointMerger<float>::canonical(v);
+        hashes[3 * t + k] = PointMerger<float>::hash(keys[3 * t + k]);
+        merger.prefetch(hashes[3 * t + k]);
+      }
+    }
+    for (std::size_t j = 0; j < 3 * n; ++j)
+      corners[3 * first + j] = merger.index_of(c[j], keys[j], hashes[j], points);
+  }
+  return triangle_soup(std::move(points), std::move(corners));
+}
+
+// Follows CGAL's parse_ASCII_STL and read_ASCII_facet: white-space separated words; "facet"
+// starts a facet that "endfacet" ends after exactly three "vertex" lines; every other word
+// (normal, outer, loop, names, the normal's numbers) is skipped; a second "solid" before
+// "endsolid" ends the parse; at least one "endsolid" and none missing. Coordinates are read
+// as istream reads doubles (parse_real; anything else is left to CGAL).
+std::optional<PolygonSoup> parse_ascii_stl(std::string_view bytes) {
+  const char* p = bytes.data();
+  const char* const end = bytes.data() + bytes.size();
+  auto next_word = [&](std::string_view& word) {
+    p = skip_spaces(p, end);
+    if (p == end) return false;
+    const char* e = token_end(p, end);
+    word = std::string_view(p, static_cast<std::size_t>(e - p));
+    p = e;
+    return true;
+  };
+  PointMerger<double> merger(bytes.size() / 256);
+  std::vector<Vec3> points;
+  std::vector<std::size_t> corners;
+  bool in_solid = false;
+  bool solid_found = false;
+  std::string_view word;
+  while (next_word(word)) {
+    if (word == "solid") {
+      if (in_solid) break;
+      in_solid = true;
+    }
+    if (word == "facet") {
+      std::array<std::size_t, 3> ijk{};
+      int count = 0;
+      for (;;) {
+        if (!next_word(word)) return std::nullopt;
+        if (word == "endfacet") {
+          if (count != 3) return std::nullopt;
+          corners.insert(corners.end(), ijk.begin(), ijk.end());
+          break;
+        }
+        if (word != "vertex") continue;
+        if (count >= 3) return std::nullopt;
+        std::array<double, 3> v{};
+        if (!next_real(p, end, v[0]) || !next_real(p, end, v[1]) || !next_real(p, end, v[2]))
+          return std::nullopt;
+        const auto key = PointMerger<double>::canonical(v);
+        ijk[static_cast<std::size_t>(count++)] =
+            merger.index_of(v, key, PointMerger<double>::hash(key), points);
+      }
+    } else if (word == "endsolid") {
+      in_solid = false;
+      solid_found = true;
+    }
+  }
+  if (in_solid || !solid_found) return std::nullopt;
+  return triangle_soup(std::move(points), std::move(corners));
+}
+
+PolygonSoup read_stl(const FileBytes& file, const std::string& path, bool fast) {
+  const std::uintmax_t file_size = file.size();
+  const std::string_view bytes = file.view();
 
   // CGAL's rule: after leading white space, "solid" followed by ' ', '\n' or '\r' means ASCII.
-  char c = 0;
-  while (is.get(c) && std::isspace(static_cast<unsigned char>(c))) {
-  }
-  std::array<char, 6> word{};
-  bool solid = false;
-  if (is) {
-    word[0] = c;
-    if (is.read(word.data() + 1, 5))
-      solid = std::string(word.data(), 5) == "solid" &&
-              (word[5] == ' ' || word[5] == '\n' || word[5] == '\r');
-  }
+  std::size_t first_word = 0;
+  while (first_word < bytes.size() && is_space(bytes[first_word])) ++first_word;
+  const bool solid = bytes.size() - first_word >= 6 && bytes.substr(first_word, 5) == "solid" &&
+                     (bytes[first_word + 5] == ' ' || bytes[first_word + 5] == '\n' ||
+                      bytes[first_word + 5] == '\r');
 
   std::uint32_t claimed = 0;
   bool count_looks_like_text = false;
   if (file_size >= kStlHeaderBytes) {
     std::array<unsigned char, 4> raw{};
-    is.clear();
-    is.seekg(80);
-    is.read(reinterpret_cast<char*>(raw.data()), 4);
+    std::memcpy(raw.data(), bytes.data() + 80, 4);
     for (int k = 0; k < 4; ++k) claimed |= std::uint32_t{raw[k]} << (8 * k);
     count_looks_like_text = std::all_of(raw.begin(), raw.end(), [](unsigned char b) {
       return (b >= 0x20 && b < 0x7f) || (b >= 0x09 && b <= 0x0d);
@@ -685,8 +1440,6 @@ PolygonSoup read_stl(const std::string& path, std::uintmax_t file_size) {
   std::vector<StlPoint> points;
   std::vector<std::array<std::size_t, 3>> triangles;
   const auto params = CGAL::parameters::verbose(false);
-  is.clear();
-  is.seekg(0);
   if (solid && (!binary_fits || count_looks_like_text)) {
     // ASCII. Should CGAL's ASCII parse fail, its binary fallback can only succeed when the
     // binary layout fits the file size, that is for a genuine binary file whose header starts
@@ -694,26 +1447,27 @@ PolygonSoup read_stl(const std::string& path, std::uintmax_t file_size) {
     // Except that the fallback reports success on a file shorter than the 80-byte header (it
     // takes it for an empty binary file): trailing spaces, harmless to the ASCII parse, make
     // that impossible.
+    if (fast)
+      if (std::optional<PolygonSoup> soup = parse_ascii_stl(bytes)) return std::move(*soup);
     const char* problem =
         "not a valid ASCII STL file (a malformed facet, a facet without exactly three "
         "vertices, or no endsolid)";
     if (file_size < kStlHeaderBytes) {
-      std::string bytes(static_cast<std::size_t>(file_size), '\0');
-      is.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-      bytes.append(kStlHeaderBytes, ' ');
-      std::istringstream memory(std::move(bytes));
+      std::string padded(bytes);
+      padded.append(kStlHeaderBytes, ' ');
+      std::istringstream memory(std::move(padded));
       if (!CGAL::IO::read_STL(memory, points, triangles, params)) fail_read(path, problem);
-    } else if (!CGAL::IO::read_STL(is, points, triangles, params)) {
-      fail_read(path, problem);
+    } else {
+      MemoryStream is(bytes);
+      if (!CGAL::IO::read_STL(is, points, triangles, params)) fail_read(path, problem);
     }
   } else if (solid) {
-    // A binary file whose header starts with "solid", as some exporters write: hide the word
-    // so that CGAL reads it as binary instead of trying ASCII first.
-    std::string bytes(static_cast<std::size_t>(file_size), '\0');
-    if (!is.read(bytes.data(), static_cast<std::streamsize>(bytes.size())))
-      fail_read(path, "the file could not be read to its end");
-    std::fill_n(bytes.begin(), 80, 'x');
-    std::istringstream memory(std::move(bytes));
+    // A binary file whose header starts with "solid", as some exporters write: CGAL would try
+    // ASCII first, so its reader is given the bytes with the word hidden.
+    if (fast) return parse_binary_stl(bytes, claimed);
+    std::string copy(bytes);
+    std::fill_n(copy.begin(), 80, 'x');
+    std::istringstream memory(std::move(copy));
     if (!CGAL::IO::read_STL(memory, points, triangles, params))
       fail_read(path, "not a valid binary STL file");
   } else {
@@ -726,6 +1480,10 @@ PolygonSoup read_stl(const std::string& path, std::uintmax_t file_size) {
                           std::to_string(claimed) + " triangles, which need " +
                           std::to_string(kStlHeaderBytes + kStlBytesPerTriangle * claimed) +
                           " bytes, but the file has " + std::to_string(file_size) + " bytes");
+    // CGAL takes a file with fewer than six bytes after its leading white space for an empty
+    // one; left to it.
+    if (fast && bytes.size() - first_word >= 6) return parse_binary_stl(bytes, claimed);
+    MemoryStream is(bytes);
     if (!CGAL::IO::read_STL(is, points, triangles, params))
       fail_read(path, "not a valid binary STL file");
   }
@@ -832,7 +1590,18 @@ bool is_supported_mesh_extension(const std::string& path) {
                      [&](const char* e) { return ext == e; });
 }
 
+FaceList::FaceList(std::initializer_list<std::initializer_list<std::size_t>> faces) {
+  for (const auto& face : faces) push_back(face);
+}
+
+FaceList::FaceList(std::vector<std::size_t> corners, std::vector<std::size_t> starts)
+    : corners_(std::move(corners)), starts_(std::move(starts)) {}
+
 PolygonSoup read_polygon_soup(const std::string& path) {
+  return detail::read_polygon_soup(path, detail::ReadOptions{});
+}
+
+PolygonSoup detail::read_polygon_soup(const std::string& path, const ReadOptions& options) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (status.type() == fs::file_type::not_found) fail_read(path, "the file does not exist");
@@ -846,10 +1615,12 @@ PolygonSoup read_polygon_soup(const std::string& path) {
 
   const std::string ext = lower_extension(path);
   try {
-    if (ext == ".off") return read_off(path, size);
-    if (ext == ".obj") return read_obj(path);
-    if (ext == ".ply") return read_ply(path, size);
-    return read_stl(path, size);
+    const FileBytes file(path, options.memory_map);
+    if (file.size() == 0) fail_read(path, "the file is empty");
+    if (ext == ".off") return read_off(file, path, options.fast);
+    if (ext == ".obj") return read_obj(file, path, options.fast);
+    if (ext == ".ply") return read_ply(file, path, options.fast);
+    return read_stl(file, path, options.fast);
   } catch (const IoError&) {
     throw;
   } catch (const std::bad_alloc&) {

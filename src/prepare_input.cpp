@@ -12,6 +12,7 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -255,7 +256,7 @@ std::optional<std::vector<std::array<std::uint32_t, 3>>> ear_clip(const std::vec
 
 // Appends the triangles of face `face` to `out`; returns false when the face collapses
 // (fewer than three distinct consecutive corners).
-bool triangulate_face(std::size_t face, const std::vector<std::size_t>& corners,
+bool triangulate_face(std::size_t face, std::span<const std::size_t> corners,
                       const std::vector<Vec3>& points,
                       std::vector<std::array<std::size_t, 3>>& out) {
   // Consecutive corners at the same place (a repeated index, or a quad written for a
@@ -500,7 +501,7 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
   std::vector<std::size_t> source_face;
   triangles.reserve(soup.faces.size());
   for (std::size_t f = 0; f < soup.faces.size(); ++f) {
-    const std::vector<std::size_t>& face = soup.faces[f];
+    const std::span<const std::size_t> face = soup.faces[f];
     if (face.size() == 3) {
       triangles.push_back({face[0], face[1], face[2]});
     } else if (!triangulate_face(f, face, soup.points, triangles)) {

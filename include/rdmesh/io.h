@@ -5,17 +5,96 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
+#include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "rdmesh/mesh.h"
 
 namespace rdmesh {
 
+/// The faces of a polygon soup, stored flat: the corners of all faces one after the other and
+/// where each face starts, so that ten million faces are two allocations, not ten million.
+/// Face `f` is the span `(*this)[f]` of its corner indices (0-based, into the soup's points).
+class FaceList {
+ public:
+  FaceList() = default;
+  /// `{{0, 1, 2}, {0, 2, 3, 1}}`: faces given corner by corner.
+  FaceList(std::initializer_list<std::initializer_list<std::size_t>> faces);
+  /// Takes `corners` and `starts` as they are: face f is corners[starts[f] .. starts[f+1]).
+  /// \pre `starts` is non-decreasing, starts with 0 and ends with corners.size().
+  FaceList(std::vector<std::size_t> corners, std::vector<std::size_t> starts);
+
+  std::size_t size() const { return starts_.size() - 1; }
+  bool empty() const { return size() == 0; }
+  std::span<const std::size_t> operator[](std::size_t f) const {
+    return {corners_.data() + starts_[f], starts_[f + 1] - starts_[f]};
+  }
+  std::span<std::size_t> operator[](std::size_t f) {
+    return {corners_.data() + starts_[f], starts_[f + 1] - starts_[f]};
+  }
+  void push_back(std::initializer_list<std::size_t> face) {
+    corners_.insert(corners_.end(), face.begin(), face.end());
+    starts_.push_back(corners_.size());
+  }
+  void push_back(std::span<const std::size_t> face) {
+    corners_.insert(corners_.end(), face.begin(), face.end());
+    starts_.push_back(corners_.size());
+  }
+  /// Removes the last face. \pre `!empty()`.
+  void pop_back() {
+    starts_.pop_back();
+    corners_.resize(starts_.back());
+  }
+  /// Room for `faces` more faces of `corners_each` corners.
+  void reserve(std::size_t faces, std::size_t corners_each = 3) {
+    starts_.reserve(starts_.size() + faces);
+    corners_.reserve(corners_.size() + faces * corners_each);
+  }
+  /// All corners, face after face, and where each face starts (size() + 1 entries).
+  const std::vector<std::size_t>& corners() const { return corners_; }
+  const std::vector<std::size_t>& starts() const { return starts_; }
+
+  template <bool kConst>
+  class Iterator {
+   public:
+    using List = std::conditional_t<kConst, const FaceList, FaceList>;
+    using value_type = std::span<std::conditional_t<kConst, const std::size_t, std::size_t>>;
+    using difference_type = std::ptrdiff_t;
+    Iterator() = default;
+    Iterator(List* list, std::size_t f) : list_(list), f_(f) {}
+    value_type operator*() const { return (*list_)[f_]; }
+    Iterator& operator++() {
+      ++f_;
+      return *this;
+    }
+    Iterator operator++(int) {
+      Iterator old = *this;
+      ++f_;
+      return old;
+    }
+    bool operator==(const Iterator& o) const { return f_ == o.f_; }
+
+   private:
+    List* list_ = nullptr;
+    std::size_t f_ = 0;
+  };
+  Iterator<true> begin() const { return {this, 0}; }
+  Iterator<true> end() const { return {this, size()}; }
+  Iterator<false> begin() { return {this, 0}; }
+  Iterator<false> end() { return {this, size()}; }
+
+ private:
+  std::vector<std::size_t> corners_;
+  std::vector<std::size_t> starts_{0};
+};
+
 /// A polygon soup as read from a file: faces may have any number of corners.
 struct PolygonSoup {
   std::vector<Vec3> points;
-  std::vector<std::vector<std::size_t>> faces;
+  FaceList faces;
 };
 
 /// True for the extensions rdmesh reads and writes: .off .obj .ply .stl (any case).

@@ -320,8 +320,9 @@ TEST(IoReadBinary, PlyLittleEndianFloats) {
   ASSERT_EQ(soup.faces.size(), 4u);
   for (std::size_t v = 0; v < 4; ++v) EXPECT_EQ(soup.points[v], tet.vertices[v]);
   for (std::size_t t = 0; t < 4; ++t)
-    EXPECT_EQ(soup.faces[t], (std::vector<std::size_t>{tet.triangles[t][0], tet.triangles[t][1],
-                                                       tet.triangles[t][2]}));
+    EXPECT_EQ(std::vector<std::size_t>(soup.faces[t].begin(), soup.faces[t].end()),
+              (std::vector<std::size_t>{tet.triangles[t][0], tet.triangles[t][1],
+                                        tet.triangles[t][2]}));
 }
 
 TEST(IoReadBinary, PlyBigEndianDoubles) {
@@ -622,7 +623,11 @@ TEST(PrepareTriangulation, NonPlanarQuadsAndRepeatedCorners) {
   EXPECT_TRUE(analyze_topology(skewed.mesh).closed());
   // A triangle written as a quad with a repeated corner.
   PolygonSoup tet = soup_of(tetrahedron());
-  tet.faces[3] = {1, 2, 2, 3};
+  ASSERT_EQ(tet.faces.size(), 4u);
+  FaceList faces;
+  for (std::size_t f = 0; f < 3; ++f) faces.push_back(tet.faces[f]);
+  faces.push_back({1, 2, 2, 3});
+  tet.faces = std::move(faces);
   const PreparedInput prepared = prepare_input(tet);
   EXPECT_EQ(prepared.mesh.triangles, tetrahedron().triangles);
 }
@@ -739,7 +744,7 @@ TEST(PrepareRepairs, OutputIsDeterministic) {
   PolygonSoup s = prism({{2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}, {0, 0}});
   const std::size_t n = s.points.size();
   for (std::size_t v = 0; v < n; ++v) s.points.push_back(s.points[v]);  // duplicates to merge
-  for (auto& f : s.faces)
+  for (auto f : s.faces)
     for (std::size_t k = 0; k < f.size(); k += 2) f[k] += n;
   const PreparedInput a = prepare_input(s);
   const PreparedInput b = prepare_input(s);
@@ -831,8 +836,9 @@ TEST(PrepareErrors, OpenSurfaceGivesItsBorderEdgeCountInInputNumbers) {
   const PolygonSoup cube = quad_cube();
   s.points.insert(s.points.end(), cube.points.begin(), cube.points.end());
   for (auto f : cube.faces) {
-    for (auto& v : f) v += 2;
-    s.faces.push_back(f);
+    std::vector<std::size_t> face(f.begin(), f.end());
+    for (auto& v : face) v += 2;
+    s.faces.push_back(face);
   }
   s.faces.pop_back();  // a square hole
   const auto e = thrown<InvalidInputError>([&] { prepare_input(s); });
