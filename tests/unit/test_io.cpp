@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "io_readers.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/exact_checks.h"
 #include "rdmesh/io.h"
@@ -360,6 +362,234 @@ TEST(IoReadText, ObjWithSlashesAndNegativeIndices) {
       "f 1//1 3//1 2//1\nf 1/1/1 2/1/1 4/1/1\nf -4 -1 -2\nf 2 3 4\n";
   const PreparedInput prepared = prepare_input(read_polygon_soup(write_file("tet.obj", obj)));
   EXPECT_EQ(prepared.mesh.triangles, tetrahedron().triangles);
+}
+
+// ---------------------------------------------------------------------------------------
+// The fast parsers against CGAL's readers: on every file, the same soup (bit for bit) or the
+// same error message. The fast parsers give up on what they do not take, so these also check
+// that they give up where they must.
+
+// "ok" and the soup's bits, or "error: " and the message.
+std::string outcome(const std::string& path, const detail::ReadOptions& options) {
+  try {
+    const PolygonSoup soup = detail::read_polygon_soup(path, options);
+    std::ostringstream os;
+    os << "ok " << soup.points.size() << " points:";
+    for (const Vec3& p : soup.points)
+      for (int k = 0; k < 3; ++k) os << ' ' << std::bit_cast<std::uint64_t>(p[k]);
+    os << " faces:";
+    for (auto f : soup.faces) {
+      os << " [";
+      for (std::size_t v : f) os << ' ' << v;
+      os << " ]";
+    }
+    return os.str();
+  } catch (const IoError& e) {
+    return std::string("error: ") + e.what();
+  }
+}
+
+void expect_fast_as_cgal(const std::string& path) {
+  const std::string cgal = outcome(path, {.memory_map = true, .fast = false});
+  EXPECT_EQ(outcome(path, {.memory_map = true, .fast = true}), cgal) << read_file(path);
+  EXPECT_EQ(outcome(path, {.memory_map = false, .fast = true}), cgal);
+}
+
+std::string crlf(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\n') out += '\r';
+    out += c;
+  }
+  return out;
+}
+
+const char* const kTextCube[] = {
+    "OFF\n# a cube\n8 6 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n"
+    "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n",
+    "# a cube\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+    "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n",
+    "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n"
+    "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n",
+    "solid cube\nfacet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 1 1 0\n"
+    "endloop\nendfacet\nfacet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 1 1 0\n"
+    "vertex 1 0 0\nendloop\nendfacet\nendsolid cube\n"};
+const char* const kTextExtensions[] = {".off", ".obj", ".ply", ".stl"};
+
+TEST(IoReadText, CrlfLineEndingsReadAsLf) {
+  for (int k = 0; k < 4; ++k) {
+    const std::string lf = write_file(std::string("lf") + kTextExtensions[k], kTextCube[k]);
+    const std::string cr = write_file(std::string("crlf") + kTextExtensions[k], crlf(kTextCube[k]));
+    const std::string a = outcome(lf, {});
+    ASSERT_EQ(a.rfind("ok", 0), 0u) << a;
+    EXPECT_EQ(outcome(cr, {}), a) << kTextExtensions[k];
+    expect_fast_as_cgal(cr);
+  }
+}
+
+TEST(IoReadText, ObjFaceSyntaxAsCgalReadsIt) {
+  // v/vt/vn, v//vn, negative indices counting back from the points so far, comments, groups,
+  // and what CGAL makes of oddities: a tab does not separate indices (only ' ' does, after
+  // the first), "1.5" reads as 1, a word ends the face.
+  const std::string obj =
+      "# tetrahedron\r\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nvt 0 0\ng part\n"
+      "usemtl red\ns off\nf 1//1 3//1 2//1\nf 1/1/1 2/1/1 4/1/1\nf -4 -1 -2\nf 2 3 4\n"
+      "f 1\t2\t3\nf 1.5 2 3\nf 1 2 3 word 4\nf +1 2 3\n";
+  const std::string path = write_file("syntax.obj", obj);
+  const PolygonSoup soup = read_polygon_soup(path);
+  ASSERT_EQ(soup.faces.size(), 8u);
+  auto face = [&](std::size_t f) {
+    return std::vector<std::size_t>(soup.faces[f].begin(), soup.faces[f].end());
+  };
+  EXPECT_EQ(face(0), (std::vector<std::size_t>{0, 2, 1}));
+  EXPECT_EQ(face(2), (std::vector<std::size_t>{0, 3, 2}));
+  EXPECT_EQ(face(4), (std::vector<std::size_t>{0}));
+  EXPECT_EQ(face(5), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(face(6), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(face(7), (std::vector<std::size_t>{0, 1, 2}));
+  expect_fast_as_cgal(path);
+}
+
+TEST(IoReadText, NumbersAreReadAsIstreamReadsThem) {
+  const std::string head = "OFF\n3 1 0\n";
+  const std::string face = "3 0 1 2\n";
+  // A leading '+', an underflow to 0 or a subnormal: read, as istream reads them.
+  const PolygonSoup soup = read_polygon_soup(write_file(
+      "plus.off", head + "+1.5 1e-400 4.9e-324\n.5 -0 1.\n0 0 0\n" + face));
+  ASSERT_EQ(soup.points.size(), 3u);
+  EXPECT_TRUE(same_bits(soup.points[0], Vec3{1.5, 0.0, 4.9e-324}));
+  EXPECT_TRUE(same_bits(soup.points[1], Vec3{0.5, -0.0, 1.0}));
+  // Hex after the three coordinates CGAL uses: "0x1p3" is read as 0 then stops the line.
+  const PolygonSoup hex =
+      read_polygon_soup(write_file("hex.off", head + "0 0 0x1p3\n1 0 0\n0 1 0\n" + face));
+  EXPECT_EQ(hex.points[0].z, 0.0);
+  // An overflow, "nan", "inf", "+-1" and a hex number that CGAL needs are refused as today
+  // (fast_float alone would take the first three).
+  for (const char* bad : {"1e400", "nan", "inf", "+-1", "-1e400"}) {
+    const std::string path =
+        write_file("bad.off", head + "0 0 " + std::string(bad) + "\n1 0 0\n0 1 0\n" + face);
+    const auto e = thrown<IoError>([&] { read_polygon_soup(path); });
+    ASSERT_TRUE(e) << bad;
+    EXPECT_MESSAGE_HAS(*e, "not a valid OFF file");
+    expect_fast_as_cgal(path);
+  }
+  // In ASCII PLY, a float property is read as a float: 1e39 overflows it.
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  EXPECT_THROW(
+      read_polygon_soup(write_file("f.ply", ply + "0 0 1e39\n1 0 0\n0 1 0\n3 0 1 2\n")),
+      IoError);
+  const PolygonSoup rounded =
+      read_polygon_soup(write_file("g.ply", ply + "0.1 0 1e38\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(rounded.points[0].x, static_cast<double>(0.1f));
+  EXPECT_EQ(rounded.points[0].z, static_cast<double>(1e38f));
+}
+
+TEST(IoReadBinary, StlMergesZerosOfBothSignsAndNansAsCgalDoes) {
+  TriangleMesh m;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  m.vertices = {{-0.0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.0, 0, 0}, {nan, 0, 0}, {nan, 0, 0}};
+  m.triangles = {{0, 1, 2}, {3, 2, 1}, {4, 5, 1}};
+  std::string bytes = binary_stl(m, "binary");
+  const std::string path = write_file("zeros.stl", bytes);
+  const PolygonSoup soup = read_polygon_soup(path);
+  ASSERT_EQ(soup.points.size(), 4u);  // -0 and 0 one point, the NaNs one
+  EXPECT_TRUE(same_bits(soup.points[0].x, -0.0));  // the first one seen
+  EXPECT_EQ(std::vector<std::size_t>(soup.faces[1].begin(), soup.faces[1].end()),
+            (std::vector<std::size_t>{0, 2, 1}));
+  EXPECT_EQ(std::vector<std::size_t>(soup.faces[2].begin(), soup.faces[2].end()),
+            (std::vector<std::size_t>{3, 3, 1}));
+  expect_fast_as_cgal(path);
+}
+
+TEST(IoReadBinary, StlOfManyDistinctPointsGrowsTheMergeTable) {
+  // 3 × 20000 distinct corners: the table is sized for a closed mesh and must grow.
+  TriangleMesh m;
+  for (std::uint32_t t = 0; t < 20000; ++t) {
+    for (int k = 0; k < 3; ++k) m.vertices.push_back({double(t), double(k), double(t % 7)});
+    m.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  }
+  const std::string path = write_file("soup.stl", binary_stl(m, "binary"));
+  const PolygonSoup soup = read_polygon_soup(path);
+  ASSERT_EQ(soup.points.size(), m.vertices.size());
+  for (std::size_t t = 0; t < soup.faces.size(); ++t)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(soup.faces[t][k], 3 * t + k);
+  expect_fast_as_cgal(path);
+}
+
+TEST(IoReadBinary, FileReadIntoABufferWhenNotMapped) {
+  const std::string path = write_file("tet.ply", binary_ply(tetrahedron(), true));
+  EXPECT_EQ(outcome(path, {.memory_map = false}), outcome(path, {}));
+  const std::string empty = write_file("empty.off", "");
+  const auto e = thrown<IoError>([&] { detail::read_polygon_soup(empty, {.memory_map = false}); });
+  ASSERT_TRUE(e);
+  EXPECT_MESSAGE_HAS(*e, "the file is empty");
+}
+
+// Seeds of every format and dialect, then random edits of them (bytes replaced by ones that
+// matter to the parsers, deleted, inserted, the file cut): the fast path must agree.
+TEST(IoReadFastAsCgal, SeedsAndTheirMutations) {
+  std::vector<std::pair<std::string, std::string>> seeds;  // extension, bytes
+  for (int k = 0; k < 4; ++k) {
+    seeds.emplace_back(kTextExtensions[k], kTextCube[k]);
+    seeds.emplace_back(kTextExtensions[k], crlf(kTextCube[k]));
+  }
+  const TriangleMesh tet = tetrahedron({0.5, -0.25, 2});
+  seeds.emplace_back(".stl", binary_stl(tet, "binary"));
+  seeds.emplace_back(".stl", binary_stl(tet, "solid exported"));
+  seeds.emplace_back(".ply", binary_ply(tet, false));
+  seeds.emplace_back(".ply", binary_ply(tet, true));
+  for (const char* ext : {".off", ".obj", ".ply", ".stl"}) {
+    const std::string path = (fs::path(test::temp_dir()) / (std::string("seed") + ext)).string();
+    write_mesh(path, awkward_mesh());
+    seeds.emplace_back(ext, read_file(path));
+  }
+  seeds.emplace_back(".off", "OFF 3 1 0 0 0 0\n1 0 0 # c\n\n0 1 0\n3 0 1 2 255 0 0\n");
+  seeds.emplace_back(".off", "COFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 1 0 0\n0 1 0 1 0 0\n3 0 1 2\n");
+  seeds.emplace_back(".ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty "
+                     "uchar red\nproperty double y\nproperty double z\nelement face 1\nproperty "
+                     "list int uint vertex_index\nproperty float q\nend_header\n0 1 0 0\n1 2 0 "
+                     "0\n0 3 1 0\n3 0 1 2 0.5\n");
+  for (const auto& [ext, bytes] : seeds) expect_fast_as_cgal(write_file("seed" + ext, bytes));
+
+  std::mt19937 rng(20261214);
+  const std::string alphabet = " \n\r\t#-+.eE0123456789x/vfacetsolidOFF";
+  int mutations = 0;
+  for (int round = 0; round < 60; ++round) {
+    for (const auto& [ext, seed] : seeds) {
+      std::string bytes = seed;
+      const int edits = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < edits && !bytes.empty(); ++k) {
+        const std::size_t at = rng() % bytes.size();
+        switch (rng() % 5) {
+          case 0:
+            bytes[at] = alphabet[rng() % alphabet.size()];
+            break;
+          case 1:
+            bytes[at] = static_cast<char>(rng());
+            break;
+          case 2:
+            bytes.erase(at, 1 + rng() % 4);
+            break;
+          case 3:
+            bytes.insert(at, 1, alphabet[rng() % alphabet.size()]);
+            break;
+          default:
+            bytes.resize(at);
+        }
+      }
+      const std::string path = write_file("mutant" + ext, bytes);
+      SCOPED_TRACE("round " + std::to_string(round) + " " + ext);
+      expect_fast_as_cgal(path);
+      ++mutations;
+      if (HasFailure()) return;
+    }
+  }
+  EXPECT_GT(mutations, 1000);
 }
 
 // ---------------------------------------------------------------------------------------
