@@ -32,6 +32,12 @@ target_link_libraries(rdmesh_micro_benchmarks PRIVATE rdmesh::core rdmesh::oracl
 target_compile_definitions(rdmesh_micro_benchmarks PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")
 
+# read_polygon_soup's MB/s and triangles/s on generated large inputs (run:
+# build/benchmarks/rdmesh_io_benchmarks).
+add_executable(rdmesh_io_benchmarks io_readers.cpp)
+target_link_libraries(rdmesh_io_benchmarks PRIVATE rdmesh::core benchmark::benchmark)
+target_compile_options(rdmesh_io_benchmarks PRIVATE ${RDMESH_WARNINGS})
+
 # rdmesh and CGAL Mesh_3 side by side (run: build/benchmarks/rdmesh_side_by_side).
 add_executable(rdmesh_side_by_side side_by_side.cpp features_mode.cpp)
 target_link_libraries(rdmesh_side_by_side PRIVATE rdmesh::core rdmesh::oracle_embree

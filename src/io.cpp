@@ -1,4 +1,15 @@
-// Reading and writing meshes through CGAL's IO, with the checks CGAL's readers leave out.
+// Reading and writing meshes: fast parsers over the file's bytes, CGAL's IO behind them, and
+// the checks CGAL's readers leave out.
+//
+// Reading maps the file (or reads it whole when mmap fails) and parses the bytes: numbers
+// with fast_float, integers with std::from_chars, faces into one flat FaceList, STL corners
+// merged through a hash table. A fast parser takes the common dialect of its format and gives
+// up (nullopt) on anything else; CGAL's reader then reads the same bytes, after the same
+// checks as always. So what the fast parsers take they read exactly as CGAL's readers read it
+// (each says which CGAL code it follows), and every other file, malformed ones included, gets
+// CGAL's verdict and rdmesh's messages as before. tests/unit/test_io.cpp holds them to that
+// on seeds and random edits of them. A malformed file is thus parsed twice, which costs only
+// on large broken files.
 //
 // CGAL's readers trust their input. The OFF reader resizes its containers to the counts in the
 // header and each face to the corner count on its line; the PLY reader resizes a list to the
