@@ -1170,9 +1170,18 @@ std::optional<PolygonSoup> parse_binary_ply(const PlyHeader& header, std::string
   for (const PlyElement& e : header.elements) {
     const std::vector<PlyRole> roles = ply_roles(e);
     const bool is_vertex = std::find(roles.begin(), roles.end(), PlyRole::X) != roles.end();
-    if (is_vertex)
-      out.soup.points.reserve(out.soup.points.size() +
-                              static_cast<std::size_t>(std::min<std::uint64_t>(e.count, data.size())));
+    // Room for the items the data can hold (each takes at least its scalars and list counts):
+    // growing the vectors instead copies them over and over.
+    std::uint64_t item_bytes = 0;
+    for (const PlyProperty& prop : e.properties)
+      item_bytes += ply_type_bytes(prop.is_list ? prop.count_type : prop.type);
+    const auto items = static_cast<std::size_t>(
+        std::min<std::uint64_t>(e.count, static_cast<std::uint64_t>(end - p) / std::max<std::uint64_t>(item_bytes, 1)));
+    if (is_vertex) out.soup.points.reserve(out.soup.points.size() + items);
+    if (std::find(roles.begin(), roles.end(), PlyRole::Corners) != roles.end()) {
+      out.starts.reserve(out.starts.size() + items);
+      out.corners.reserve(out.corners.size() + 3 * items);
+    }
     for (std::uint64_t item = 0; item < e.count; ++item) {
       Vec3 v;
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
