@@ -43,7 +43,7 @@ FeatureSet input_features(const TriangleMesh& input, double size) {
   fo.min_patch_width = 1e-3 * size;
 
   return detect_features(prepare_input({input.vertices, [&] {
-                                          std::vector<std::vector<std::size_t>> faces;
+                                          FaceList faces;
                                           for (const auto& t : input.triangles) faces.push_back({t[0], t[1], t[2]});
                                           return faces;
                                         }()},

@@ -418,6 +418,11 @@ const char* const kTextCube[] = {
     "vertex 1 0 0\nendloop\nendfacet\nendsolid cube\n"};
 const char* const kTextExtensions[] = {".off", ".obj", ".ply", ".stl"};
 
+// The header of an ASCII PLY of three float vertices and one face.
+constexpr const char* kAsciiPlyTriangleHeader =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
 TEST(IoReadText, CrlfLineEndingsReadAsLf) {
   for (int k = 0; k < 4; ++k) {
     const std::string lf = write_file(std::string("lf") + kTextExtensions[k], kTextCube[k]);
@@ -476,9 +481,7 @@ TEST(IoReadText, NumbersAreReadAsIstreamReadsThem) {
     expect_fast_as_cgal(path);
   }
   // In ASCII PLY, a float property is read as a float: 1e39 overflows it.
-  const std::string ply =
-      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string ply = kAsciiPlyTriangleHeader;
   EXPECT_THROW(
       read_polygon_soup(write_file("f.ply", ply + "0 0 1e39\n1 0 0\n0 1 0\n3 0 1 2\n")),
       IoError);
@@ -758,9 +761,7 @@ TEST(IoReadErrors, PlyHeaderDefects) {
 }
 
 TEST(IoReadErrors, AsciiPlyWithANanOrAMissingValue) {
-  const std::string header =
-      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string header = kAsciiPlyTriangleHeader;
   EXPECT_THROW(
       read_polygon_soup(write_file("nan.ply", header + "0 0 nan\n1 0 0\n0 1 0\n3 0 1 2\n")),
       IoError);
