@@ -1288,7 +1288,8 @@ PolygonSoup read_ply(const FileBytes& file, const std::string& path, bool fast) 
   const PlyHeader header = read_ply_header(is, path);
   check_ply_semantics(header, path);
   const std::uint64_t data_offset = static_cast<std::uint64_t>(is.tellg());
-  if (fast) {
+  // At the end of the file (no '\n' after end_header) tellg fails: left to the old path.
+  if (fast && data_offset <= file_size) {
     const std::string_view data = file.view().substr(static_cast<std::size_t>(data_offset));
     std::optional<PolygonSoup> soup;
     if (header.format == PlyFormat::Ascii)

@@ -562,8 +562,12 @@ TEST(IoReadFastAsCgal, SeedsAndTheirMutations) {
   std::mt19937 rng(20261214);
   const std::string alphabet = " \n\r\t#-+.eE0123456789x/vfacetsolidOFF";
   int mutations = 0;
-  for (int round = 0; round < 60; ++round) {
+  for (int round = 0; round < 300; ++round) {
     for (const auto& [ext, seed] : seeds) {
+      // CGAL 5.5's COFF scanner reads out of bounds on some malformed color lines (today's
+      // path too: "COFF\n3 1 0e 0 0 0 1 0 0\n..." crashes in File_scanner_OFF::scan_color),
+      // so colored OFF is checked unmutated only.
+      if (seed.rfind("COFF", 0) == 0) continue;
       std::string bytes = seed;
       const int edits = 1 + static_cast<int>(rng() % 3);
       for (int k = 0; k < edits && !bytes.empty(); ++k) {
@@ -592,7 +596,7 @@ TEST(IoReadFastAsCgal, SeedsAndTheirMutations) {
       if (HasFailure()) return;
     }
   }
-  EXPECT_GT(mutations, 1000);
+  EXPECT_GT(mutations, 5000);
 }
 
 // ---------------------------------------------------------------------------------------
