@@ -4,6 +4,8 @@ project(rdmesh VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -30,19 +32,20 @@ endif()
 
 # CGAL would otherwise force CMAKE_BUILD_TYPE and print warnings about it.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
-find_package(CGAL 5.5 REQUIRED)
+set(RDMESH_CGAL_MIN_VERSION 5.5)
+find_package(CGAL ${RDMESH_CGAL_MIN_VERSION} REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-# Embree 3 from Debian exports a plain `embree` target.
-if(NOT TARGET rdmesh::embree)
-  add_library(rdmesh_embree_dep INTERFACE)
-  target_link_libraries(rdmesh_embree_dep INTERFACE embree)
-  add_library(rdmesh::embree ALIAS rdmesh_embree_dep)
-endif()
+# Embree 3 from Debian exports a plain `embree` target. Installed with the package (the
+# static oracle_embree links it), where rdmeshConfig.cmake finds embree again.
+add_library(rdmesh_embree_dep INTERFACE)
+target_link_libraries(rdmesh_embree_dep INTERFACE embree)
+add_library(rdmesh::embree ALIAS rdmesh_embree_dep)
+set_target_properties(rdmesh_embree_dep PROPERTIES EXPORT_NAME embree)
 
 set(RDMESH_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
@@ -108,8 +111,11 @@ add_library(rdmesh_core STATIC
   src/solid.cpp
 )
 add_library(rdmesh::core ALIAS rdmesh_core)
-target_include_directories(rdmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(rdmesh_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The public headers are C++20 (designated initializers): so must a consumer be.
+target_compile_features(rdmesh_core PUBLIC cxx_std_20)
 target_link_libraries(rdmesh_core PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 # CGAL compiles its Parallel_tag code only when told that TBB is linked: the
 # self-intersection check's box intersection.
@@ -122,7 +128,9 @@ endif()
 # ---------------------------------------------------------------------------------------
 # Oracles: one target each, behind the SurfaceOracle interface.
 add_library(rdmesh_oracle_common STATIC oracles/common/mesh_queries.cpp)
-target_include_directories(rdmesh_oracle_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/oracles/common)
+# Its header is the oracles' own: not installed (the static library is, for their links).
+target_include_directories(rdmesh_oracle_common PUBLIC
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/oracles/common>)
 target_link_libraries(rdmesh_oracle_common PUBLIC rdmesh::core PRIVATE CGAL::CGAL)
 target_compile_options(rdmesh_oracle_common PRIVATE ${RDMESH_WARNINGS})
 
@@ -157,13 +165,14 @@ add_library(rdmesh_verify STATIC src/verify.cpp src/verify_features.cpp src/soli
 add_library(rdmesh::verify ALIAS rdmesh_verify)
 target_link_libraries(rdmesh_verify PUBLIC rdmesh::core PRIVATE rdmesh::oracle_aabb CGAL::CGAL)
 target_compile_options(rdmesh_verify PRIVATE ${RDMESH_WARNINGS})
-# rdmesh::tetgen — TetGen 1.5 in-process (Debian's libtet1.5-dev has no CMake config).
-find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
-find_library(TETGEN_LIBRARY tet REQUIRED)
+# rdmesh::tetgen — TetGen 1.5 in-process (rdmesh::libtet: see cmake/rdmesh_find_tetgen.cmake).
+include(cmake/rdmesh_find_tetgen.cmake)
+if(NOT RDMESH_TETGEN_FOUND)
+  message(FATAL_ERROR "TetGen 1.5 not found (tetgen.h and libtet; Debian: libtet1.5-dev)")
+endif()
 add_library(rdmesh_tetgen STATIC src/tetgen_bridge.cpp)
 add_library(rdmesh::tetgen ALIAS rdmesh_tetgen)
-target_include_directories(rdmesh_tetgen SYSTEM PRIVATE ${TETGEN_INCLUDE_DIR})
-target_link_libraries(rdmesh_tetgen PUBLIC rdmesh::core PRIVATE ${TETGEN_LIBRARY})
+target_link_libraries(rdmesh_tetgen PUBLIC rdmesh::core PRIVATE rdmesh::libtet)
 target_compile_options(rdmesh_tetgen PRIVATE ${RDMESH_WARNINGS})
 
 # ---------------------------------------------------------------------------------------
@@ -176,6 +185,14 @@ target_link_libraries(rdmesh_pipeline PUBLIC rdmesh::core
                       PRIVATE rdmesh::verify rdmesh::oracle_embree rdmesh::oracle_aabb
                               rdmesh::oracle_implicit rdmesh::oracle_solid)
 target_compile_options(rdmesh_pipeline PRIVATE ${RDMESH_WARNINGS})
+
+# rdmesh::rdmesh — everything a user links: the pipeline, the oracles, verify, TetGen.
+add_library(rdmesh_all INTERFACE)
+add_library(rdmesh::rdmesh ALIAS rdmesh_all)
+target_link_libraries(rdmesh_all INTERFACE rdmesh::pipeline rdmesh::core rdmesh::verify
+                      rdmesh::oracle_embree rdmesh::oracle_aabb rdmesh::oracle_solid
+                      rdmesh::oracle_implicit rdmesh::tetgen)
+set_target_properties(rdmesh_all PROPERTIES EXPORT_NAME rdmesh)
 
 # ---------------------------------------------------------------------------------------
 # The command-line tool.
@@ -197,6 +214,35 @@ target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh::pipeline rdmesh::core rdmesh
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh_cli_lib PRIVATE ${RDMESH_WARNINGS})
 set_target_properties(rdmesh_cli_lib PROPERTIES EXCLUDE_FROM_ALL TRUE)
+
+# ---------------------------------------------------------------------------------------
+# `cmake --install build --prefix P`: the headers, the static libraries, the tool, and the
+# package find_package(rdmesh CONFIG) reads (cmake/rdmeshConfig.cmake.in). The refinement's
+# objects are inside librdmesh_core.a; rdmesh_oracle_common and the embree shim are
+# installed because the static oracles link them.
+set(RDMESH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rdmesh)
+foreach(lib core oracle_embree oracle_aabb oracle_solid oracle_implicit verify tetgen pipeline)
+  set_target_properties(rdmesh_${lib} PROPERTIES EXPORT_NAME ${lib})
+endforeach()
+set_target_properties(rdmesh_oracle_common PROPERTIES EXPORT_NAME oracle_common)
+install(TARGETS rdmesh_core rdmesh_oracle_common rdmesh_oracle_embree rdmesh_oracle_aabb
+                rdmesh_oracle_solid rdmesh_oracle_implicit rdmesh_verify rdmesh_tetgen
+                rdmesh_pipeline rdmesh_embree_dep rdmesh_all
+        EXPORT rdmeshTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS rdmesh RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/rdmesh DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rdmeshTargets NAMESPACE rdmesh:: DESTINATION ${RDMESH_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/rdmeshConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/rdmeshConfig.cmake
+                              INSTALL_DESTINATION ${RDMESH_INSTALL_CMAKEDIR})
+# 0.x: a minor version may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rdmeshConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rdmeshConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/rdmeshConfigVersion.cmake
+              cmake/rdmesh_find_tetgen.cmake
+        DESTINATION ${RDMESH_INSTALL_CMAKEDIR})
 
 if(RDMESH_BUILD_TESTS)
   enable_testing()

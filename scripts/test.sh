@@ -3,7 +3,8 @@
 # ctest; then builds the same suite with AddressSanitizer and UndefinedBehaviorSanitizer
 # (RelWithDebInfo, build-asan/) and runs it again, leak detection on, any report fatal.
 # Between the two, the Release build's outputs are checked against the committed hashes
-# (scripts/output-hashes.sh, about a minute).
+# (scripts/output-hashes.sh, about a minute), and the Release build is installed into a
+# temporary prefix and used by tests/package_consumer (scripts/package-check.sh, seconds).
 #
 # Measured on the 2-core machine: the Release suite about 2 minutes, the sanitized one
 # about 10 (bones in --solid mode, 283k vertices, the slowest test: about 3 minutes
@@ -26,6 +27,8 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" ${args[@]+"${args[@]}"}
 echo "== the output-hash check (the regression outputs, byte for byte, at one and two threads)"
 bash scripts/output-hashes.sh --build build
+echo "== the C++ package (installed, found by a consumer project, built against and run)"
+bash scripts/package-check.sh --build build
 if [ "$sanitize" != none ]; then
   echo "== the tests again under AddressSanitizer and UndefinedBehaviorSanitizer"
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRDMESH_SANITIZE=ON \
