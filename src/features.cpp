@@ -142,6 +142,9 @@ void validate(const TriangleMesh& mesh, const FeatureOptions& options) {
   if (!(options.angle_deg > 0.0 && options.angle_deg < 180.0))
     throw InvalidInputError("detect_features: angle_deg must be in (0, 180), got " +
                             std::to_string(options.angle_deg));
+  if (!(options.continuation_deg >= 0.0 && options.continuation_deg < 180.0))
+    throw InvalidInputError("detect_features: continuation_deg must be in [0, 180), got " +
+                            std::to_string(options.continuation_deg));
   if (!(options.corner_turn_deg >= 0.0 && options.corner_turn_deg <= 180.0))
     throw InvalidInputError("detect_features: corner_turn_deg must be in [0, 180], got " +
                             std::to_string(options.corner_turn_deg));
@@ -192,6 +195,89 @@ Lists make_lists(std::size_t keys, ForEach&& for_each) {
   std::vector<std::uint32_t> fill(l.start.begin(), l.start.end() - 1);
   for_each([&](std::uint32_t k, std::uint32_t item) { l.items[fill[k]++] = item; });
   return l;
+}
+
+// Creases continued (FeatureOptions::continuation_deg): from each vertex where sharp edges
+// alone end (one of them) or turn by more than corner_turn_deg (two), the surface's fold
+// is followed along the sharpest edge whose normals are more than continuation_deg apart
+// and that turns by at most corner_turn_deg from the way in, until it reaches a feature
+// edge's vertex or itself; such a path becomes sharp edges. A path that runs out of folds
+// first is left. The starts are taken in vertex order, each seeing the paths before it;
+// the count of edges made sharp.
+std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& edges,
+                             const std::vector<double>& cos_normals, const FeatureOptions& options,
+                             std::vector<std::uint8_t>& kind) {
+  const std::size_t nv = mesh.vertices.size();
+  const Lists at_vertex = make_lists(nv, [&](auto&& add) {
+    for (std::uint32_t e = 0; e < edges.size(); ++e) {
+      add(edges[e].lo, e);
+      add(edges[e].hi, e);
+    }
+  });
+  const auto other_end = [&](std::uint32_t e, std::uint32_t v) { return edges[e].lo == v ? edges[e].hi : edges[e].lo; };
+  const auto sharp = [&](std::uint32_t e) { return kind[e] == static_cast<std::uint8_t>(Kind::Sharp); };
+  std::vector<std::uint32_t> degree(nv, 0);  // feature edges at each vertex
+  for (std::uint32_t e = 0; e < edges.size(); ++e)
+    if (kind[e] != kNoFeature) ++degree[edges[e].lo], ++degree[edges[e].hi];
+  const double cos_fold = std::cos(options.continuation_deg / kDegreesPerRadian);
+  std::size_t made = 0;
+  std::vector<std::uint32_t> path_edges, path_vertices;
+  std::vector<char> on_path(nv, 0);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (degree[v] == 0 || degree[v] > 2) continue;
+    std::uint32_t in[2]{}, k = 0;
+    bool all_sharp = true;
+    for (const std::uint32_t* e = at_vertex.begin(v); e != at_vertex.end(v); ++e)
+      if (kind[*e] != kNoFeature) {
+        all_sharp &= sharp(*e);
+        in[k++] = *e;
+      }
+    if (!all_sharp) continue;
+    // The way in: along the one crease; at a sharp turn, none (the fold may leave either way).
+    Vec3 way{};
+    if (k == 1) {
+      way = mesh.vertices[v] - mesh.vertices[other_end(in[0], v)];
+    } else if (turn_deg(mesh.vertices[v] - mesh.vertices[other_end(in[0], v)],
+                        mesh.vertices[other_end(in[1], v)] - mesh.vertices[v]) <= options.corner_turn_deg) {
+      continue;  // a crease going on: no end
+    }
+    path_edges.clear();
+    path_vertices.assign(1, v);
+    on_path[v] = 1;
+    bool reached = false;
+    for (std::uint32_t u = v, from = UINT32_MAX;;) {
+      std::uint32_t best = UINT32_MAX;
+      for (const std::uint32_t* e = at_vertex.begin(u); e != at_vertex.end(u); ++e) {
+        if (kind[*e] != kNoFeature || !(cos_normals[*e] < cos_fold)) continue;
+        const std::uint32_t w = other_end(*e, u);
+        if (w == from) continue;
+        if (squared_norm(way) > 0.0 && turn_deg(way, mesh.vertices[w] - mesh.vertices[u]) > options.corner_turn_deg)
+          continue;
+        if (best == UINT32_MAX || cos_normals[*e] < cos_normals[best]) best = *e;
+      }
+      if (best == UINT32_MAX) break;
+      const std::uint32_t w = other_end(best, u);
+      path_edges.push_back(best);
+      if (degree[w] > 0 || on_path[w]) {
+        reached = true;
+        break;
+      }
+      on_path[w] = 1;
+      path_vertices.push_back(w);
+      way = mesh.vertices[w] - mesh.vertices[u];
+      from = u;
+      u = w;
+    }
+    for (const std::uint32_t u : path_vertices) on_path[u] = 0;
+    if (!reached) continue;
+    for (const std::uint32_t e : path_edges) {
+      kind[e] = static_cast<std::uint8_t>(Kind::Sharp);
+      ++degree[edges[e].lo];
+      ++degree[edges[e].hi];
+    }
+    made += path_edges.size();
+  }
+  return made;
 }
 
 // The patches' V − E + F, border loops and area (see PatchTopology).
@@ -296,16 +382,20 @@ void detect(FeatureSet& fs, const std::vector<std::array<std::uint32_t, 2>>& use
   if (options.sharp_edges) {
     const Normals normals = triangle_normals(mesh, uses, edges, triangle_edges);
     const double cos_sharp = std::cos(options.angle_deg / kDegreesPerRadian);
+    // The cosine of the angle between each two-triangle edge's normals (2: none).
+    std::vector<double> cos_normals(edges.size(), 2.0);
     for (std::size_t e = 0; e < edges.size(); ++e) {
-      if (kind[e] != kNoFeature || edges[e].count != 2) continue;
+      if (edges[e].count != 2) continue;
       const EdgeUse& x = uses[edges[e].first];
       const EdgeUse& y = uses[edges[e].first + 1];
       if (!normals.has[x.triangle] || !normals.has[y.triangle]) continue;
       // Triangles running along the edge the same way face against each other: turn one.
       const Vec3 ny = x.forward != y.forward ? normals.n[y.triangle] : -normals.n[y.triangle];
-      if (dot(normals.n[x.triangle], ny) < cos_sharp)
-        kind[e] = static_cast<std::uint8_t>(Kind::Sharp);
+      cos_normals[e] = dot(normals.n[x.triangle], ny);
+      if (kind[e] == kNoFeature && cos_normals[e] < cos_sharp) kind[e] = static_cast<std::uint8_t>(Kind::Sharp);
     }
+    if (options.continuation_deg > 0.0)
+      fs.continued_edges = continue_creases(mesh, edges, cos_normals, options, kind);
   }
 
   // Patches: triangles joined across the edges of two triangles that are no feature,

@@ -275,6 +275,12 @@ constexpr double kMinIslandWidth = 0.5;
 // Patches thinner than the curves' floor (FeatureCurves::kFloor, 1e-3 of the size) join a
 // neighbour: no sample could resolve them.
 constexpr double kMinPatchWidth = 1e-3;
+// Creases are continued along folds sharper than this fraction of the feature angle
+// (FeatureOptions::continuation_deg): 15° at the default 60°. Measured on the property's
+// random unions of boxes and cylinders (48-sided, 7.5° between sides), the share that fell
+// back to the smooth mesh: 27% without, 3% at 15°, 5% at 20°, 8% at 30° (60 cases, seed 11);
+// 24%, 6%, 8%, 10% (100 cases, seed 29).
+constexpr double kContinuation = 0.25;
 
 }  // namespace
 
@@ -285,6 +291,7 @@ FeatureOptions mesher_feature_options(const MeshJob& job, double size) {
   fo.angle_deg = *job.features_angle_deg;
   fo.min_island_width = kMinIslandWidth * size;
   fo.min_patch_width = kMinPatchWidth * size;
+  fo.continuation_deg = kContinuation * fo.angle_deg;
   if (!job.feature_file.empty()) {
     fo.polylines = read_polylines(job.feature_file, &fo.polyline_lines);
     fo.polylines_path = job.feature_file;

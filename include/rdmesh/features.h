@@ -58,6 +58,15 @@ struct FeatureOptions {
   /// A curve vertex where the curve turns by more than this many degrees (the angle between
   /// its two edges' directions) is a corner. In [0, 180].
   double corner_turn_deg = 60.0;
+  /// A sharp crease that ends, or turns sharply, where the surface goes on folding (two
+  /// faces meeting at a gentler angle, as where a cylinder leaves a box it pokes through)
+  /// is continued along that fold: from the crease's end, the sharpest edge whose normals
+  /// are more than this many degrees apart and that turns by at most corner_turn_deg, and
+  /// so on, until the path reaches another feature curve (then its edges are sharp edges
+  /// too) or runs out of folds (then it is left). 0: off. The mesher sets a quarter of
+  /// angle_deg: a fold that ends at a crease's corner would otherwise leave the two faces
+  /// beside it in one patch, whose sample then reaches across the crease's thin side.
+  double continuation_deg = 0.0;
 };
 
 /// One feature curve: a chain of edges of FeatureSet::mesh between two corners, or a closed
@@ -118,6 +127,8 @@ struct FeatureSet {
   std::size_t island_edges = 0;
   /// Sharp edges inside a patch left out (FeatureOptions::inner_creases false).
   std::size_t inner_crease_edges = 0;
+  /// Edges made sharp by continuing a crease (FeatureOptions::continuation_deg).
+  std::size_t continued_edges = 0;
   /// True when the input has no feature at all: no curve, and one patch per component.
   bool empty() const { return curves.empty(); }
 };
@@ -201,6 +212,9 @@ struct FeatureQuality {
   std::size_t border_edges = 0;
   std::size_t non_manifold_edges = 0;
   std::size_t user_edges = 0;
+  /// Of the sharp edges, those that continue a crease along a gentler fold
+  /// (FeatureOptions::continuation_deg).
+  std::size_t continued_edges = 0;
   /// Of the output: vertices on the curves (corners included), and the curve splits the
   /// refinement made (where a point it meant to insert fell in a curve's protecting ball, a
   /// curve edge was missing from its patches' facets, or a curve strayed from its chord).

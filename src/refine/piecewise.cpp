@@ -333,6 +333,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   fq.border_edges = features.border_edges;
   fq.non_manifold_edges = features.non_manifold_edges;
   fq.user_edges = features.user_edges;
+  fq.continued_edges = features.continued_edges;
   fq.curve_vertices = static_cast<std::size_t>(std::count_if(
       joined.vertex_of_sample.begin(), joined.vertex_of_sample.end(),
       [](std::uint32_t v) { return v != PatchState::kNone; }));

@@ -38,10 +38,7 @@ MeshJobResult mesh_with_features(const TriangleMesh& input, double size_relative
 
 // The input's features as the mesher takes them at size ε (the pipeline's options).
 FeatureSet input_features(const TriangleMesh& input, double size) {
-  FeatureOptions fo;
-  fo.min_island_width = 0.5 * size;
-  fo.min_patch_width = 1e-3 * size;
-
+  const FeatureOptions fo = mesher_feature_options(MeshJob{}, size);
   return detect_features(prepare_input({input.vertices, [&] {
                                           FaceList faces;
                                           for (const auto& t : input.triangles) faces.push_back({t[0], t[1], t[2]});

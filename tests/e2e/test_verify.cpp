@@ -332,7 +332,8 @@ const std::vector<PiecewiseCase>& piecewise_cases() {
       {"OpenCylinder", [] { return mesh_piecewise(test::cylinder(24, 4, 1.5, false), 0.04); }, 1, true,
        false},
       // Fandisk's inner crease meets a curve at less than 30°: a small corner.
-      {"Fandisk", [] { return mesh_piecewise("fandisk.off", 0.01); }, 12, false, true},
+      // Its 12 faces at 60°, two of them cut in two by creases continued along their folds.
+      {"Fandisk", [] { return mesh_piecewise("fandisk.off", 0.01); }, 14, false, true},
       {"U", [] { return mesh_piecewise("u.off", 0.01); }, 8, false, false},
       {"MeshWithBorder", [] { return mesh_piecewise("mesh_with_border.off", 0.01); }, 1, true, false},
   };
@@ -538,7 +539,7 @@ TEST(VerifyFeatures, ASmoothMeshOfACadPartCutsItsCreases) {
   job.features_angle_deg.reset();  // --no-features
   const Piecewise p = mesh_piecewise(job, 0.01);
   ASSERT_FALSE(p.kept);
-  ASSERT_EQ(p.features.patches.size(), 12u);
+  ASSERT_EQ(p.features.patches.size(), 14u);  // as in VerifyFeaturesOfTheMesher
   const VerifyReport r = check_piecewise(p, p.mesh);
   const CheckVerdict* kept = r.find("feature_curves_kept");
   EXPECT_FALSE(kept->passed) << format_verdicts(r);

@@ -341,9 +341,7 @@ void check_random_piecewise_solid(bool overlapping) {
     RC_ASSERT(one.result.features->curve_distance_mean <= 0.005 * size);
     RC_ASSERT(one.result.features->curve_distance_max <= 0.05 * size);
     // The corners, found again from the prepared input: exact output vertices.
-    FeatureOptions fo;
-    fo.min_island_width = 0.5 * size;
-    fo.min_patch_width = 1e-3 * size;
+    const FeatureOptions fo = mesher_feature_options(MeshJob{}, size);
 
     PolygonSoup soup{boundary.vertices, {}};
     for (const auto& t : boundary.triangles) soup.faces.push_back({t[0], t[1], t[2]});

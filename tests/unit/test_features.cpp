@@ -360,6 +360,46 @@ TEST(Features, ACornerIsWhereACurveTurnsByMoreThanTheCornerAngle) {
   EXPECT_EQ(sharper.curves.size(), 14u);
 }
 
+// An open strip along x folded along y = 0: its sides rise to height heights[i] at x = i,
+// and the fold along [i, i + 1] makes 2·atan(heights[i]) between its triangles' normals
+// (each quad cut by the diagonal that does not start on the fold's far end).
+TriangleMesh folded_strip(const std::vector<double>& heights) {
+  TriangleMesh m;
+  const auto id = [](std::size_t i, int row) { return static_cast<std::uint32_t>(3 * i + row); };
+  for (std::size_t i = 0; i < heights.size(); ++i)
+    for (const int y : {-1, 0, 1}) m.vertices.push_back({double(i), double(y), y == 0 ? 0.0 : heights[i]});
+  for (std::size_t i = 0; i + 1 < heights.size(); ++i) {
+    m.triangles.push_back({id(i, 1), id(i + 1, 1), id(i, 2)});  // y >= 0
+    m.triangles.push_back({id(i + 1, 1), id(i + 1, 2), id(i, 2)});
+    m.triangles.push_back({id(i, 1), id(i, 0), id(i + 1, 1)});  // y <= 0
+    m.triangles.push_back({id(i + 1, 1), id(i, 0), id(i + 1, 0)});
+  }
+  return m;
+}
+
+TEST(Features, ACreaseGoingOnAsAGentlerFoldIsContinuedUntilItReachesAnotherCurve) {
+  // 100° along [0, 1] (sharp), 33° along [1, 2]: continued from 15° on, the fold reaches the
+  // border at x = 2 and cuts the strip in two.
+  const TriangleMesh strip = folded_strip({1.2, 0.3, 0.3});
+  const FeatureSet plain = detect_features(strip, {});
+  expect_consistent(plain);
+  EXPECT_EQ(plain.sharp_edges, 1u);
+  EXPECT_EQ(plain.continued_edges, 0u);
+  EXPECT_EQ(plain.patches.size(), 1u);  // the crease ends inside the strip
+  const FeatureSet continued = detect_features(strip, {.continuation_deg = 15.0});
+  expect_consistent(continued);
+  EXPECT_EQ(continued.sharp_edges, 2u);
+  EXPECT_EQ(continued.continued_edges, 1u);
+  EXPECT_EQ(continued.patches.size(), 2u);
+  // A fold gentler than the continuation angle is not followed.
+  EXPECT_EQ(detect_features(strip, {.continuation_deg = 40.0}).continued_edges, 0u);
+  EXPECT_EQ(detect_features(folded_strip({1.2, 0.1, 0.1}), {.continuation_deg = 15.0}).continued_edges, 0u);
+  // A fold that runs out (6° along [2, 3]) before reaching a curve is left.
+  const FeatureSet runs_out = detect_features(folded_strip({1.2, 0.3, 0.05, 0.05}), {.continuation_deg = 15.0});
+  EXPECT_EQ(runs_out.continued_edges, 0u);
+  EXPECT_EQ(runs_out.patches.size(), 1u);
+}
+
 TEST(Features, ResultsDependOnTheInputOnly) {
   const TriangleMesh b = rotated(subdivided(cylinder(20, 3, 1.0, true)), {1, 2, 3}, 0.5);
   const FeatureSet x = detect_features(b, {});
@@ -382,6 +422,8 @@ TEST(Features, BadOptionsAndMeshesAreRefused) {
   EXPECT_THROW(detect_features(b, {.angle_deg = 180.0}), InvalidInputError);
   EXPECT_THROW(detect_features(b, {.angle_deg = NAN}), InvalidInputError);
   EXPECT_THROW(detect_features(b, {.corner_turn_deg = -1.0}), InvalidInputError);
+  EXPECT_THROW(detect_features(b, {.continuation_deg = -1.0}), InvalidInputError);
+  EXPECT_THROW(detect_features(b, {.continuation_deg = 180.0}), InvalidInputError);
   TriangleMesh out_of_range = b;
   out_of_range.triangles[3][1] = 8;
   EXPECT_THROW(detect_features(out_of_range, {}), InvalidInputError);
