@@ -12,12 +12,14 @@
 // on large broken files.
 //
 // CGAL's readers trust their input. The OFF reader resizes its containers to the counts in the
-// header and each face to the corner count on its line; the PLY reader resizes a list to the
-// count it reads, silently drops properties of unknown type (every later value is then read
-// misaligned) and dereferences a null pointer when a coordinate has an unexpected type; the STL
-// reader picks ASCII or binary from the first word and falls back to the other encoding on
-// failure. So each format is checked here before CGAL sees it: counts are bounded by what the
-// file size can hold, and a PLY file is walked once without allocating. After these checks,
+// header and each face to the corner count on its line, and reads a colored line's color at
+// positions it does not check; the PLY reader resizes a list to the count it reads, silently
+// drops properties of unknown type (every later value is then read misaligned) and
+// dereferences a null pointer when a coordinate has an unexpected type; the STL reader picks
+// ASCII or binary from the first word and falls back to the other encoding on failure. So each
+// format is checked here before CGAL sees it: counts are bounded by what the file size can
+// hold, a colored OFF file is walked once as CGAL's scanner walks it, and a PLY file is walked
+// once without allocating. After these checks,
 // the allocations CGAL makes are bounded by a small multiple of the file size.
 //
 // Writers go through a temporary file in the target's directory and a rename, so a failure
@@ -493,9 +495,10 @@ OffLine next_off_line(const char*& p, const char* end) {
   return line;
 }
 
-// Plain ASCII "OFF" (no colors, normals, texture, homogeneous or n-dimensional coordinates),
-// each vertex line starting with three plain numbers and each face line with its corner count
-// and indices as plain integers. The header is CGAL's own parse. The body follows
+// ASCII "OFF" or "COFF" (no normals, texture, homogeneous or n-dimensional coordinates), each
+// vertex line starting with three plain numbers and each face line with its corner count and
+// indices as plain integers; colors are skipped (a COFF file has passed check_off_colors, so
+// CGAL reads its colors without failing, and it does not keep them). The header is CGAL's own parse. The body follows
 // CGAL::IO::internal::read_OFF and File_scanner_OFF: a vertex or face is the next line that is
 // not blank or a comment; numbers beyond those used are ignored; a vertex line without '\n'
 // (the last line of a file without faces) fails; so does a face count or an index CGAL would
@@ -505,7 +508,7 @@ std::optional<PolygonSoup> parse_off(std::string_view bytes, std::uintmax_t file
   CGAL::File_header_OFF header(false);
   is >> header;
   if (is.fail() || header.binary() || header.skel() || header.has_textures() ||
-      header.has_colors() || header.has_normals() || header.is_homogeneous() ||
+      header.has_normals() || header.is_homogeneous() ||
       header.n_dimensional() || header.index_offset() != 0)
     return std::nullopt;
   const std::streamoff body = is.tellg();
@@ -570,12 +573,168 @@ std::optional<PolygonSoup> parse_off(std::string_view bytes, std::uintmax_t file
   return soup;
 }
 
+// ---------------------------------------------------------------------------------------
+// OFF with colors or texture coordinates: the lines CGAL's scanner would read out of bounds.
+//
+// File_scanner_OFF (CGAL 5.5) reads the numbers of a vertex or face line into a vector, then
+// takes the color (and texture coordinates) at positions it computes from the header and the
+// line's count, without checking them against the count, and converts a colormap index and
+// color components to integers without checking their range. Once one vertex (or face) has a
+// color, it reads one on every later line. A vertex line with fewer than 3 numbers (past the
+// end of the file too), a line whose color is 2 numbers or missing after an earlier line had
+// one, a negative colormap index or a component out of range thus reads outside the vector or
+// the colormap, or converts out of range: it crashed rdmesh. With texture coordinates and no
+// colors (keyword ST...OFF without C), it computes their position from members it never set.
+//
+// So an ASCII OFF file with C or ST in its keyword is walked once as the scanner walks it
+// (lines, '#' comments, numbers read by istream) before either path reads it, and the first
+// line that would take the scanner out of bounds is refused, naming the line. The walk stops
+// at the first line CGAL refuses cleanly (a missing coordinate or corner, an index out of
+// range, ...): CGAL then gives its own verdict, as before. Files that pass are read as plain
+// OFF is (colors and texture coordinates are not kept).
+
+// The numbers of one OFF line [p, end) as File_scanner_OFF reads them: `istringstream >>
+// double` until the first failure. Plain tokens through parse_real; the whole line through an
+// istringstream as soon as one token is not plain (then istream alone decides).
+void off_line_numbers(const char* p, const char* end, std::vector<double>& numbers) {
+  numbers.clear();
+  const char* const begin = p;
+  for (;;) {
+    p = skip_spaces(p, end);
+    if (p == end) return;
+    double d = 0;
+    if (!parse_real(p, end, d)) break;
+    numbers.push_back(d);
+  }
+  numbers.clear();
+  std::istringstream is(std::string(begin, end));
+  double d = 0;
+  while (is >> d) numbers.push_back(d);
+}
+
+std::string number_text(double d) {
+  std::array<char, 32> text{};
+  const auto result = std::to_chars(text.data(), text.data() + text.size(), d);
+  return std::string(text.data(), result.ptr);
+}
+
+// A colormap index the scanner can use: static_cast<int> is defined and not negative.
+bool is_colormap_index(double d) { return d > -1 && d < 2147483648.0; }
+
+// Color components the scanner can convert to unsigned char: integers are taken as they are,
+// others as fractions of 255 (File_scanner_OFF::scan_color).
+bool is_color(const double* c) {
+  const bool integers = std::floor(c[0]) == c[0] && std::floor(c[1]) == c[1] &&
+                        std::floor(c[2]) == c[2];
+  const double scale = integers ? 1 : 255;
+  return std::all_of(c, c + 3, [&](double x) { return x * scale > -1 && x * scale < 256; });
+}
+
+void check_off_colors(std::string_view bytes, const std::string& path) {
+  MemoryStream is(bytes);
+  CGAL::File_header_OFF header(false);
+  is >> header;
+  if (is.fail() || header.binary() || !(header.has_colors() || header.has_textures())) return;
+  const std::streamoff body = is.tellg();
+  if (body < 0) return;
+  const std::size_t n_vertices = header.size_of_vertices();
+  const std::size_t n_faces = header.size_of_facets();
+
+  const char* const begin = bytes.data();
+  const char* const end = begin + bytes.size();
+  const char* counted = begin;  // lines counted up to here
+  std::size_t line_number = 1;
+  auto refuse = [&](const char* line, const std::string& element, const std::string& problem) {
+    line_number += static_cast<std::size_t>(std::count(counted, line, '\n'));
+    fail_read(path, "corrupt colored OFF file: line " + std::to_string(line_number) + " (" +
+                        element + ") " + problem);
+  };
+  auto check_color = [&](const char* line, const std::string& element,
+                         const std::vector<double>& numbers, std::size_t first,
+                         std::ptrdiff_t count, const std::string& layout) {
+    if (count == 1) {
+      if (!is_colormap_index(numbers[first]))
+        refuse(line, element,
+               "has the colormap index " + number_text(numbers[first]) +
+                   ", not an index (0 or more)");
+    } else if (first + 2 >= numbers.size()) {
+      refuse(line, element,
+             "has " + std::to_string(numbers.size()) + " numbers; " + layout);
+    } else if (!is_color(&numbers[first])) {
+      refuse(line, element,
+             "has the color " + number_text(numbers[first]) + " " +
+                 number_text(numbers[first + 1]) + " " + number_text(numbers[first + 2]) +
+                 ", not a color (integers 0 to 255, or fractions 0 to 1)");
+    }
+  };
+
+  const char* p = begin + body;
+  std::vector<double> numbers;
+  const std::size_t h = header.is_homogeneous() ? 1 : 0;
+  const bool colors = header.has_colors();
+  const std::string color_layout =
+      "a color (1 number, a colormap index, or 3 or 4 components; on every line or on none)";
+  const std::string vertex_layout =
+      "a vertex line holds " + std::to_string(3 + h) + " coordinates" +
+      (header.has_normals() ? ", " + std::to_string(3 + h) + " normal coordinates" : "") +
+      ", then " + color_layout +
+      (header.has_textures() ? ", then " + std::to_string(2 + h) + " texture coordinates" : "");
+  bool vertex_colors = false;
+  for (std::size_t v = 0; v < n_vertices; ++v) {
+    const std::string element = "vertex " + std::to_string(v);
+    const bool more = skip_off_comments(p, end);
+    const char* const line = p;
+    if (!more) refuse(line, element, "is missing: the file ends early");
+    if (!colors)
+      refuse(line, element,
+             "has texture coordinates without colors (an ST...OFF keyword without C), which "
+             "CGAL 5.5's reader cannot read");
+    const OffLine off_line = next_off_line(p, end);
+    off_line_numbers(line, off_line.content_end, numbers);
+    // The scanner's color position and count (File_scanner_OFF::scan_vertex).
+    const std::size_t first = (3 + h) * (header.has_normals() ? 2 : 1);
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(numbers.size()) -
+                                 static_cast<std::ptrdiff_t>(first) -
+                                 static_cast<std::ptrdiff_t>(header.has_textures() ? 2 + h : 0);
+    vertex_colors = vertex_colors || count != 0;
+    if (vertex_colors) check_color(line, element, numbers, first, count, vertex_layout);
+    if (numbers.size() < 3 + h || off_line.at_end) return;  // CGAL refuses it
+    p = off_line.content_end;
+    p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p))) + 1;
+  }
+
+  if (!colors) return;  // without vertices, texture coordinates are never read
+  bool face_colors = false;
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    if (!skip_off_comments(p, end)) return;  // CGAL refuses it
+    const char* const line = p;
+    const OffLine off_line = next_off_line(p, end);
+    off_line_numbers(line, off_line.content_end, numbers);
+    // CGAL refuses a face without numbers, with a corner count it cannot take, a missing
+    // corner or an index out of range, before it reads the color.
+    if (numbers.empty() || !(numbers[0] > -1 && numbers[0] < static_cast<double>(numbers.size())))
+      return;
+    const std::size_t corners = static_cast<std::size_t>(numbers[0]);
+    for (std::size_t k = 1; k <= corners; ++k)
+      if (!(numbers[k] > -1 && numbers[k] < static_cast<double>(n_vertices))) return;
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(numbers.size() - corners - 1);
+    face_colors = face_colors || count > 0;
+    if (face_colors)
+      check_color(line, "face " + std::to_string(f), numbers, corners + 1, count,
+                  "a face line holds its corner count, its corners, then " + color_layout);
+    if (off_line.at_end) return;
+    p = off_line.content_end;
+    p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p))) + 1;
+  }
+}
+
 PolygonSoup read_off(const FileBytes& file, const std::string& path, bool fast) {
   const std::uintmax_t file_size = file.size();
   {
     MemoryStream header(file.view());
     check_off_header(header, path, file_size);
   }
+  check_off_colors(file.view(), path);
   if (fast)
     if (std::optional<PolygonSoup> soup = parse_off(file.view(), file_size)) return std::move(*soup);
   MemoryStream is(file.view());

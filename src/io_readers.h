@@ -2,8 +2,8 @@
 // The two paths of read_polygon_soup, for its tests: the fast parsers over the file's bytes,
 // and CGAL's readers (with rdmesh's checks before them), which take every file the fast
 // parsers leave: a malformed file (so every error message is the one it always was) and the
-// rare dialects the fast parsers do not handle (OFF with colors or normals, numbers written
-// in ways istream reads but the strict fast grammar does not, ...).
+// rare dialects the fast parsers do not handle (OFF with normals or texture coordinates,
+// numbers written in ways istream reads but the strict fast grammar does not, ...).
 
 #include <string>
 

@@ -552,6 +552,11 @@ TEST(IoReadFastAsCgal, SeedsAndTheirMutations) {
   }
   seeds.emplace_back(".off", "OFF 3 1 0 0 0 0\n1 0 0 # c\n\n0 1 0\n3 0 1 2 255 0 0\n");
   seeds.emplace_back(".off", "COFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 1 0 0\n0 1 0 1 0 0\n3 0 1 2\n");
+  seeds.emplace_back(".off", "COFF\n3 2 0\n0 0 0 7\n1 0 0 0.5 0 1 1\n0 1 0 9\n3 0 1 2 3\n3 0 2 1 "
+                            "1 0 0\n");
+  seeds.emplace_back(".off", "CNOFF\n3 1 0\n0 0 0 0 0 1 2\n1 0 0 0 0 1 2\n0 1 0 0 0 1 2\n3 0 1 2\n");
+  seeds.emplace_back(".off", "STCOFF\n3 1 0\n0 0 0 1 1 1 0 0\n1 0 0 1 1 1 1 0\n0 1 0 1 1 1 0 1\n"
+                            "3 0 1 2\n");
   seeds.emplace_back(".ply",
                      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty "
                      "uchar red\nproperty double y\nproperty double z\nelement face 1\nproperty "
@@ -564,10 +569,6 @@ TEST(IoReadFastAsCgal, SeedsAndTheirMutations) {
   int mutations = 0;
   for (int round = 0; round < 300; ++round) {
     for (const auto& [ext, seed] : seeds) {
-      // CGAL 5.5's COFF scanner reads out of bounds on some malformed color lines (today's
-      // path too: "COFF\n3 1 0e 0 0 0 1 0 0\n..." crashes in File_scanner_OFF::scan_color),
-      // so colored OFF is checked unmutated only.
-      if (seed.rfind("COFF", 0) == 0) continue;
       std::string bytes = seed;
       const int edits = 1 + static_cast<int>(rng() % 3);
       for (int k = 0; k < edits && !bytes.empty(); ++k) {
@@ -677,6 +678,80 @@ TEST(IoReadErrors, BinaryOffIsRefused) {
   const auto e = thrown<IoError>([&] { read_polygon_soup(write_file("binary.off", off)); });
   ASSERT_TRUE(e);
   EXPECT_MESSAGE_HAS(*e, "binary OFF is not supported");
+}
+
+// CGAL 5.5's OFF scanner reads a colored line's color at unchecked positions and converts it
+// unchecked: each of these crashed rdmesh or read outside the scanner's vector or colormap.
+// Each is refused by both paths, naming the line.
+TEST(IoReadErrors, ColoredOffLinesTheScannerWouldReadOutOfBoundsAreRefused) {
+  const std::string tail = "1 0 0 1 0 0\n0 1 0 1 0 0\n3 0 1 2\n";
+  const struct {
+    std::string off;
+    const char* where;
+    const char* problem;
+  } cases[] = {
+      // The header's last count glued to a letter: vertex 0 is the rest of that line, no
+      // number (segfault in File_scanner_OFF::scan_color).
+      {"COFF\n3 1 0e 0 0 0 1 0 0\n" + tail, "line 2 (vertex 0)", "has 0 numbers"},
+      {"COFF\n3 1 0\n0 0 0 1 0 0\n", "line 4 (vertex 1)", "the file ends early"},
+      {"COFF\n3 1 0\n0 0\n" + tail, "line 3 (vertex 0)", "has 2 numbers"},
+      {"COFF\n3 1 0\n0 0 0 1 0\n" + tail, "line 3 (vertex 0)", "has 5 numbers"},
+      // A color on vertex 0, none on vertex 1: the scanner reads one anyway.
+      {"COFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 # no color\n0 1 0 1 0 0\n3 0 1 2\n",
+       "line 4 (vertex 1)", "has 3 numbers"},
+      {"COFF\n3 1 0\n0 0 0 -5\n1 0 0 2\n0 1 0 2\n3 0 1 2\n", "line 3 (vertex 0)",
+       "colormap index -5"},
+      {"COFF\n3 1 0\n0 0 0 300 0 0\n" + tail, "line 3 (vertex 0)", "the color 300 0 0"},
+      {"COFF\n3 1 0\n0 0 0 0.5 2 0\n" + tail, "line 3 (vertex 0)", "the color 0.5 2 0"},
+      {"CNOFF\n3 1 0\n0 0 0 0 0 1 1 0\n" + tail, "line 3 (vertex 0)", "3 normal coordinates"},
+      {"STCOFF\n3 1 0\n0 0 0 0.5\n" + tail, "line 3 (vertex 0)", "then 2 texture coordinates"},
+      {"STOFF\n3 1 0\n0 0 0 0.5 0.5\n1 0 0 0 1\n0 1 0 1 0\n3 0 1 2\n", "line 3 (vertex 0)",
+       "texture coordinates without colors"},
+      // Faces: a colormap index whose conversion to int overflows (segfault), a color of 2.
+      {"COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n\n# faces\n3 0 1 2 -1e10\n", "line 8 (face 0)",
+       "colormap index -1e+10"},
+      {"COFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 1 0 0 1\n3 0 2 1 5 5\n", "line 7 (face 1)",
+       "has 6 numbers"},
+      {"COFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 1 0 0 1\n3 0 2 1\n", "line 7 (face 1)",
+       "its corner count, its corners, then a color"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.off);
+    const std::string path = write_file("colored.off", c.off);
+    for (const bool fast : {true, false}) {
+      const auto e = thrown<IoError>([&] { detail::read_polygon_soup(path, {.fast = fast}); });
+      ASSERT_TRUE(e);
+      EXPECT_MESSAGE_HAS(*e, std::string("corrupt colored OFF file: ") + c.where);
+      EXPECT_MESSAGE_HAS(*e, c.problem);
+    }
+  }
+}
+
+// Colors in every form the scanner takes, texture coordinates and normals: read as the plain
+// OFF file with the same coordinates and faces, by both paths.
+TEST(IoRead, ColoredOffReadsAsPlainOff) {
+  const std::string faces = "3 0 1 2\n3 0 2 1\n";
+  const PolygonSoup plain =
+      read_polygon_soup(write_file("plain.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n" + faces));
+  for (const std::string& off : {
+           "COFF\n3 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n" + faces,
+           "COFF\n3 2 0\n0 0 0 1 0.5 0 0.25\n1 0 0 7\n0 1 0 200 # a colormap index\n" + faces,
+           std::string("COFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 0.5 0.5 0.5\n3 0 2 1 3\n"),
+           "COFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n" + faces,
+           "CNOFF\n3 2 0\n0 0 0 0 0 1 9\n1 0 0 0 0 1 9\n0 1 0 0 0 1 9\n" + faces,
+           "STCOFF\n3 2 0\n0 0 0 1 1 1 0 0\n1 0 0 1 1 1 1 0\n0 1 0 1 1 1 0 1\n" + faces}) {
+    SCOPED_TRACE(off);
+    const std::string path = write_file("colored.off", off);
+    for (const bool fast : {true, false}) {
+      const PolygonSoup soup = detail::read_polygon_soup(path, {.fast = fast});
+      EXPECT_EQ(soup.points, plain.points);
+      ASSERT_EQ(soup.faces.size(), plain.faces.size());
+      for (std::size_t f = 0; f < soup.faces.size(); ++f)
+        EXPECT_TRUE(std::equal(soup.faces[f].begin(), soup.faces[f].end(),
+                               plain.faces[f].begin(), plain.faces[f].end()));
+    }
+    expect_fast_as_cgal(path);
+  }
 }
 
 TEST(IoReadErrors, OffFaceClaimingHugeCornerCountIsRefused) {
