@@ -11,6 +11,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -226,27 +227,29 @@ TEST(MeshFeatures, SameBytesForAnyThreadCount) {
   EXPECT_EQ(one.result.labels.facet_patch, two.result.labels.facet_patch);
 }
 
-// The shared CAD parts and open surfaces: features kept within the bounds of the issue
-// (mean ≤ 0.005 ε, largest ≤ 0.05 ε from the curves to the output's edges).
-class SharedFeatures : public ::testing::TestWithParam<const char*> {};
+// The shared CAD parts and open surfaces at 2% and 1%: features kept within the bounds of
+// the issue (mean ≤ 0.005 ε, largest ≤ 0.05 ε from the curves to the output's edges).
+class SharedFeatures : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
 
 TEST_P(SharedFeatures, KeptAndCertified) {
+  const auto [name, size] = GetParam();
   // Read as the mesher reads it with features (an open surface is not refused).
   const TriangleMesh input =
-      prepare_input(read_polygon_soup(test::mesh_path(std::string(GetParam()) + ".off")),
+      prepare_input(read_polygon_soup(test::mesh_path(std::string(name) + ".off")),
                     {.solid = false, .features = true})
           .mesh;
-  expect_features_kept(GetParam(), input, mesh_with_features(input, 0.01));
+  expect_features_kept(name, input, mesh_with_features(input, size));
 }
 
 INSTANTIATE_TEST_SUITE_P(CadAndOpen, SharedFeatures,
-                         ::testing::Values("cube-meshed", "fandisk", "pinion", "anchor", "joint", "part",
-                                           "dragknob", "spool", "u", "mesh_with_border", "mushroom",
-                                           "blade"),
+                         ::testing::Combine(::testing::Values("cube-meshed", "fandisk", "pinion", "anchor", "joint",
+                                                              "part", "dragknob", "spool", "u", "mesh_with_border",
+                                                              "mushroom", "blade"),
+                                            ::testing::Values(0.02, 0.01)),
                          [](const auto& info) {
-                           std::string n = info.param;
+                           std::string n = std::get<0>(info.param);
                            std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
+                           return n + (std::get<1>(info.param) == 0.02 ? "_2pc" : "_1pc");
                          });
 
 // What is not kept, said so: a scan's noisy creases fall back to the smooth mesh with the
