@@ -678,8 +678,9 @@ CLI::Validator feature_angle_check() {
 void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& output_help) {
   cmd->footer(kExitCodesHelp);
   cmd->add_option("input", args.job.input_path,
-                  "Closed triangle mesh to remesh: .off, .obj, .ply or .stl (ASCII or binary). "
-                  "Faces with more than 3 corners are triangulated. Without it, the built-in "
+                  "Triangle mesh to remesh: .off, .obj, .ply or .stl (ASCII or binary); closed, or "
+                  "open with its border kept as a feature curve (not with --no-features). Faces "
+                  "with more than 3 corners are triangulated. Without it, the built-in "
                   "torus (major radius 1, minor 0.4) is meshed.");
   cmd->add_option("--implicit", args.job.implicit,
                   "Mesh an analytic surface instead of a file: torus, sphere (radius 1), "
@@ -766,7 +767,9 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
 
   MeshArgs args;
   CLI::App* mesh = app.add_subcommand(
-      "mesh", "Mesh a closed surface (a file, or an analytic surface with --implicit).");
+      "mesh",
+      "Mesh a surface, closed or open, keeping its sharp edges, corners and borders (a file, "
+      "or an analytic surface with --implicit).");
   add_surface_options(
       mesh, args,
       "Where to write the mesh: .off, .obj, .ply or .stl (17 significant digits, through "

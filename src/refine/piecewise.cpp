@@ -11,10 +11,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <numeric>
 #include <sstream>
+#include <string>
 
 #include "feature_curves.h"
 #include "rdmesh/certify.h"
@@ -130,6 +132,74 @@ void add_stats(RefinementStats& to, const RefinementStats& s) {
   to.oracle_queries += s.oracle_queries;
   to.oracle_queries_skipped += s.oracle_queries_skipped;
   to.oracle_queries_spared += s.oracle_queries_spared;
+}
+
+// The output edges along the input's border curves, (lo, hi), sorted.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> border_edges(const FeatureSet& features,
+                                                                  const FeatureCurves& curves,
+                                                                  const std::vector<std::uint32_t>& vertex_of_sample) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  for (std::uint32_t c = 0; c < features.curves.size(); ++c) {
+    if (features.curves[c].kind != FeatureCurve::Kind::Border) continue;
+    const std::vector<std::uint32_t> chain = curves.chain(c);
+    for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+      const std::uint32_t a = vertex_of_sample[chain[k]], b = vertex_of_sample[chain[k + 1]];
+      if (a != PatchState::kNone && b != PatchState::kNone) out.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Where an output that is not a manifold with the input's border is worst, for its reason:
+// its edges in one facet off the border curves and in three or more, the most of them
+// within `size` of one point (their midpoints counted by cells of that size), and the
+// patches of their facets. Empty when there is none.
+std::string where_not_manifold(const TriangleMesh& mesh, const std::vector<std::uint32_t>& facet_patch,
+                               const std::vector<std::pair<std::uint32_t, std::uint32_t>>& border,
+                               double size) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> facets_of;  // edge -> facets
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      facets_of[{std::min(a, b), std::max(a, b)}].push_back(t);
+    }
+  std::vector<std::pair<Vec3, const std::vector<std::uint32_t>*>> bad;  // midpoint, facets
+  for (const auto& [e, facets] : facets_of) {
+    const bool on_border = facets.size() == 1 && std::binary_search(border.begin(), border.end(), e);
+    if (facets.size() != 2 && !on_border) bad.emplace_back(0.5 * (mesh.vertices[e.first] + mesh.vertices[e.second]), &facets);
+  }
+  if (bad.empty()) return {};
+  std::map<std::array<long long, 3>, std::size_t> per_cell;
+  const auto cell = [&](const Vec3& p) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor(p.x / size)),
+                                    static_cast<long long>(std::floor(p.y / size)),
+                                    static_cast<long long>(std::floor(p.z / size))};
+  };
+  for (const auto& [m, facets] : bad) ++per_cell[cell(m)];
+  const auto best = std::max_element(per_cell.begin(), per_cell.end(),
+                                     [](const auto& x, const auto& y) { return x.second < y.second; });
+  Vec3 centre{};
+  std::size_t in_cell = 0;
+  for (const auto& [m, facets] : bad)
+    if (cell(m) == best->first) centre = centre + m, ++in_cell;
+  centre = centre / static_cast<double>(in_cell);
+  std::size_t near = 0;
+  std::vector<std::uint32_t> patches;
+  for (const auto& [m, facets] : bad) {
+    if (distance(m, centre) > size) continue;
+    ++near;
+    for (const std::uint32_t t : *facets) patches.push_back(facet_patch[t]);
+  }
+  std::sort(patches.begin(), patches.end());
+  patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "; " << near << " of the " << bad.size() << " edges in one facet off the border or in three or more lie within "
+      << size << " of (" << centre.x << ", " << centre.y << ", " << centre.z << "), on patch" << (patches.size() > 1 ? "es" : "");
+  for (std::size_t k = 0; k < patches.size() && k < 8; ++k) msg << (k ? ", " : " ") << patches[k];
+  if (patches.size() > 8) msg << ", ...";
+  return msg.str();
 }
 
 }  // namespace
@@ -383,6 +453,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
         << " non-manifold vertices (the input: " << input_topo.border_edges << " border, "
         << input_topo.non_manifold_edges << " non-manifold edges); "
         << result.stats.manifold_repairs_abandoned << " manifold repairs were abandoned";
+    msg << where_not_manifold(result.mesh, result.labels.facet_patch,
+                              border_edges(features, curves, joined.vertex_of_sample), criteria.facet_size);
     result.reason = msg.str();
   }
   result.timings.measurement_s =

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <tuple>
@@ -263,6 +264,21 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   EXPECT_FALSE(f.result.features->not_kept.empty());
   EXPECT_TRUE(f.result.labels.facet_patch.empty());
   EXPECT_FALSE(f.warnings.empty());
+  // mech-holes-shark: two single triangles of a hole's rim fold back at 160–172° on either
+  // side of a 3° spike of the face, near (0.499, -0.266, 0.396). The run ends not a manifold,
+  // its reason naming that place and the patches there.
+  const TriangleMesh shark =
+      prepare_input(read_polygon_soup(test::mesh_path("mech-holes-shark.off")), {.solid = false, .features = true}).mesh;
+  const MeshJobResult m = mesh_with_features(shark, 0.02);
+  ASSERT_EQ(m.result.status, Status::NotManifold) << m.result.reason;
+  const std::size_t at = m.result.reason.find(" lie within ");
+  ASSERT_NE(at, std::string::npos) << m.result.reason;
+  double within = 0, x = 0, y = 0, z = 0;
+  ASSERT_EQ(std::sscanf(m.result.reason.c_str() + at, " lie within %lf of (%lf, %lf, %lf)", &within, &x, &y, &z), 4)
+      << m.result.reason;
+  EXPECT_NEAR(within, m.result.criteria.facet_size, 1e-3 * within);
+  EXPECT_LE(distance(Vec3{x, y, z}, Vec3{0.499, -0.266, 0.396}), m.result.criteria.facet_size) << m.result.reason;
+  EXPECT_NE(m.result.reason.find("on patches"), std::string::npos) << m.result.reason;
 }
 
 // A user's polyline across a face: a curve of its own, splitting the face's patch.
