@@ -15,6 +15,13 @@ option(RDMESH_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(RDMESH_EXPENSIVE_CHECKS "Turn on expensive internal checks" OFF)
 option(RDMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RDMESH_UNITY_REFINE "Compile the refinement's files as one translation unit" ON)
+option(RDMESH_BUILD_PYTHON "Build the Python module (python/, pybind11; setup.py turns it on)" OFF)
+if(RDMESH_BUILD_PYTHON)
+  # The module is a shared object, so the static libraries it links are position
+  # independent. Only in the module's own build (setup.py's build-python/): the tool's and
+  # the tests' code stays as it was.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 option(RDMESH_FUZZ "Build the libFuzzer targets (clang only; implies the sanitizers)" OFF)
 if(RDMESH_FUZZ)
@@ -199,10 +206,19 @@ target_link_libraries(rdmesh_all INTERFACE rdmesh::pipeline rdmesh::core rdmesh:
 set_target_properties(rdmesh_all PROPERTIES EXPORT_NAME rdmesh)
 
 # ---------------------------------------------------------------------------------------
+# The JSON report and what `mesh --verify` and `tet` do after a run (src/cli/report_json.h,
+# run_checks.h): shared by the tool and the Python module. Not installed (nlohmann types).
+add_library(rdmesh_report STATIC src/cli/report_json.cpp src/cli/run_checks.cpp)
+target_include_directories(rdmesh_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rdmesh_report PUBLIC rdmesh::pipeline rdmesh::core rdmesh::verify
+                      rdmesh::tetgen nlohmann_json::nlohmann_json)
+target_compile_options(rdmesh_report PRIVATE ${RDMESH_WARNINGS})
+target_compile_definitions(rdmesh_report PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
+
 # The command-line tool.
-add_executable(rdmesh src/cli/main.cpp src/cli/report_json.cpp)
+add_executable(rdmesh src/cli/main.cpp)
 target_include_directories(rdmesh PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh PRIVATE rdmesh::pipeline rdmesh::core rdmesh::verify
+target_link_libraries(rdmesh PRIVATE rdmesh_report rdmesh::pipeline rdmesh::core rdmesh::verify
                       rdmesh::oracle_implicit rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh PRIVATE ${RDMESH_WARNINGS})
@@ -210,10 +226,10 @@ target_compile_definitions(rdmesh PRIVATE RDMESH_VERSION="${PROJECT_VERSION}")
 
 # The tool's code without its main(), for the argument-handling fuzz target and its
 # regression test.
-add_library(rdmesh_cli_lib STATIC src/cli/main.cpp src/cli/report_json.cpp)
+add_library(rdmesh_cli_lib STATIC src/cli/main.cpp)
 target_compile_definitions(rdmesh_cli_lib PRIVATE RDMESH_CLI_NO_MAIN=1 RDMESH_VERSION="${PROJECT_VERSION}")
 target_include_directories(rdmesh_cli_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh::pipeline rdmesh::core rdmesh::verify
+target_link_libraries(rdmesh_cli_lib PUBLIC rdmesh_report rdmesh::pipeline rdmesh::core rdmesh::verify
                       rdmesh::oracle_implicit rdmesh::tetgen
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(rdmesh_cli_lib PRIVATE ${RDMESH_WARNINGS})
@@ -248,6 +264,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rdmeshConfig.cmake
               cmake/rdmesh_find_tetgen.cmake
         DESTINATION ${RDMESH_INSTALL_CMAKEDIR})
 
+if(RDMESH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(RDMESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

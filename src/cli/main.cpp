@@ -38,6 +38,7 @@
 #include <thread>
 
 #include "cli/report_json.h"
+#include "cli/run_checks.h"
 #include "threads.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/export.h"
@@ -377,15 +378,6 @@ int run_sample(const SampleArgs& args) {
   return kExitOk;
 }
 
-// The piecewise certificate of a mesh of `job`'s input: the input's features found afresh
-// from the reference's triangles (the prepared input) with the options the mesher uses.
-rdmesh::VerifyReport verify_features(const rdmesh::MeshJob& job, const rdmesh::SurfaceOracle& reference,
-                                     const rdmesh::TriangleMesh& mesh, const rdmesh::VerifyOptions& vo) {
-  const rdmesh::FeatureSet features =
-      rdmesh::detect_features(*reference.triangle_mesh(), rdmesh::mesher_feature_options(job, vo.size));
-  return rdmesh::verify_piecewise_mesh(mesh, features, vo);
-}
-
 int run_verify(const VerifyArgs& args) {
   if (g_dry_run) return kExitOk;
   if (!args.input.empty() && !args.implicit.empty())
@@ -433,7 +425,7 @@ int run_verify(const VerifyArgs& args) {
   vo.solid = args.solid;
   if (args.max_hausdorff) vo.max_hausdorff = *args.max_hausdorff * (args.relative ? diag : 1.0);
   const rdmesh::VerifyReport verdict =
-      args.features_deg ? verify_features(job, *reference, mesh, vo)
+      args.features_deg ? rdmesh::verify_features(job, *reference, mesh, vo)
                         : rdmesh::verify_mesh(mesh, *reference, vo);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
@@ -506,16 +498,8 @@ int run_mesh(const MeshArgs& args) {
   std::optional<rdmesh::TetgenReadiness> ready;
   const auto t = Clock::now();
   if (!args.output.empty()) {
-    write_or_fail([&] {
-      // With features, the formats that can hold them carry each facet's patch and the curves.
-      const rdmesh::SurfaceLabels& labels = run.meshed.result.labels;
-      if (rdmesh::is_supported_mesh_extension(args.output))
-        rdmesh::write_mesh(args.output, run.mesh());
-      else if (!labels.facet_patch.empty())
-        rdmesh::write_surface(args.output, run.mesh(), labels);
-      else
-        rdmesh::write_surface(args.output, run.mesh());
-    });
+    write_or_fail(
+        [&] { rdmesh::write_surface_mesh(args.output, run.mesh(), run.meshed.result.labels); });
     run.output.path = args.output;
   }
   run.output.write_s = seconds_since(t);
@@ -531,26 +515,15 @@ int run_mesh(const MeshArgs& args) {
   int code = surface_exit_code(run.meshed.result);
   if (args.verify) {
     const auto t_verify = Clock::now();
-    std::unique_ptr<rdmesh::SurfaceOracle> reference;
+    std::optional<rdmesh::VerifyReport> checked;
     try {
-      reference = rdmesh::make_reference_oracle(run.job, run.meshed);
+      checked = rdmesh::verify_run(run.job, run.meshed);
     } catch (const rdmesh::InvalidInputError&) {
       // Only a solid whose boundary could not be computed has no reference; a warning said why.
       throw ExitError{kExitInvalidInput, "--verify: there is no reference surface to check "
                                          "against (see the warnings)"};
     }
-    rdmesh::VerifyOptions vo;
-    vo.size = run.meshed.result.criteria.facet_size;
-    vo.angle_deg = run.meshed.result.criteria.facet_angle_deg;
-    vo.solid = args.job.solid;
-    // A run that kept its input's features gets the piecewise certificate, with the run's
-    // angle and feature file; one that fell back to the smooth mode (or had no features), the
-    // smooth one.
-    const auto& features = run.meshed.result.features;
-    const rdmesh::VerifyReport verdict =
-        features && features->kept && run.job.features_angle_deg
-            ? verify_features(run.job, *reference, run.mesh(), vo)
-            : rdmesh::verify_mesh(run.mesh(), *reference, vo);
+    const rdmesh::VerifyReport& verdict = *checked;
     report["verify"] = rdmesh::verify_json(verdict);
     report["timings_s"]["verify"] = seconds_since(t_verify);
     if (!args.quiet) std::cerr << rdmesh::format_verdicts(verdict);
@@ -602,49 +575,21 @@ int run_tet(const MeshArgs& args, const TetArgs& tet) {
   rdmesh::TetgenOptions options;
   options.switches = tet.switches;
   options.quiet = !tet.verbose;
-  rdmesh::TetgenRun tetgen;
-  tetgen.switches = rdmesh::tetgen_switches(options);
   int code = surface_exit_code(run.meshed.result);
   std::string tail;
-  const rdmesh::SurfaceLabels& labels = run.meshed.result.labels;
-  if (!run.mesh().triangles.empty() && !rdmesh::analyze_topology(run.mesh()).closed()) {
-    tetgen.error = "the surface is open (its border is the input's): TetGen fills closed surfaces "
-                   "only; write it with rdmesh mesh (.mesh, .vtp, .msh keep its patches); TetGen "
-                   "was not run";
-  } else if (!ready.ready()) {
-    tetgen.error = "the surface is not TetGen-ready (" + rdmesh::failed_readiness_items(ready) +
-                   "); TetGen was not run";
-  } else {
-    auto t = Clock::now();
-    try {
-      const rdmesh::SolidRegions regions = rdmesh::find_solid_regions(run.mesh());
-      StdoutToStderr redirect;
-      // With features, each boundary face's marker is its patch + 1.
-      tetgen.mesh = labels.facet_patch.empty()
-                        ? rdmesh::tetrahedralize(run.mesh(), regions, options)
-                        : rdmesh::tetrahedralize(run.mesh(), regions, labels, options);
-    } catch (const rdmesh::TetgenError& e) {
-      tetgen.error = e.what();
-      tetgen.error_code = e.code();
-    }
-    run.output.tetgen_s = seconds_since(t);
-    if (tetgen.mesh) {
-      tetgen.quality = rdmesh::measure_tet_mesh(*tetgen.mesh);
-      tetgen.boundary = rdmesh::compare_boundary(run.mesh(), *tetgen.mesh);
-    }
-    if (tetgen.mesh && !tetgen.boundary->preserved()) {
-      // -Y promises the surface as it is; a mesh with another boundary is not written.
-      const rdmesh::BoundaryComparison& b = *tetgen.boundary;
-      tetgen.error = "TetGen changed the boundary (" + std::to_string(b.surface_facets_missing) +
-                     " surface facets missing, " + std::to_string(b.extra_boundary_faces) +
-                     " other boundary faces); the tetrahedral mesh is not written";
-    } else if (tetgen.mesh) {
-      t = Clock::now();
-      write_or_fail([&] { rdmesh::write_tet_mesh(args.output, *tetgen.mesh); });
-      run.output.write_s = seconds_since(t);
-      run.output.path = args.output;
-      tail = "; " + std::to_string(tetgen.quality->tetrahedra) + " tetrahedra, boundary preserved";
-    }
+  rdmesh::TetgenRun tetgen = rdmesh::tetrahedralize_run(
+      run.mesh(), run.meshed.result.labels, ready, options,
+      [](const std::function<void()>& call) {
+        StdoutToStderr redirect;
+        call();
+      });
+  run.output.tetgen_s = tetgen.seconds;
+  if (tetgen.mesh && tetgen.error.empty()) {
+    const auto t = Clock::now();
+    write_or_fail([&] { rdmesh::write_tet_mesh(args.output, *tetgen.mesh); });
+    run.output.write_s = seconds_since(t);
+    run.output.path = args.output;
+    tail = "; " + std::to_string(tetgen.quality->tetrahedra) + " tetrahedra, boundary preserved";
   }
   nlohmann::json report = rdmesh::make_report(run.job, run.meshed, run.output);
   add_warnings(args, run, report);

@@ -35,6 +35,7 @@ struct TetgenRun {
   std::optional<BoundaryComparison> boundary;
   std::string error;   ///< empty on success
   int error_code = 0;  ///< TetGen's code, 0 when TetGen did not fail (or was not run)
+  double seconds = 0.0;  ///< TetGen's call (0 when it was not run)
 };
 
 /// The report of a run of `job`: input, criteria, options, output, quality, guarantees,
