@@ -80,9 +80,12 @@ def test_seed_and_threads():
 
 
 def test_vertex_budget_is_a_status():
-    r = rdmesh.implicit("torus", size=0.002, max_vertices=300)
+    # The estimate (area / (2.6 size²), 930 here) is below the budget, the run is not (1586).
+    r = rdmesh.implicit("torus", size=0.02, max_vertices=1000)
     assert r.status == "vertex limit reached" and not r.converged
-    assert len(r.vertices) <= 400
+    assert len(r.vertices) <= 1100
+    with pytest.raises(rdmesh.CriteriaError, match="budget"):
+        rdmesh.implicit("torus", size=0.02, max_vertices=500)
 
 
 def test_implicit_surfaces():

@@ -73,7 +73,7 @@ def test_bad_shapes_and_types():
 def test_files():
     with pytest.raises(rdmesh.IoError):
         rdmesh.mesh_file("/nonexistent/in.off")
-    with pytest.raises(OSError, match="feature"):
+    with pytest.raises(OSError, match="polylines file"):
         rdmesh.mesh(*cube(), feature_file="/nonexistent/lines.txt")
     with pytest.raises(rdmesh.InvalidInputError, match="feature file needs features"):
         rdmesh.mesh(*cube(), features=None, feature_file="x.txt")

@@ -32,7 +32,9 @@ def test_a_torus(m):
 def test_shrinks_toward_a_round_sphere():
     # The simplest example hypothesis can find of any one-component genus-0 mesh.
     m = find(certified_meshes(), lambda m: True, settings=settings(database=None))
-    centre = m.vertices.mean(axis=0)
-    radii = np.linalg.norm(m.vertices - centre, axis=1)
+    # The sphere through the vertices (least squares: |p|² = 2 p·c + (r² − |c|²)).
+    p = m.vertices
+    solution = np.linalg.lstsq(np.c_[2 * p, np.ones(len(p))], (p * p).sum(axis=1), rcond=None)[0]
+    radii = np.linalg.norm(p - solution[:3], axis=1)
     assert radii.max() - radii.min() < 1e-6 * radii.max()  # round
     assert abs(m.volume - 4 / 3 * np.pi * radii.max() ** 3) < 1e-6 * m.volume
