@@ -13,6 +13,9 @@ packages=(
   tetgen                               # TetGen executable: the tests feed it rdmesh's surfaces
   libgtest-dev librapidcheck-dev       # tests
   libbenchmark-dev                     # benchmarks
+  python3-dev pybind11-dev python3-pybind11  # the Python module (python/, setup.py)
+  python3-venv python3-pip python3-setuptools python3-wheel  # pip install --no-build-isolation
+  python3-numpy python3-pytest python3-hypothesis python3-meshio  # its API and tests
 )
 missing=()
 for p in "${packages[@]}"; do

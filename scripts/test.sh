@@ -4,7 +4,10 @@
 # (RelWithDebInfo, build-asan/) and runs it again, leak detection on, any report fatal.
 # Between the two, the Release build's outputs are checked against the committed hashes
 # (scripts/output-hashes.sh, about a minute), and the Release build is installed into a
-# temporary prefix and used by tests/package_consumer (scripts/package-check.sh, seconds).
+# temporary prefix and used by tests/package_consumer (scripts/package-check.sh, seconds),
+# and the Python module is installed into a temporary venv and tested with pytest
+# (scripts/python-check.sh: its position-independent build, build-python/, about 8 minutes
+# from nothing on 2 cores; the tests about 10 seconds).
 #
 # Measured on the 2-core machine: the Release suite about 2 minutes, the sanitized one
 # about 10 (bones in --solid mode, 283k vertices, the slowest test: about 3 minutes
@@ -29,6 +32,8 @@ echo "== the output-hash check (the regression outputs, byte for byte, at one an
 bash scripts/output-hashes.sh --build build
 echo "== the C++ package (installed, found by a consumer project, built against and run)"
 bash scripts/package-check.sh --build build
+echo "== the Python module (pip install --no-build-isolation into a venv, pytest tests/python)"
+CMAKE_BUILD_PARALLEL_LEVEL="$jobs" bash scripts/python-check.sh
 if [ "$sanitize" != none ]; then
   echo "== the tests again under AddressSanitizer and UndefinedBehaviorSanitizer"
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRDMESH_SANITIZE=ON \
