@@ -167,13 +167,13 @@ def _arrays(surface, faces=None):
 
 def _job(size, relative, angle, distance, features, feature_file, solid, threads, seed,
          max_vertices, force):
-    a = _rdmesh.JobArgs()
+    a = _rdmesh.Job()
     a.size = None if size is None else float(size)
     a.relative = bool(relative)
-    a.angle = float(angle)
+    a.angle_deg = float(angle)
     a.distance = None if distance is None else float(distance)
-    a.features = None if features is None or features is False else float(features)
-    if feature_file is not None and a.features is None:
+    a.features_angle_deg = None if features is None or features is False else float(features)
+    if feature_file is not None and a.features_angle_deg is None:
         raise InvalidInputError("a feature file needs features on (it cannot go with no "
                                 "features)")
     a.feature_file = "" if feature_file is None else os.fspath(feature_file)
@@ -299,8 +299,13 @@ def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
     meshio.Mesh, MeshResult); mesh: a (vertices, faces) pair, meshio.Mesh or MeshResult.
     features: the piecewise checks of `mesh --features DEG` (None: the smooth ones).
     """
-    args = _job(size, relative, angle, None, features, feature_file, solid, threads, 0,
-                None, False)
+    # As `rdmesh verify`: the surface is prepared as the mesher's default (features on,
+    # so an open one is taken), and `features` picks the piecewise certificate.
+    piecewise = features is not None and features is not False
+    if feature_file is not None and not piecewise:
+        raise InvalidInputError("feature_file needs features=DEG (the piecewise checks)")
+    args = _job(size, relative, angle, None, features if piecewise else 60.0, feature_file,
+                solid, threads, 0, None, False)
     path, name, sv, sf = "", "", None, None
     if isinstance(surface, (str, os.PathLike)):
         text = os.fspath(surface)
@@ -313,10 +318,13 @@ def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
             path = text
     else:
         sv, sf = _arrays(surface)
-    if args.features is not None and not (path or sv is not None):
+    if piecewise and not (path or sv is not None):
         raise InvalidInputError("features need a mesh surface (an analytic surface has none)")
+    if piecewise and solid:
+        raise InvalidInputError("features cannot go with solid (features are kept on the "
+                                "input's own surface)")
     mv, mf = _arrays(mesh)
-    report = json.loads(_rdmesh.verify(sv, sf, path, name, mv, mf, args, bool(hausdorff),
+    report = json.loads(_rdmesh.verify(sv, sf, path, name, mv, mf, args, piecewise, bool(hausdorff),
                                        None if max_hausdorff is None else float(max_hausdorff)))
     return VerifyResult(report)
 

@@ -233,37 +233,8 @@ struct Run {
   MeshJobResult meshed;
   std::string report;  // JSON text
   std::optional<TetgenRun> tetgen;
+  double library_s = 0.0;  // wall time of run_mesh_job alone (benchmarks/python_overhead.py)
 };
-
-struct JobArgs {
-  std::optional<double> size;
-  bool relative = true;
-  double angle = 30.0;
-  std::optional<double> distance;
-  std::optional<double> features = 60.0;
-  std::string feature_file;
-  bool solid = false;
-  int threads = 0;
-  std::uint64_t seed = 0;
-  std::optional<std::size_t> max_vertices;
-  bool force = false;
-};
-
-MeshJob make_job(const JobArgs& a) {
-  MeshJob job;
-  job.size = a.size;
-  job.relative = a.relative;
-  job.angle_deg = a.angle;
-  job.distance = a.distance;
-  job.features_angle_deg = a.features;
-  job.feature_file = a.feature_file;
-  job.solid = a.solid;
-  job.options.threads = a.threads;
-  job.options.seed = a.seed;
-  job.options.max_vertices = a.max_vertices;
-  job.options.force = a.force;
-  return job;
-}
 
 // Meshes (and with `tetgen_switches` fills with tetrahedra) the job's input, as `rdmesh mesh`
 // and `rdmesh tet` do, report included.
@@ -274,10 +245,13 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
       throw py::value_error("switches: " + *problem);
   job.keep_reference = verify;
   auto run = std::make_shared<Run>();
-  run->job = job;
+  run->job = std::move(job);
   run_in_worker(run->job.options, progress, [&] {
     const auto limit = limit_threads(run->job.options.threads);
+    const auto start = std::chrono::steady_clock::now();
     run->meshed = run_mesh_job(run->job);
+    run->library_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (run->meshed.result.status == Status::Cancelled) return 0;  // the caller raises
     ReportOutput output;
     std::optional<TetgenReadiness> ready;
@@ -304,6 +278,8 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     }
     run->report = report.dump();
+    // The result does not need the input any more (the writers use the output alone).
+    run->job.input_mesh.reset();
     return 0;
   });
   // The hooks refer to this call's shared state.
@@ -312,24 +288,17 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
   return run;
 }
 
-// `rdmesh verify`: the verdicts on `mesh` as JSON text.
-std::string verify_against(MeshJob job, const TriangleMesh& mesh, bool relative,
-                           const std::optional<double>& size, double angle, bool hausdorff,
-                           const std::optional<double>& max_hausdorff, int threads) {
+// `rdmesh verify`: the verdicts on `mesh` as JSON text, with the job's size and angle (the
+// piecewise certificate when `piecewise`).
+std::string verify_against(MeshJob job, const TriangleMesh& mesh, bool piecewise,
+                           bool hausdorff, const std::optional<double>& max_hausdorff) {
   py::object none = py::none();
   return run_in_worker(job.options, none, [&] {
-    const auto limit = limit_threads(threads);
+    const auto limit = limit_threads(job.options.threads);
     const auto reference = make_reference_oracle(job);
-    const double diag = reference->bounding_box().diagonal();
     VerifyOptions vo;
-    vo.size = requested_facet_size(size, relative, diag);
-    vo.angle_deg = angle;
-    vo.hausdorff = hausdorff;
-    vo.solid = job.solid;
-    if (max_hausdorff) vo.max_hausdorff = *max_hausdorff * (relative ? diag : 1.0);
-    const VerifyReport verdict = job.features_angle_deg
-                                     ? verify_features(job, *reference, mesh, vo)
-                                     : verify_mesh(mesh, *reference, vo);
+    const VerifyReport verdict =
+        verify_job_mesh(job, *reference, mesh, piecewise, hausdorff, max_hausdorff, &vo);
     nlohmann::json report = verify_json(verdict);
     report["size"] = vo.size;
     report["angle_deg"] = vo.angle_deg;
@@ -390,19 +359,28 @@ PYBIND11_MODULE(_rdmesh, m) {
                ", elapsed_s=" + std::to_string(p.elapsed_s) + ")";
       });
 
-  py::class_<JobArgs>(m, "JobArgs")
+  // The job's input is set by the calls below; the criteria and options from Python.
+  py::class_<MeshJob>(m, "Job")
       .def(py::init<>())
-      .def_readwrite("size", &JobArgs::size)
-      .def_readwrite("relative", &JobArgs::relative)
-      .def_readwrite("angle", &JobArgs::angle)
-      .def_readwrite("distance", &JobArgs::distance)
-      .def_readwrite("features", &JobArgs::features)
-      .def_readwrite("feature_file", &JobArgs::feature_file)
-      .def_readwrite("solid", &JobArgs::solid)
-      .def_readwrite("threads", &JobArgs::threads)
-      .def_readwrite("seed", &JobArgs::seed)
-      .def_readwrite("max_vertices", &JobArgs::max_vertices)
-      .def_readwrite("force", &JobArgs::force);
+      .def_readwrite("size", &MeshJob::size)
+      .def_readwrite("relative", &MeshJob::relative)
+      .def_readwrite("angle_deg", &MeshJob::angle_deg)
+      .def_readwrite("distance", &MeshJob::distance)
+      .def_readwrite("features_angle_deg", &MeshJob::features_angle_deg)
+      .def_readwrite("feature_file", &MeshJob::feature_file)
+      .def_readwrite("solid", &MeshJob::solid)
+      .def_property(
+          "threads", [](const MeshJob& j) { return j.options.threads; },
+          [](MeshJob& j, int v) { j.options.threads = v; })
+      .def_property(
+          "seed", [](const MeshJob& j) { return j.options.seed; },
+          [](MeshJob& j, std::uint64_t v) { j.options.seed = v; })
+      .def_property(
+          "max_vertices", [](const MeshJob& j) { return j.options.max_vertices; },
+          [](MeshJob& j, std::optional<std::size_t> v) { j.options.max_vertices = v; })
+      .def_property(
+          "force", [](const MeshJob& j) { return j.options.force; },
+          [](MeshJob& j, bool v) { j.options.force = v; });
 
   py::class_<Run, std::shared_ptr<Run>>(m, "Run")
       .def_property_readonly("vertices", [](py::object self) {
@@ -423,6 +401,7 @@ PYBIND11_MODULE(_rdmesh, m) {
       .def_property_readonly("cancelled",
                              [](const Run& r) { return r.meshed.result.status == Status::Cancelled; })
       .def_property_readonly("report_json", [](const Run& r) { return r.report; })
+      .def_property_readonly("library_s", [](const Run& r) { return r.library_s; })
       .def_property_readonly("warnings", [](const Run& r) { return r.meshed.warnings; })
       .def_property_readonly("has_tets", [](const Run& r) { return r.tetgen && r.tetgen->mesh; })
       .def_property_readonly("tet_error", [](const Run& r) {
@@ -448,19 +427,17 @@ PYBIND11_MODULE(_rdmesh, m) {
 
   m.def(
       "mesh_arrays",
-      [](const py::array& vertices, const py::array& faces, const JobArgs& args, bool verify,
+      [](const py::array& vertices, const py::array& faces, MeshJob job, bool verify,
          std::optional<std::string> tetgen, py::object progress) {
-        MeshJob job = make_job(args);
         job.input_mesh = to_mesh(vertices, faces);
         return run_job(std::move(job), verify, tetgen, progress);
       },
-      py::arg("vertices"), py::arg("faces"), py::arg("args"), py::arg("verify"),
+      py::arg("vertices"), py::arg("faces"), py::arg("job"), py::arg("verify"),
       py::arg("tetgen"), py::arg("progress"));
   m.def(
       "mesh_source",
-      [](const std::string& path, const std::string& implicit, const JobArgs& args, bool verify,
+      [](const std::string& path, const std::string& implicit, MeshJob job, bool verify,
          std::optional<std::string> tetgen, py::object progress) {
-        MeshJob job = make_job(args);
         job.input_path = path;
         job.implicit = implicit;
         if (!implicit.empty() && std::ranges::count(implicit_surface_names(), implicit) == 0)
@@ -468,21 +445,19 @@ PYBIND11_MODULE(_rdmesh, m) {
                                   "' (choose torus, sphere, ellipsoid or two-spheres)");
         return run_job(std::move(job), verify, tetgen, progress);
       },
-      py::arg("path"), py::arg("implicit"), py::arg("args"), py::arg("verify"),
+      py::arg("path"), py::arg("implicit"), py::arg("job"), py::arg("verify"),
       py::arg("tetgen"), py::arg("progress"));
   m.def(
       "verify",
       [](py::object surface_vertices, py::object surface_faces, const std::string& path,
          const std::string& implicit, const py::array& vertices, const py::array& faces,
-         const JobArgs& args, bool hausdorff, std::optional<double> max_hausdorff) {
-        MeshJob job = make_job(args);
+         MeshJob job, bool piecewise, bool hausdorff, std::optional<double> max_hausdorff) {
         job.input_path = path;
         job.implicit = implicit;
         if (!surface_vertices.is_none())
           job.input_mesh = to_mesh(surface_vertices.cast<py::array>(), surface_faces.cast<py::array>());
         const TriangleMesh mesh = to_mesh(vertices, faces);
-        return verify_against(std::move(job), mesh, args.relative, args.size, args.angle,
-                              hausdorff, max_hausdorff, args.threads);
+        return verify_against(std::move(job), mesh, piecewise, hausdorff, max_hausdorff);
       });
   m.def("write_run", [](const std::string& path, const Run& run) {
     write_surface_mesh(path, run.meshed.result.mesh, run.meshed.result.labels);

@@ -398,6 +398,9 @@ int run_verify(const VerifyArgs& args) {
   job.input_path = args.input;
   job.implicit = args.implicit;
   job.solid = args.solid;
+  job.size = args.size;
+  job.relative = args.relative;
+  job.angle_deg = args.angle;
   if (args.features_deg) {
     job.features_angle_deg = *args.features_deg;
     job.feature_file = args.feature_file;
@@ -417,16 +420,10 @@ int run_verify(const VerifyArgs& args) {
                               static_cast<std::uint32_t>(face[1]),
                               static_cast<std::uint32_t>(face[2])});
   }
-  const double diag = reference->bounding_box().diagonal();
   rdmesh::VerifyOptions vo;
-  vo.size = rdmesh::requested_facet_size(args.size, args.relative, diag);
-  vo.angle_deg = args.angle;
-  vo.hausdorff = !args.no_hausdorff;
-  vo.solid = args.solid;
-  if (args.max_hausdorff) vo.max_hausdorff = *args.max_hausdorff * (args.relative ? diag : 1.0);
-  const rdmesh::VerifyReport verdict =
-      args.features_deg ? rdmesh::verify_features(job, *reference, mesh, vo)
-                        : rdmesh::verify_mesh(mesh, *reference, vo);
+  const rdmesh::VerifyReport verdict = rdmesh::verify_job_mesh(
+      job, *reference, mesh, args.features_deg.has_value(), !args.no_hausdorff,
+      args.max_hausdorff, &vo);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
                            {"size", vo.size},

@@ -30,6 +30,20 @@ VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run) {
              : verify_mesh(run.result.mesh, *reference, vo);
 }
 
+VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
+                             const TriangleMesh& mesh, bool piecewise, bool hausdorff,
+                             const std::optional<double>& max_hausdorff, VerifyOptions* options) {
+  const double diag = reference.bounding_box().diagonal();
+  VerifyOptions vo;
+  vo.size = requested_facet_size(job.size, job.relative, diag);
+  vo.angle_deg = job.angle_deg;
+  vo.hausdorff = hausdorff;
+  vo.solid = job.solid;
+  if (max_hausdorff) vo.max_hausdorff = *max_hausdorff * (job.relative ? diag : 1.0);
+  if (options) *options = vo;
+  return piecewise ? verify_features(job, reference, mesh, vo) : verify_mesh(mesh, reference, vo);
+}
+
 void write_surface_mesh(const std::string& path, const TriangleMesh& mesh,
                         const SurfaceLabels& labels) {
   // With features, the formats that can hold them carry each facet's patch and the curves.

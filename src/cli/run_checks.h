@@ -3,6 +3,7 @@
 // Python module (target rdmesh_report, with the JSON report).
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "cli/report_json.h"
@@ -23,6 +24,15 @@ VerifyReport verify_features(const MeshJob& job, const SurfaceOracle& reference,
 /// \throws InvalidInputError when there is no reference (a solid whose boundary could not
 ///         be computed).
 VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run);
+
+/// `rdmesh verify`: `mesh` checked against `reference` (make_reference_oracle(job)) at the
+/// job's size (of the reference's diagonal with `relative`, 0.01 of it unset) and angle, with
+/// the piecewise certificate (verify_features) when `piecewise`; `max_hausdorff` is relative
+/// like the size. `options`, when given, receives the options the checks ran with.
+VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
+                             const TriangleMesh& mesh, bool piecewise, bool hausdorff,
+                             const std::optional<double>& max_hausdorff,
+                             VerifyOptions* options = nullptr);
 
 /// `mesh -o path`: `mesh` in the format of `path`'s extension (.off .obj .ply .stl through
 /// write_mesh, the other tools' formats through write_surface), with `labels`' patches and

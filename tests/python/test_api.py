@@ -205,3 +205,17 @@ def test_an_exception_in_progress_stops_the_run():
 
     with pytest.raises(Stop):
         rdmesh.implicit("torus", size=0.004, progress=progress)
+
+
+def test_verify_piecewise(tmp_path):
+    v, f = cube()
+    r = rdmesh.mesh(v, f, size=0.1)
+    piecewise = rdmesh.verify((v, f), r, size=0.1, features=60, hausdorff=False)
+    assert piecewise.passed, piecewise.failed
+    assert "feature_curves_kept" in piecewise.checks
+    smooth = rdmesh.verify((v, f), r, size=0.1, hausdorff=False)
+    assert "feature_curves_kept" not in smooth.checks
+    with pytest.raises(ValueError, match="feature_file needs features"):
+        rdmesh.verify((v, f), r, feature_file=tmp_path / "x.txt")
+    with pytest.raises(ValueError, match="analytic"):
+        rdmesh.verify("implicit:torus", r, features=60)
