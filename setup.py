@@ -2,8 +2,9 @@
 RDMESH_BUILD_PYTHON), for `pip install --no-build-isolation .`; nothing is downloaded.
 
 Environment: RDMESH_PYTHON_BUILD_DIR, the CMake build folder (default build-python/cmake in
-the source tree, kept between installs so that a rebuild is incremental); CMAKE_BUILD_PARALLEL_LEVEL,
-the compile jobs (default: the cores). ccache is used when it is on PATH.
+the source tree, kept between installs so that a rebuild is incremental);
+CMAKE_BUILD_PARALLEL_LEVEL, the compile jobs (default: the cores). ccache is used when it is
+on PATH.
 """
 
 import os

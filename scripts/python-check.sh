@@ -6,8 +6,8 @@
 # package is the one imported.
 #
 # The CMake build of the module is build-python/cmake (the libraries again, position
-# independent: about 8 minutes on 2 cores from nothing, seconds when unchanged; ccache is used
-# when installed); the tests take about 10 seconds.
+# independent: 4 minutes on 2 cores from a fresh clone without ccache, seconds when unchanged
+# or cached; ccache is used when installed); the tests take about 10 seconds.
 # Usage: scripts/python-check.sh [pytest arguments]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -6,7 +6,7 @@
 # (scripts/output-hashes.sh, about a minute), and the Release build is installed into a
 # temporary prefix and used by tests/package_consumer (scripts/package-check.sh, seconds),
 # and the Python module is installed into a temporary venv and tested with pytest
-# (scripts/python-check.sh: its position-independent build, build-python/, about 8 minutes
+# (scripts/python-check.sh: its position-independent build, build-python/, 4 minutes
 # from nothing on 2 cores; the tests about 10 seconds).
 #
 # Measured on the 2-core machine: the Release suite about 2 minutes, the sanitized one

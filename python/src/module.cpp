@@ -16,9 +16,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstring>
 #include <condition_variable>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -34,9 +34,9 @@
 #include "rdmesh/export.h"
 #include "rdmesh/io.h"
 #include "rdmesh/pipeline.h"
+#include "rdmesh/testing.h"
 #include "rdmesh/tetgen_bridge.h"
 #include "rdmesh/tetgen_ready.h"
-#include "rdmesh/testing.h"
 #include "rdmesh/verify.h"
 #include "threads.h"
 
@@ -62,10 +62,10 @@ void read_strided(const py::array& a, std::size_t cols, Put put) {
 
 void check_shape(const py::array& a, py::ssize_t cols, const char* what) {
   if (a.ndim() != 2 || a.shape(1) != cols)
-    throw py::value_error(std::string(what) + " must be an array of shape (n, " +
-                          std::to_string(cols) + "), not of " + std::to_string(a.ndim()) +
-                          " dimension(s)" +
-                          (a.ndim() == 2 ? " with " + std::to_string(a.shape(1)) + " columns" : ""));
+    throw py::value_error(
+        std::string(what) + " must be an array of shape (n, " + std::to_string(cols) +
+        "), not of " + std::to_string(a.ndim()) + " dimension(s)" +
+        (a.ndim() == 2 ? " with " + std::to_string(a.shape(1)) + " columns" : ""));
 }
 
 std::vector<Vec3> to_points(const py::array& a) {
@@ -108,14 +108,22 @@ std::vector<std::array<std::uint32_t, 3>> to_triangles(const py::array& a, std::
   if ((kind == 'i' || kind == 'u') && !a.dtype().attr("isnative").cast<bool>())
     return to_triangles(py::array_t<std::int64_t, py::array::forcecast>::ensure(a), vertices);
   const auto size = a.itemsize();
-  if (kind == 'i' && size == 8) read_strided<std::int64_t>(a, 3, put);
-  else if (kind == 'i' && size == 4) read_strided<std::int32_t>(a, 3, put);
-  else if (kind == 'i' && size == 2) read_strided<std::int16_t>(a, 3, put);
-  else if (kind == 'i' && size == 1) read_strided<std::int8_t>(a, 3, put);
-  else if (kind == 'u' && size == 8) read_strided<std::uint64_t>(a, 3, put);
-  else if (kind == 'u' && size == 4) read_strided<std::uint32_t>(a, 3, put);
-  else if (kind == 'u' && size == 2) read_strided<std::uint16_t>(a, 3, put);
-  else if (kind == 'u' && size == 1) read_strided<std::uint8_t>(a, 3, put);
+  if (kind == 'i' && size == 8)
+    read_strided<std::int64_t>(a, 3, put);
+  else if (kind == 'i' && size == 4)
+    read_strided<std::int32_t>(a, 3, put);
+  else if (kind == 'i' && size == 2)
+    read_strided<std::int16_t>(a, 3, put);
+  else if (kind == 'i' && size == 1)
+    read_strided<std::int8_t>(a, 3, put);
+  else if (kind == 'u' && size == 8)
+    read_strided<std::uint64_t>(a, 3, put);
+  else if (kind == 'u' && size == 4)
+    read_strided<std::uint32_t>(a, 3, put);
+  else if (kind == 'u' && size == 2)
+    read_strided<std::uint16_t>(a, 3, put);
+  else if (kind == 'u' && size == 1)
+    read_strided<std::uint8_t>(a, 3, put);
   else
     throw py::type_error("faces must hold integers, not dtype " +
                          py::str(a.dtype()).cast<std::string>());
@@ -220,9 +228,8 @@ auto run_in_worker(Options& options, const py::object& progress, Work work) {
 // Limits TBB to `threads` (0: all) for a run, as the tool does.
 std::unique_ptr<tbb::global_control> limit_threads(int threads) {
   if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(
-      tbb::global_control::max_allowed_parallelism,
-      static_cast<std::size_t>(capped_threads(threads)));
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<std::size_t>(capped_threads(threads)));
 }
 
 // --- runs -------------------------------------------------------------------------------
@@ -238,7 +245,8 @@ struct Run {
 
 // Meshes (and with `tetgen_switches` fills with tetrahedra) the job's input, as `rdmesh mesh`
 // and `rdmesh tet` do, report included.
-std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::string>& tetgen_switches,
+std::shared_ptr<Run> run_job(MeshJob job, bool verify,
+                             const std::optional<std::string>& tetgen_switches,
                              const py::object& progress) {
   if (tetgen_switches)
     if (const auto problem = check_tetgen_switches(*tetgen_switches))
@@ -261,8 +269,8 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
       output.checks_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
       TetgenOptions options;
       options.switches = *tetgen_switches;
-      run->tetgen = tetrahedralize_run(run->meshed.result.mesh, run->meshed.result.labels,
-                                       *ready, options);
+      run->tetgen =
+          tetrahedralize_run(run->meshed.result.mesh, run->meshed.result.labels, *ready, options);
       output.tetgen_s = run->tetgen->seconds;
     }
     nlohmann::json report = make_report(run->job, run->meshed, output);
@@ -278,8 +286,10 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     }
     run->report = report.dump();
-    // The result does not need the input any more (the writers use the output alone).
+    // The result needs neither the input nor the reference any more (the writers use the
+    // output alone).
     run->job.input_mesh.reset();
+    run->meshed.reference.reset();
     return 0;
   });
   // The hooks refer to this call's shared state.
@@ -290,8 +300,8 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify, const std::optional<std::
 
 // `rdmesh verify`: the verdicts on `mesh` as JSON text, with the job's size and angle (the
 // piecewise certificate when `piecewise`).
-std::string verify_against(MeshJob job, const TriangleMesh& mesh, bool piecewise,
-                           bool hausdorff, const std::optional<double>& max_hausdorff) {
+std::string verify_against(MeshJob job, const TriangleMesh& mesh, bool piecewise, bool hausdorff,
+                           const std::optional<double>& max_hausdorff) {
   py::object none = py::none();
   return run_in_worker(job.options, none, [&] {
     const auto limit = limit_threads(job.options.threads);
@@ -383,43 +393,57 @@ PYBIND11_MODULE(_rdmesh, m) {
           [](MeshJob& j, bool v) { j.options.force = v; });
 
   py::class_<Run, std::shared_ptr<Run>>(m, "Run")
-      .def_property_readonly("vertices", [](py::object self) {
-        return view<double>(self.cast<Run&>().meshed.result.mesh.vertices, 3, self);
-      })
-      .def_property_readonly("faces", [](py::object self) {
-        // 32-bit ids below 2^31 (the budget is 15 M vertices): the same bits as int32.
-        return view<std::int32_t>(self.cast<Run&>().meshed.result.mesh.triangles, 3, self);
-      })
-      .def_property_readonly("patches", [](py::object self) -> py::object {
-        const auto& p = self.cast<Run&>().meshed.result.labels.facet_patch;
-        if (p.empty()) return py::none();
-        py::array a = view<std::int32_t>(p, 1, self);
-        return a.attr("reshape")(-1);
-      })
+      .def_property_readonly("vertices",
+                             [](py::object self) {
+                               return view<double>(self.cast<Run&>().meshed.result.mesh.vertices, 3,
+                                                   self);
+                             })
+      .def_property_readonly("faces",
+                             [](py::object self) {
+                               // 32-bit ids below 2^31 (the budget is 15 M vertices): the same bits
+                               // as int32.
+                               return view<std::int32_t>(
+                                   self.cast<Run&>().meshed.result.mesh.triangles, 3, self);
+                             })
+      .def_property_readonly("patches",
+                             [](py::object self) -> py::object {
+                               const auto& p = self.cast<Run&>().meshed.result.labels.facet_patch;
+                               if (p.empty()) return py::none();
+                               py::array a = view<std::int32_t>(p, 1, self);
+                               return a.attr("reshape")(-1);
+                             })
       .def_property_readonly("curves", [](const Run& r) { return r.meshed.result.labels.curves; })
-      .def_property_readonly("status", [](const Run& r) { return to_string(r.meshed.result.status); })
-      .def_property_readonly("cancelled",
-                             [](const Run& r) { return r.meshed.result.status == Status::Cancelled; })
+      .def_property_readonly("status",
+                             [](const Run& r) { return to_string(r.meshed.result.status); })
+      .def_property_readonly(
+          "cancelled", [](const Run& r) { return r.meshed.result.status == Status::Cancelled; })
       .def_property_readonly("report_json", [](const Run& r) { return r.report; })
       .def_property_readonly("library_s", [](const Run& r) { return r.library_s; })
       .def_property_readonly("warnings", [](const Run& r) { return r.meshed.warnings; })
       .def_property_readonly("has_tets", [](const Run& r) { return r.tetgen && r.tetgen->mesh; })
-      .def_property_readonly("tet_error", [](const Run& r) {
-        return r.tetgen ? r.tetgen->error : std::string();
-      })
-      .def_property_readonly("tet_vertices", [](py::object self) {
-        return view<double>(self.cast<Run&>().tetgen->mesh->vertices, 3, self);
-      })
-      .def_property_readonly("tetrahedra", [](py::object self) {
-        return view<std::int32_t>(self.cast<Run&>().tetgen->mesh->tetrahedra, 4, self);
-      })
-      .def_property_readonly("tet_regions", [](py::object self) {
-        py::array a = view<int>(self.cast<Run&>().tetgen->mesh->tetrahedron_region, 1, self);
-        return a.attr("reshape")(-1);
-      })
-      .def_property_readonly("boundary_faces", [](py::object self) {
-        return view<std::int32_t>(self.cast<Run&>().tetgen->mesh->boundary_faces, 3, self);
-      })
+      .def_property_readonly(
+          "tet_error", [](const Run& r) { return r.tetgen ? r.tetgen->error : std::string(); })
+      .def_property_readonly("tet_vertices",
+                             [](py::object self) {
+                               return view<double>(self.cast<Run&>().tetgen->mesh->vertices, 3,
+                                                   self);
+                             })
+      .def_property_readonly("tetrahedra",
+                             [](py::object self) {
+                               return view<std::int32_t>(self.cast<Run&>().tetgen->mesh->tetrahedra,
+                                                         4, self);
+                             })
+      .def_property_readonly("tet_regions",
+                             [](py::object self) {
+                               py::array a = view<int>(
+                                   self.cast<Run&>().tetgen->mesh->tetrahedron_region, 1, self);
+                               return a.attr("reshape")(-1);
+                             })
+      .def_property_readonly("boundary_faces",
+                             [](py::object self) {
+                               return view<std::int32_t>(
+                                   self.cast<Run&>().tetgen->mesh->boundary_faces, 3, self);
+                             })
       .def_property_readonly("boundary_markers", [](py::object self) {
         py::array a = view<int>(self.cast<Run&>().tetgen->mesh->boundary_face_marker, 1, self);
         return a.attr("reshape")(-1);
@@ -432,8 +456,8 @@ PYBIND11_MODULE(_rdmesh, m) {
         job.input_mesh = to_mesh(vertices, faces);
         return run_job(std::move(job), verify, tetgen, progress);
       },
-      py::arg("vertices"), py::arg("faces"), py::arg("job"), py::arg("verify"),
-      py::arg("tetgen"), py::arg("progress"));
+      py::arg("vertices"), py::arg("faces"), py::arg("job"), py::arg("verify"), py::arg("tetgen"),
+      py::arg("progress"));
   m.def(
       "mesh_source",
       [](const std::string& path, const std::string& implicit, MeshJob job, bool verify,
@@ -445,20 +469,19 @@ PYBIND11_MODULE(_rdmesh, m) {
                                   "' (choose torus, sphere, ellipsoid or two-spheres)");
         return run_job(std::move(job), verify, tetgen, progress);
       },
-      py::arg("path"), py::arg("implicit"), py::arg("job"), py::arg("verify"),
-      py::arg("tetgen"), py::arg("progress"));
-  m.def(
-      "verify",
-      [](py::object surface_vertices, py::object surface_faces, const std::string& path,
-         const std::string& implicit, const py::array& vertices, const py::array& faces,
-         MeshJob job, bool piecewise, bool hausdorff, std::optional<double> max_hausdorff) {
-        job.input_path = path;
-        job.implicit = implicit;
-        if (!surface_vertices.is_none())
-          job.input_mesh = to_mesh(surface_vertices.cast<py::array>(), surface_faces.cast<py::array>());
-        const TriangleMesh mesh = to_mesh(vertices, faces);
-        return verify_against(std::move(job), mesh, piecewise, hausdorff, max_hausdorff);
-      });
+      py::arg("path"), py::arg("implicit"), py::arg("job"), py::arg("verify"), py::arg("tetgen"),
+      py::arg("progress"));
+  m.def("verify", [](py::object surface_vertices, py::object surface_faces, const std::string& path,
+                     const std::string& implicit, const py::array& vertices, const py::array& faces,
+                     MeshJob job, bool piecewise, bool hausdorff,
+                     std::optional<double> max_hausdorff) {
+    job.input_path = path;
+    job.implicit = implicit;
+    if (!surface_vertices.is_none())
+      job.input_mesh = to_mesh(surface_vertices.cast<py::array>(), surface_faces.cast<py::array>());
+    const TriangleMesh mesh = to_mesh(vertices, faces);
+    return verify_against(std::move(job), mesh, piecewise, hausdorff, max_hausdorff);
+  });
   m.def("write_run", [](const std::string& path, const Run& run) {
     write_surface_mesh(path, run.meshed.result.mesh, run.meshed.result.labels);
   });

@@ -55,15 +55,17 @@ void write_surface_mesh(const std::string& path, const TriangleMesh& mesh,
     write_surface(path, mesh);
 }
 
-TetgenRun tetrahedralize_run(const TriangleMesh& mesh, const SurfaceLabels& labels,
-                             const TetgenReadiness& ready, const TetgenOptions& options,
-                             const std::function<void(const std::function<void()>&)>& around_tetgen) {
+TetgenRun tetrahedralize_run(
+    const TriangleMesh& mesh, const SurfaceLabels& labels, const TetgenReadiness& ready,
+    const TetgenOptions& options,
+    const std::function<void(const std::function<void()>&)>& around_tetgen) {
   TetgenRun tetgen;
   tetgen.switches = tetgen_switches(options);
   if (!mesh.triangles.empty() && !analyze_topology(mesh).closed()) {
-    tetgen.error = "the surface is open (its border is the input's): TetGen fills closed surfaces "
-                   "only; write it with rdmesh mesh (.mesh, .vtp, .msh keep its patches); TetGen "
-                   "was not run";
+    tetgen.error =
+        "the surface is open (its border is the input's): TetGen fills closed surfaces "
+        "only; write it with rdmesh mesh (.mesh, .vtp, .msh keep its patches); TetGen "
+        "was not run";
     return tetgen;
   }
   if (!ready.ready()) {

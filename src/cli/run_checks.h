@@ -46,9 +46,9 @@ void write_surface_mesh(const std::string& path, const TriangleMesh& mesh,
 /// open surface or one that is not TetGen-ready (`ready`); then, on a TetGen failure or a
 /// changed boundary, `error` says why (the mesh is then not to be written). `around_tetgen`,
 /// when given, is called with the TetGen call to run (the tool redirects its printing).
-TetgenRun tetrahedralize_run(const TriangleMesh& mesh, const SurfaceLabels& labels,
-                             const TetgenReadiness& ready, const TetgenOptions& options,
-                             const std::function<void(const std::function<void()>&)>&
-                                 around_tetgen = nullptr);
+TetgenRun tetrahedralize_run(
+    const TriangleMesh& mesh, const SurfaceLabels& labels, const TetgenReadiness& ready,
+    const TetgenOptions& options,
+    const std::function<void(const std::function<void()>&)>& around_tetgen = nullptr);
 
 }  // namespace rdmesh

@@ -47,7 +47,8 @@ def edges_used_twice_once_each_way(faces):
 
 
 def euler_characteristic(faces):
-    edges = {tuple(sorted(e)) for t in faces.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+    edges = {tuple(sorted(e)) for t in faces.tolist()
+             for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
     return len(np.unique(faces)) - len(edges) + len(faces)
 
 

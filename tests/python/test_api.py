@@ -52,7 +52,8 @@ def test_outputs_are_read_only_views(sphere):
     lambda v, f: (v.astype(">f8"), f.astype(">i4")),
     lambda v, f: (np.repeat(v, 2, axis=1)[:, ::2], np.repeat(f, 2, axis=0)[::2]),  # strided views
     lambda v, f: (v.T.copy().T, f),
-], ids=["fortran", "lists", "int16", "uint64", "small-uints", "big-endian", "strided", "transposed"])
+], ids=["fortran", "lists", "int16", "uint64", "small-uints", "big-endian", "strided",
+        "transposed"])
 def test_any_array_like_gives_the_same_bytes(convert):
     v, f = icosphere(1)
     reference = rdmesh.mesh(v, f, size=0.1)
@@ -177,7 +178,8 @@ def test_tet_fills_the_solid(tmp_path):
                         np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0])) / 6
     assert volumes.min() > 0
     surface = r.surface
-    assert volumes.sum() == pytest.approx(enclosed_volume(surface.vertices, surface.faces), rel=1e-9)
+    enclosed = enclosed_volume(surface.vertices, surface.faces)
+    assert volumes.sum() == pytest.approx(enclosed, rel=1e-9)
     assert r.report["tetgen"]["boundary_preserved"]
     for ext in ("mesh", "vtu", "node"):
         rdmesh.write(tmp_path / f"t.{ext}", r)
@@ -189,7 +191,8 @@ def test_tet_fills_the_solid(tmp_path):
 def test_progress_is_called_from_the_calling_thread():
     import threading
     seen = []
-    rdmesh.implicit("torus", size=0.004, progress=lambda p: seen.append((threading.get_ident(), p.vertices)))
+    rdmesh.implicit("torus", size=0.004,
+                    progress=lambda p: seen.append((threading.get_ident(), p.vertices)))
     assert seen, "no progress reported"
     assert {t for t, _ in seen} == {threading.get_ident()}
     counts = [n for _, n in seen]

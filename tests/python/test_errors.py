@@ -14,7 +14,8 @@ def test_exception_hierarchy():
     assert issubclass(rdmesh.TetgenError, RuntimeError)
 
 
-@pytest.mark.parametrize("value, word", [(np.nan, "NaN"), (np.inf, "infinite"), (-np.inf, "infinite")])
+@pytest.mark.parametrize("value, word",
+                         [(np.nan, "NaN"), (np.inf, "infinite"), (-np.inf, "infinite")])
 def test_non_finite_coordinates(value, word):
     v, f = icosphere(1)
     v[7, 1] = value

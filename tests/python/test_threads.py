@@ -30,9 +30,12 @@ def test_another_python_thread_runs_while_meshing():
     t.join()
     elapsed = time.perf_counter() - start
     assert elapsed > 0.1, "the run was too short to tell"
-    # With the GIL held by the mesher this loop would not run until the end.
-    assert len(ticks) > 0.3 * elapsed / 0.001 * 0.5
-    assert ticks[-1] - ticks[0] > 0.8 * elapsed
+    # With the GIL held by the mesher this loop would tick only before and after the run;
+    # released, it ticks about every millisecond throughout (a loaded machine sleeps longer:
+    # 15% of that is asked).
+    assert len(ticks) > 0.15 * elapsed / 0.001
+    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
+    assert max(gaps) < 0.5 * elapsed
 
 
 def test_two_runs_at_once_give_their_own_results():
