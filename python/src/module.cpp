@@ -26,6 +26,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 
 #include "cli/report_json.h"
@@ -58,6 +59,17 @@ void read_strided(const py::array& a, std::size_t cols, Put put) {
     for (std::size_t j = 0; j < cols; ++j)
       put(static_cast<std::size_t>(i), j,
           *reinterpret_cast<const T*>(base + i * s0 + static_cast<py::ssize_t>(j) * s1));
+}
+
+// Reads `a` as the first integer type of `Ts` of its kind (signed or not) and width; false
+// when there is none.
+template <class... Ts, class Put>
+bool read_as_one_of(const py::array& a, std::size_t cols, Put put) {
+  const char kind = a.dtype().kind();
+  return ((kind == (std::is_signed_v<Ts> ? 'i' : 'u') &&
+           a.itemsize() == static_cast<py::ssize_t>(sizeof(Ts)) &&
+           (read_strided<Ts>(a, cols, put), true)) ||
+          ...);
 }
 
 void check_shape(const py::array& a, py::ssize_t cols, const char* what) {
@@ -107,24 +119,8 @@ std::vector<std::array<std::uint32_t, 3>> to_triangles(const py::array& a, std::
   const char kind = a.dtype().kind();
   if ((kind == 'i' || kind == 'u') && !a.dtype().attr("isnative").cast<bool>())
     return to_triangles(py::array_t<std::int64_t, py::array::forcecast>::ensure(a), vertices);
-  const auto size = a.itemsize();
-  if (kind == 'i' && size == 8)
-    read_strided<std::int64_t>(a, 3, put);
-  else if (kind == 'i' && size == 4)
-    read_strided<std::int32_t>(a, 3, put);
-  else if (kind == 'i' && size == 2)
-    read_strided<std::int16_t>(a, 3, put);
-  else if (kind == 'i' && size == 1)
-    read_strided<std::int8_t>(a, 3, put);
-  else if (kind == 'u' && size == 8)
-    read_strided<std::uint64_t>(a, 3, put);
-  else if (kind == 'u' && size == 4)
-    read_strided<std::uint32_t>(a, 3, put);
-  else if (kind == 'u' && size == 2)
-    read_strided<std::uint16_t>(a, 3, put);
-  else if (kind == 'u' && size == 1)
-    read_strided<std::uint8_t>(a, 3, put);
-  else
+  if (!read_as_one_of<std::int64_t, std::int32_t, std::int16_t, std::int8_t, std::uint64_t,
+                      std::uint32_t, std::uint16_t, std::uint8_t>(a, 3, put))
     throw py::type_error("faces must hold integers, not dtype " +
                          py::str(a.dtype()).cast<std::string>());
   return triangles;
