@@ -155,9 +155,40 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> border_edges(const FeatureS
 // its edges in one facet off the border curves and in three or more, the most of them
 // within `size` of one point (their midpoints counted by cells of that size), and the
 // patches of their facets. Empty when there is none.
+// The input's triangles turned over onto their neighbours: each of their edges shared with
+// one other triangle (two at least) between normals more than kTurnedOver apart, so that the
+// surface folds back onto itself there, flatter than any sample can follow. Their ids.
+constexpr double kTurnedOverDeg = 150.0;
+std::vector<std::uint32_t> turned_over(const TriangleMesh& input) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> uses;
+  for (std::uint32_t t = 0; t < input.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = input.triangles[t][k], b = input.triangles[t][(k + 1) % 3];
+      uses[{std::min(a, b), std::max(a, b)}].push_back(t);
+    }
+  const auto normal = [&](std::uint32_t t) {
+    const auto& v = input.triangles[t];
+    return normalized(cross(input.vertices[v[1]] - input.vertices[v[0]], input.vertices[v[2]] - input.vertices[v[0]]));
+  };
+  const double cos_turned = std::cos(kTurnedOverDeg * 3.14159265358979323846 / 180.0);
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t t = 0; t < input.triangles.size(); ++t) {
+    int shared = 0, folded = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = input.triangles[t][k], b = input.triangles[t][(k + 1) % 3];
+      const auto& at = uses[{std::min(a, b), std::max(a, b)}];
+      if (at.size() != 2) continue;
+      ++shared;
+      folded += dot(normal(t), normal(at[0] == t ? at[1] : at[0])) < cos_turned;
+    }
+    if (shared >= 2 && folded == shared) out.push_back(t);
+  }
+  return out;
+}
+
 std::string where_not_manifold(const TriangleMesh& mesh, const std::vector<std::uint32_t>& facet_patch,
                                const std::vector<std::pair<std::uint32_t, std::uint32_t>>& border,
-                               double size) {
+                               const TriangleMesh& input, double size) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> facets_of;  // edge -> facets
   for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
@@ -199,6 +230,15 @@ std::string where_not_manifold(const TriangleMesh& mesh, const std::vector<std::
       << size << " of (" << centre.x << ", " << centre.y << ", " << centre.z << "), on patch" << (patches.size() > 1 ? "es" : "");
   for (std::size_t k = 0; k < patches.size() && k < 8; ++k) msg << (k ? ", " : " ") << patches[k];
   if (patches.size() > 8) msg << ", ...";
+  std::size_t turned = 0;
+  for (const std::uint32_t t : turned_over(input)) {
+    const auto& v = input.triangles[t];
+    turned += distance(centre, closest_point_on_triangle(centre, input.vertices[v[0]], input.vertices[v[1]],
+                                                         input.vertices[v[2]])) <= size;
+  }
+  if (turned > 0)
+    msg << "; there the input folds back onto itself: " << turned << " of its triangles are turned over onto "
+        << "their neighbours (normals more than " << kTurnedOverDeg << " degrees from theirs across every edge)";
   return msg.str();
 }
 
@@ -454,7 +494,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
         << input_topo.non_manifold_edges << " non-manifold edges); "
         << result.stats.manifold_repairs_abandoned << " manifold repairs were abandoned";
     msg << where_not_manifold(result.mesh, result.labels.facet_patch,
-                              border_edges(features, curves, joined.vertex_of_sample), criteria.facet_size);
+                              border_edges(features, curves, joined.vertex_of_sample), features.mesh,
+                              criteria.facet_size);
     result.reason = msg.str();
   }
   result.timings.measurement_s =

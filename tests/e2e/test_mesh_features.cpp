@@ -266,7 +266,7 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   EXPECT_FALSE(f.warnings.empty());
   // mech-holes-shark: two single triangles of a hole's rim fold back at 160–172° on either
   // side of a 3° spike of the face, near (0.499, -0.266, 0.396). The run ends not a manifold,
-  // its reason naming that place and the patches there.
+  // its reason naming that place, the patches there and the two triangles turned over.
   const TriangleMesh shark =
       prepare_input(read_polygon_soup(test::mesh_path("mech-holes-shark.off")), {.solid = false, .features = true}).mesh;
   const MeshJobResult m = mesh_with_features(shark, 0.02);
@@ -279,6 +279,8 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   EXPECT_NEAR(within, m.result.criteria.facet_size, 1e-3 * within);
   EXPECT_LE(distance(Vec3{x, y, z}, Vec3{0.499, -0.266, 0.396}), m.result.criteria.facet_size) << m.result.reason;
   EXPECT_NE(m.result.reason.find("on patches"), std::string::npos) << m.result.reason;
+  EXPECT_NE(m.result.reason.find("folds back onto itself: 2 of its triangles are turned over"), std::string::npos)
+      << m.result.reason;
 }
 
 // A user's polyline across a face: a curve of its own, splitting the face's patch.
