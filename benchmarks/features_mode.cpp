@@ -300,7 +300,13 @@ json run_features_mode(const FeaturesModeSettings& s, const ChildLimits& limits,
     };
     return (s.only.empty() || has(s.only)) && !has(s.skip);
   };
-  for (const FeatureInput& in : feature_inputs()) {
+  // The list, then any other name of --only: a closed input of the meshes folder (parts not
+  // in the shared set, for a run on unseen inputs).
+  std::vector<FeatureInput> inputs = feature_inputs();
+  for (const std::string& name : s.only)
+    if (std::none_of(inputs.begin(), inputs.end(), [&](const FeatureInput& in) { return in.name == name; }))
+      inputs.push_back({name});
+  for (const FeatureInput& in : inputs) {
     if (!wanted(in.name)) continue;
     for (const double eps_rel : s.sizes) {
       std::cerr << in.name << " at " << 100.0 * eps_rel << "%: rdmesh..." << std::flush;

@@ -524,7 +524,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-hausdorff", no_hausdorff, "skip the Hausdorff measurements");
   app.add_option("--hausdorff-spacing", settings.hausdorff_spacing,
                  "tolerance of the Hausdorff upper bound, × ε");
-  app.add_option("--only", only, "inputs to run (names without .off)");
+  app.add_option("--only", only, "inputs to run (names without .off); with --features, a name not in its list is run as a closed input of --meshes");
   app.add_option("--skip", skip, "inputs not to run");
   app.add_option("--sizes", sizes, "ε as fractions of the diagonal");
   app.add_option("--json", json_path, "JSON output file");
