@@ -66,7 +66,11 @@ class FeatureCurves {
   static constexpr double kSpacing = 1.0;
   // Each curve edge stays within kChord × ε of the input curve between its ends (its
   // largest distance to the input polyline's vertices there): a curved crease (a hole's
-  // rim, a fillet's edge) is followed to a hundredth of the size.
+  // rim, a fillet's edge) is followed to a hundredth of the size. Looser chords save
+  // vertices but the mean distance grows with them where the creases are arcs (about 2/3 of
+  // the chord): measured at 1%, kChord 0.02 gave 0.98–1.24× Mesh_3's vertices on five CAD
+  // parts (1.0–1.9× at 0.01) with the largest distance 0.020 ε, but a capped cylinder's
+  // rims a mean of 0.0078 ε, above the 0.005 ε the features are held to.
   static constexpr double kChord = 0.01;
   // Splits stop at edges of kFloor × ε.
   static constexpr double kFloor = 1e-3;
