@@ -13,6 +13,8 @@
 #include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
 #include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
 #include <CGAL/box_intersection_d.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -177,14 +179,164 @@ void for_each_box_pair(const TriangleMesh& mesh, const std::vector<Point>& point
       [&](const Box* x, const Box* y) { pair(x->info(), y->info()); }, kScanBelow);
 }
 
+// Every two triangles of different groups whose bounding boxes meet (closed boxes, as CGAL's
+// box intersection counts them), by a hierarchy of grids: each box is filed at the level of its size, in the
+// cell of its lowest corner, and looks for the boxes it may meet in the few cells of its own
+// and every coarser level around it.
+//
+// Level L holds the boxes whose largest extent e is at most h_L = h_0 / 2^L (and above
+// h_{L+1}, except at the finest level, which takes all smaller ones), h_0 the largest extent,
+// in cells of side 2 h_L. A box B of level L that meets box A has its lowest corner within
+// [lo_A - h_L, hi_A] on each axis, so A, no larger than h_L when its level is L or finer,
+// looks at two cells per axis (three when it straddles a cell's side), eight to
+// twenty-seven in all; the pair is tested once, from the finer box (by index at the same
+// level). Each box is filed once, and each cell's boxes lie together in memory, so the work
+// is linear in the boxes and the pairs of neighbouring cells' boxes, on every thread TBB
+// allows, whatever the sizes (CAD parts mix triangles of the whole part's length with
+// triangles a millionth of it), and a pair of one group costs a comparison of labels where
+// CGAL's box intersection would report it.
+class BoxGrid {
+ public:
+  struct Box {
+    std::array<double, 3> lo, hi;
+    std::uint32_t id;     // the triangle
+    std::uint32_t group;  // its group: two boxes of one group are no pair
+  };
+
+  explicit BoxGrid(std::vector<Box> boxes) {
+    if (boxes.empty()) return;
+    std::array<double, 3> far{};
+    for (int k = 0; k < 3; ++k) {
+      origin_[k] = std::numeric_limits<double>::infinity();
+      far[k] = -origin_[k];
+    }
+    for (const Box& b : boxes)
+      for (int k = 0; k < 3; ++k) {
+        top_ = std::max(top_, b.hi[k] - b.lo[k]);
+        origin_[k] = std::min(origin_[k], b.lo[k]);
+        far[k] = std::max(far[k], b.hi[k]);
+      }
+    double span = 0.0;
+    for (int k = 0; k < 3; ++k) span = std::max(span, far[k] - origin_[k]);
+    if (!(top_ > 0.0)) top_ = std::max(span, 1.0);  // points only: any size will do
+    // The finest level has fewer than 2^30 cells along any axis, so cell numbers fit in 32
+    // bits; 40 levels (a ratio of 10^12 between the largest box and the finest cell) is far
+    // below where doubles stop resolving the boxes.
+    while (finest_ < kMaxLevel && side(finest_ + 1) > std::ldexp(span, -30)) ++finest_;
+    // The boxes in the order of their cells' hash buckets (a counting sort).
+    std::size_t buckets = 1;
+    while (buckets < 2 * boxes.size()) buckets *= 2;
+    mask_ = buckets - 1;
+    std::vector<Key> keys(boxes.size());
+    std::vector<std::uint32_t> count(buckets + 1, 0);
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      keys[i] = key_of(boxes[i].lo, level_of(boxes[i]));
+      ++count[hash(keys[i]) + 1];
+    }
+    for (std::size_t b = 0; b < buckets; ++b) count[b + 1] += count[b];
+    start_ = count;
+    boxes_.resize(boxes.size());
+    keys_.resize(boxes.size());
+    filed_at_.resize(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const std::uint32_t at = count[hash(keys[i])]++;
+      boxes_[at] = boxes[i];
+      keys_[at] = keys[i];
+      filed_at_[i] = at;
+    }
+  }
+
+  // Calls pair(i, j) for the triangles i, j of every two meeting boxes, once per pair, from
+  // TBB's threads concurrently.
+  template <class Pair>
+  void for_each_pair(Pair&& pair) const {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, boxes_.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t i = range.begin(); i != range.end(); ++i)
+                          pairs_of(filed_at_[i], pair);
+                      });
+  }
+
+ private:
+  static constexpr int kMaxLevel = 40;
+  struct Key {
+    std::int32_t level, x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+
+  double side(int level) const { return std::ldexp(2.0 * top_, -level); }
+  int level_of(const Box& b) const {
+    const double e = std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]});
+    int level = 0;
+    while (level < finest_ && e <= 0.5 * side(level + 1)) ++level;
+    return level;
+  }
+  std::int32_t cell(double x, int k, int level) const {
+    return static_cast<std::int32_t>(std::floor((x - origin_[k]) / side(level)));
+  }
+  Key key_of(const std::array<double, 3>& p, int level) const {
+    return {level, cell(p[0], 0, level), cell(p[1], 1, level), cell(p[2], 2, level)};
+  }
+  std::size_t hash(const Key& k) const {
+    std::uint64_t h = static_cast<std::uint32_t>(k.level);
+    for (std::int32_t c : {k.x, k.y, k.z}) h = (h ^ static_cast<std::uint32_t>(c)) * 0x9E3779B97F4A7C15ull;
+    return static_cast<std::size_t>(h ^ (h >> 29)) & mask_;
+  }
+
+  template <class Pair>
+  void pairs_of(std::size_t a, Pair& pair) const {
+    const Box& box = boxes_[a];
+    const int own = keys_[a].level;
+    for (int level = 0; level <= own; ++level) {
+      // The lowest corners of the boxes of this level that may meet box a: from lo - h_L
+      // (widened by a hundredth of a cell, far above the rounding of the cell numbers).
+      std::array<std::int32_t, 3> first{}, last{};
+      for (int k = 0; k < 3; ++k) {
+        first[k] = cell(box.lo[k] - 0.51 * side(level), k, level);
+        last[k] = cell(box.hi[k], k, level);
+      }
+      for (std::int32_t x = first[0]; x <= last[0]; ++x)
+        for (std::int32_t y = first[1]; y <= last[1]; ++y)
+          for (std::int32_t z = first[2]; z <= last[2]; ++z) {
+            const Key key{level, x, y, z};
+            const std::size_t bucket = hash(key);
+            for (std::uint32_t b = start_[bucket]; b < start_[bucket + 1]; ++b) {
+              if (!(keys_[b] == key) || (level == own && b <= a)) continue;
+              const Box& other = boxes_[b];
+              if (other.group == box.group) continue;
+              if (box.lo[0] <= other.hi[0] && other.lo[0] <= box.hi[0] &&
+                  box.lo[1] <= other.hi[1] && other.lo[1] <= box.hi[1] &&
+                  box.lo[2] <= other.hi[2] && other.lo[2] <= box.hi[2])
+                pair(box.id, other.id);
+            }
+          }
+    }
+  }
+
+  double top_ = 0.0;
+  std::array<double, 3> origin_{};
+  int finest_ = 0;
+  std::size_t mask_ = 0;
+  std::vector<std::uint32_t> start_;  // by bucket: the first of its boxes
+  std::vector<Box> boxes_;
+  std::vector<Key> keys_;
+  // Where each box is filed, in the order given: the boxes look for their pairs in that
+  // order (a mesh's order, near triangles near each other), which keeps the triangles and
+  // points the tests read in cache; in the buckets' order the same tests took twice as long.
+  std::vector<std::uint32_t> filed_at_;
+};
+
 // The smallest pair that `meet` accepts (meet(pair, points): do these two triangles meet in
 // the caller's sense). A degenerate triangle t counts as (t, t), as in CGAL, when
 // `degenerate_counts`. The candidates are tested on every thread TBB allows (the command
 // line's --threads): the answer is the smallest accepted pair, whatever the order in which
-// the box intersection reports candidates or the threads test them.
+// the candidates are found or the threads test them.
+// With `across` (a group per triangle), only pairs of different groups are candidates, found
+// by BoxGrid; otherwise every pair of meeting boxes, by CGAL's box intersection.
 template <class Meet>
 std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degenerate_counts,
-                                          Meet meet) {
+                                          Meet meet,
+                                          const std::vector<std::uint32_t>* across = nullptr) {
   const std::vector<Point> points = cgal_points(mesh);
   // The best pair so far as (first << 32 | second), which orders like the pair.
   constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
@@ -205,10 +357,49 @@ std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degener
   auto degenerate = [&](std::uint32_t t) {
     if (degenerate_counts) offer(key(t, t));
   };
-  if (tbb::this_task_arena::max_concurrency() > 1)
-    for_each_box_pair<CGAL::Parallel_tag>(mesh, points, candidate, degenerate);
-  else
-    for_each_box_pair(mesh, points, candidate, degenerate);
+  if (across && std::all_of(across->begin(), across->end(),
+                            [&](std::uint32_t g) { return g == across->front(); })) {
+    // One group: no pair is a candidate, only the degenerate triangles count.
+    for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) degenerate(t);
+    }
+  } else if (!across) {
+    if (tbb::this_task_arena::max_concurrency() > 1)
+      for_each_box_pair<CGAL::Parallel_tag>(mesh, points, candidate, degenerate);
+    else
+      for_each_box_pair(mesh, points, candidate, degenerate);
+  } else {
+    // The boxes of the non-degenerate triangles (collinearity decided in parallel, the
+    // degenerate ones offered in order).
+    std::vector<char> flat(mesh.triangles.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t t = range.begin(); t != range.end(); ++t) {
+                          const auto& tri = mesh.triangles[t];
+                          flat[t] = CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]]);
+                        }
+                      });
+    std::vector<BoxGrid::Box> boxes;
+    boxes.reserve(mesh.triangles.size());
+    for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      if (flat[t]) {
+        degenerate(t);
+        continue;
+      }
+      BoxGrid::Box& b = boxes.emplace_back();
+      b.id = t;
+      b.group = (*across)[t];
+      const auto& tri = mesh.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const double x = mesh.vertices[tri[0]][k], y = mesh.vertices[tri[1]][k],
+                     z = mesh.vertices[tri[2]][k];
+        b.lo[k] = std::min({x, y, z});
+        b.hi[k] = std::max({x, y, z});
+      }
+    }
+    BoxGrid(std::move(boxes)).for_each_pair(candidate);
+  }
   const std::uint64_t found = best.load();
   if (found == kNone) return std::nullopt;
   return Pair{static_cast<std::uint32_t>(found >> 32), static_cast<std::uint32_t>(found)};
@@ -259,13 +450,32 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const Trian
   });
 }
 
+namespace {
+
+// The smallest pair of intersecting triangles of different groups (and with
+// `degenerate_counts` the degenerate triangles as (t, t)).
+std::optional<Pair> smallest_pair_across(const TriangleMesh& mesh,
+                                         const std::vector<std::uint32_t>& group,
+                                         bool degenerate_counts, const std::string& who) {
+  check_groups(mesh, group, who);
+  return smallest_meeting_pair(
+      mesh, degenerate_counts,
+      [&](const Pair& p, const std::vector<Point>& points) {
+        return triangles_intersect(mesh.triangles[p.first], mesh.triangles[p.second], points);
+      },
+      &group);
+}
+
+}  // namespace
+
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
-  check_groups(mesh, group, "find_intersection_between_groups");
-  return smallest_meeting_pair(mesh, false, [&](const Pair& p, const std::vector<Point>& points) {
-    return group[p.first] != group[p.second] &&
-           triangles_intersect(mesh.triangles[p.first], mesh.triangles[p.second], points);
-  });
+  return smallest_pair_across(mesh, group, false, "find_intersection_between_groups");
+}
+
+std::optional<std::pair<std::uint32_t, std::uint32_t>> find_self_intersection_across_groups(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group) {
+  return smallest_pair_across(mesh, group, true, "find_self_intersection_across_groups");
 }
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing_or_contact_between_groups(

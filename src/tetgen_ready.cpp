@@ -1,12 +1,14 @@
 // The TetGen-ready checklist (see tetgen_ready.h). Combinatorial items come from
 // analyze_topology; coincidence is exact equality of coordinates; intersections use the
-// exact predicates of exact_checks.cpp.
+// exact predicates of exact_checks.cpp (for rdmesh's own output, only between facets of
+// different triangulations: docs/guarantees.md says why).
 
 #include "rdmesh/tetgen_ready.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "rdmesh/errors.h"
@@ -38,9 +40,9 @@ std::vector<std::uint32_t> place_ids(const std::vector<Vec3>& vertices, std::siz
   return place;
 }
 
-}  // namespace
-
-TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh) {
+// The checklist; with `facet_triangulation`, the facets' triangulations (empty: one).
+TetgenReadiness check(const TriangleMesh& mesh,
+                      const std::vector<std::uint32_t>* facet_triangulation) {
   TetgenReadiness r;
   check_indices_and_coordinates(mesh, "check_tetgen_ready");
   const MeshTopology topo = analyze_topology(mesh);
@@ -58,7 +60,13 @@ TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh) {
   r.oriented_positive_volume =
       !mesh.triangles.empty() && topo.oriented() && r.components_with_nonpositive_volume == 0;
 
-  r.intersecting_pair = find_self_intersection(mesh);
+  if (!facet_triangulation)
+    r.intersecting_pair = find_self_intersection(mesh);
+  else if (facet_triangulation->empty())
+    r.intersecting_pair = find_self_intersection_across_groups(
+        mesh, std::vector<std::uint32_t>(mesh.triangles.size(), 0));
+  else
+    r.intersecting_pair = find_self_intersection_across_groups(mesh, *facet_triangulation);
   r.no_self_intersection = !r.intersecting_pair;
 
   const std::vector<std::uint32_t> place = place_ids(mesh.vertices, r.coincident_vertices);
@@ -138,6 +146,19 @@ TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh) {
       r.intersecting_components_pair = std::pair{component[pair->first], component[pair->second]};
   r.components_disjoint = r.vertices_shared_by_components == 0 && !r.intersecting_components_pair;
   return r;
+}
+
+}  // namespace
+
+TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh) { return check(mesh, nullptr); }
+
+TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh,
+                                   const std::vector<std::uint32_t>& facet_triangulation) {
+  if (!facet_triangulation.empty() && facet_triangulation.size() != mesh.triangles.size())
+    throw InvalidInputError("check_tetgen_ready: " + std::to_string(facet_triangulation.size()) +
+                            " triangulation labels for " + std::to_string(mesh.triangles.size()) +
+                            " facets");
+  return check(mesh, &facet_triangulation);
 }
 
 }  // namespace rdmesh

@@ -42,6 +42,17 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> find_crossing(const Trian
 std::optional<std::pair<std::uint32_t, std::uint32_t>> find_intersection_between_groups(
     const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
 
+/// `find_self_intersection` for a mesh whose triangles of one group are known to meet only in
+/// the vertices and edges they share by index, as the facets of one Delaunay triangulation
+/// do (rdmesh's output: one group, or one per patch; see docs/guarantees.md): only pairs of
+/// triangles in different groups, and each triangle for degeneracy (reported as (t, t)), are
+/// tested. With one group that is a linear pass. The answer is `find_self_intersection`'s
+/// whenever the premise holds.
+/// \pre `group.size() == mesh.triangles.size()`.
+/// \throws InvalidInputError as find_intersection_between_groups.
+std::optional<std::pair<std::uint32_t, std::uint32_t>> find_self_intersection_across_groups(
+    const TriangleMesh& mesh, const std::vector<std::uint32_t>& group);
+
 /// The smallest pair of triangles that cross (as `find_crossing`) within a group, or meet
 /// at all (as `find_intersection_between_groups`) across two groups: one pass for both.
 /// With `shallow` > 0, a crossing within a group counts only when it is deeper than

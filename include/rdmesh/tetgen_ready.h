@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <utility>
+#include <vector>
 
 #include "rdmesh/mesh.h"
 
@@ -68,5 +69,17 @@ struct TetgenReadiness {
 /// Runs the checklist. O(F log F) plus the exact self-intersection test.
 /// \throws InvalidInputError on an index out of range or a non-finite coordinate.
 TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh);
+
+/// Runs the checklist on a surface rdmesh made: facet f is a face of the Delaunay
+/// triangulation `facet_triangulation[f]` (with features, its patch's; an empty vector: every
+/// facet of one triangulation, as in the smooth and solid modes). Two facets of one
+/// triangulation meet only in the vertices and edges they share (docs/guarantees.md, "The
+/// output's TetGen-ready check"), so the self-intersection item tests only pairs of facets of
+/// different triangulations, and each facet for degeneracy; every other item is as above.
+/// O(F log F).
+/// \pre `facet_triangulation` is empty or has #F entries.
+/// \throws InvalidInputError as above, or on a wrong `facet_triangulation` size.
+TetgenReadiness check_tetgen_ready(const TriangleMesh& mesh,
+                                   const std::vector<std::uint32_t>& facet_triangulation);
 
 }  // namespace rdmesh

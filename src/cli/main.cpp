@@ -456,7 +456,10 @@ int run_verify(const VerifyArgs& args) {
 
 rdmesh::TetgenReadiness check_readiness(SurfaceRun& run) {
   const auto t = Clock::now();
-  rdmesh::TetgenReadiness ready = rdmesh::check_tetgen_ready(run.mesh());
+  // The surface's facets are faces of one Delaunay triangulation, or of their patch's with
+  // features (the labels): only facets of different triangulations can cross.
+  rdmesh::TetgenReadiness ready =
+      rdmesh::check_tetgen_ready(run.mesh(), run.meshed.result.labels.facet_patch);
   run.output.checks_s = seconds_since(t);
   return ready;
 }

@@ -1034,6 +1034,42 @@ TEST(TetgenReady, ComponentsSharingAVertexOrAPlaceAreNotDisjoint) {
   EXPECT_FALSE(p.no_duplicates);
 }
 
+TEST(TetgenReady, WithTriangulationsOnlyFacetsOfDifferentOnesAreTested) {
+  // Two interpenetrating tetrahedra: as faces of two triangulations the crossing is found,
+  // the same pair as the full test's; as faces of one (a premise they break) no facets can
+  // meet, so neither the crossing nor the components' contact is looked for, and every other
+  // item is unchanged.
+  const TriangleMesh m =
+      test::concatenate(test::tetrahedron(), test::tetrahedron({0.2, 0.2, 0.2}, 1.0));
+  const TetgenReadiness full = check_tetgen_ready(m);
+  ASSERT_TRUE(full.intersecting_pair.has_value());
+  const TetgenReadiness two = check_tetgen_ready(m, {0, 0, 0, 0, 1, 1, 1, 1});
+  EXPECT_EQ(two.intersecting_pair, full.intersecting_pair);
+  EXPECT_FALSE(two.components_disjoint);
+  const TetgenReadiness one = check_tetgen_ready(m, {});
+  EXPECT_TRUE(one.no_self_intersection);
+  EXPECT_TRUE(one.components_disjoint);
+  EXPECT_EQ(one.closed_manifold, full.closed_manifold);
+  EXPECT_EQ(one.folded_edges, full.folded_edges);
+  // A degenerate facet is reported in every case, as (t, t).
+  TriangleMesh flat = test::tetrahedron();
+  flat.vertices.push_back({0.5, 0.0, 0.0});
+  flat.vertices.push_back({2.0, 0.0, 0.0});
+  flat.triangles.push_back({1, 4, 5});
+  EXPECT_EQ(check_tetgen_ready(flat, {}).intersecting_pair, (std::pair<std::uint32_t, std::uint32_t>{4, 4}));
+  EXPECT_EQ(check_tetgen_ready(flat, {}).intersecting_pair, check_tetgen_ready(flat).intersecting_pair);
+  EXPECT_THROW(check_tetgen_ready(m, {0, 1}), InvalidInputError);
+}
+
+TEST(TetgenReady, MeshedSurfacesAreReadyWithTheirTriangulations) {
+  // A clean surface labelled as two triangulations (its halves) passes as in the full test.
+  const TriangleMesh torus = test::grid_torus(24, 12);
+  std::vector<std::uint32_t> half(torus.triangles.size());
+  for (std::size_t t = 0; t < half.size(); ++t) half[t] = t < half.size() / 2 ? 0 : 1;
+  EXPECT_TRUE(check_tetgen_ready(torus, half).ready());
+  EXPECT_TRUE(check_tetgen_ready(torus, {}).ready());
+}
+
 TEST(InsideClosedSurface, ParityIsExactOnRaysThroughEdges) {
   // The grid torus has vertices on the x axis, so the first rays from points on it would
   // run through them; the answer must not change.

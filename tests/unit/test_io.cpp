@@ -1386,6 +1386,51 @@ TEST(ExactSelfIntersection, AnswerIsTheSmallestPairWhateverTheOrder) {
   }
 }
 
+TEST(ExactSelfIntersection, AcrossGroupsFindsWhatTheBoxIntersectionFinds) {
+  // Random triangles of sizes from 1e-6 to 2 (a ratio CAD parts have), clustered so that
+  // small ones sit next to and inside large ones: with every triangle its own group, the
+  // grid's candidates must give find_self_intersection's answer, the brute force's, on one
+  // thread and on two; with groups of ten (the smallest pair put in one), the smallest pair
+  // across groups.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> at(0.0, 1.0), unit(-1.0, 1.0), exponent(-6.0, 0.3);
+  for (int round = 0; round < 6; ++round) {
+    TriangleMesh m;
+    for (int k = 0; k < 60; ++k) {
+      const double size = std::pow(10.0, exponent(rng));
+      const Vec3 c{at(rng), at(rng), 0.1 * at(rng)};
+      const auto base = static_cast<std::uint32_t>(m.vertices.size());
+      for (int i = 0; i < 3; ++i) m.vertices.push_back(c + size * Vec3{unit(rng), unit(rng), unit(rng)});
+      m.triangles.push_back({base, base + 1, base + 2});
+    }
+    std::vector<std::uint32_t> own(m.triangles.size()), tens(m.triangles.size());
+    for (std::uint32_t t = 0; t < own.size(); ++t) {
+      own[t] = t;
+      tens[t] = t / 10;
+    }
+    const auto expected = brute_force(m);
+    ASSERT_TRUE(expected) << "round " << round << ": no intersection, no test";
+    tens[expected->second] = tens[expected->first];  // the smallest pair is not across
+    // The smallest pair of different groups by brute force.
+    std::optional<std::pair<std::uint32_t, std::uint32_t>> across;
+    for (std::uint32_t i = 0; i < m.triangles.size() && !across; ++i)
+      for (std::uint32_t j = i + 1; j < m.triangles.size() && !across; ++j) {
+        TriangleMesh two;
+        two.vertices = m.vertices;
+        two.triangles = {m.triangles[i], m.triangles[j]};
+        if (tens[i] != tens[j] && find_self_intersection(two)) across = std::pair{i, j};
+      }
+    ASSERT_TRUE(across) << "round " << round << ": nothing across groups, no test";
+    for (int threads : {1, 2}) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      EXPECT_EQ(find_self_intersection_across_groups(m, own), expected) << "round " << round;
+      EXPECT_EQ(find_self_intersection(m), expected) << "round " << round;
+      EXPECT_EQ(find_self_intersection_across_groups(m, tens), across) << "round " << round;
+      EXPECT_EQ(find_intersection_between_groups(m, tens), across) << "round " << round;
+    }
+  }
+}
+
 TEST(ExactSelfIntersection, SameSmallestPairOnOneThreadAndOnTwo) {
   // Randomly placed tetrahedra, many of them overlapping: with two threads the candidate
   // pairs are tested concurrently, and the answer must still be the smallest pair.
