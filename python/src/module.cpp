@@ -261,7 +261,8 @@ std::shared_ptr<Run> run_job(MeshJob job, bool verify,
     std::optional<TetgenReadiness> ready;
     if (tetgen_switches) {
       const auto t = std::chrono::steady_clock::now();
-      ready = check_tetgen_ready(run->meshed.result.mesh);
+      // As the tool: only facets of different triangulations (patches) can cross.
+      ready = check_tetgen_ready(run->meshed.result.mesh, run->meshed.result.labels.facet_patch);
       output.checks_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
       TetgenOptions options;
       options.switches = *tetgen_switches;
