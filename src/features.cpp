@@ -202,8 +202,10 @@ Lists make_lists(std::size_t keys, ForEach&& for_each) {
 // is followed along the sharpest edge whose normals are more than continuation_deg apart
 // and that turns by at most corner_turn_deg from the way in, until it reaches a feature
 // edge's vertex or itself; such a path becomes sharp edges. A path that runs out of folds
-// first is left. The starts are taken in vertex order, each seeing the paths before it;
-// the count of edges made sharp.
+// first, or runs longer than kMaxContinuation edges (a walk across a tessellation whose
+// every edge is a fold, not a crease going on), is left. The starts are taken in vertex
+// order, each seeing the paths before it; the count of edges made sharp.
+constexpr std::size_t kMaxContinuation = 1024;
 std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& edges,
                              const std::vector<double>& cos_normals, const FeatureOptions& options,
                              std::vector<std::uint8_t>& kind) {
@@ -255,7 +257,7 @@ std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& 
           continue;
         if (best == UINT32_MAX || cos_normals[*e] < cos_normals[best]) best = *e;
       }
-      if (best == UINT32_MAX) break;
+      if (best == UINT32_MAX || path_edges.size() == kMaxContinuation) break;
       const std::uint32_t w = other_end(best, u);
       path_edges.push_back(best);
       if (degree[w] > 0 || on_path[w]) {

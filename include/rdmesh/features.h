@@ -63,9 +63,10 @@ struct FeatureOptions {
   /// is continued along that fold: from the crease's end, the sharpest edge whose normals
   /// are more than this many degrees apart and that turns by at most corner_turn_deg, and
   /// so on, until the path reaches another feature curve (then its edges are sharp edges
-  /// too) or runs out of folds (then it is left). 0: off. The mesher sets a quarter of
-  /// angle_deg: a fold that ends at a crease's corner would otherwise leave the two faces
-  /// beside it in one patch, whose sample then reaches across the crease's thin side.
+  /// too) or runs out of folds, or on for more than 1024 edges (then it is left). 0: off.
+  /// The mesher sets a quarter of angle_deg: a fold that ends at a crease's corner would
+  /// otherwise leave the two faces beside it in one patch, whose sample then reaches
+  /// across the crease's thin side.
   double continuation_deg = 0.0;
 };
 

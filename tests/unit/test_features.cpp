@@ -398,6 +398,11 @@ TEST(Features, ACreaseGoingOnAsAGentlerFoldIsContinuedUntilItReachesAnotherCurve
   const FeatureSet runs_out = detect_features(folded_strip({1.2, 0.3, 0.05, 0.05}), {.continuation_deg = 15.0});
   EXPECT_EQ(runs_out.continued_edges, 0u);
   EXPECT_EQ(runs_out.patches.size(), 1u);
+  // A fold longer than 1024 edges is a tessellation's, not a crease going on: left.
+  std::vector<double> long_fold(1001, 0.3), too_long(1027, 0.3);
+  long_fold[0] = too_long[0] = 1.2;
+  EXPECT_EQ(detect_features(folded_strip(long_fold), {.continuation_deg = 15.0}).continued_edges, 999u);
+  EXPECT_EQ(detect_features(folded_strip(too_long), {.continuation_deg = 15.0}).continued_edges, 0u);
 }
 
 TEST(Features, ResultsDependOnTheInputOnly) {
