@@ -3,7 +3,9 @@
 
 #include "rdmesh/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 #include <sstream>
 
 #include "rdmesh/certify.h"
@@ -134,9 +136,20 @@ std::optional<std::string> refuse_self_intersection(const TriangleMesh& mesh, do
   std::ostringstream msg;
   msg << "the input surface intersects itself: triangles " << pair->first << " and "
       << pair->second << " (after merging duplicate points) " << how << " near "
-      << near(pair->first)
-      << "; to mesh the boundary of the solid it encloses (the union of the overlapping "
-         "parts), run again with --solid";
+      << near(pair->first);
+  // An open input encloses a solid only once its holes are closed, which --solid does for
+  // small ones only.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++uses[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  const auto border = std::count_if(uses.begin(), uses.end(), [](const auto& u) { return u.second == 1; });
+  if (border > 0)
+    msg << "; the input is also open (" << border << " border edges), so it encloses a solid only "
+        << "if --solid can close its holes (by cones adding at most 5% of its area); otherwise "
+        << "the crossing must be mended in the input";
+  else
+    msg << "; to mesh the boundary of the solid it encloses (the union of the overlapping "
+           "parts), run again with --solid";
   throw InvalidInputError(msg.str());
 }
 

@@ -281,6 +281,19 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   EXPECT_NE(m.result.reason.find("on patches"), std::string::npos) << m.result.reason;
   EXPECT_NE(m.result.reason.find("folds back onto itself: 2 of its triangles are turned over"), std::string::npos)
       << m.result.reason;
+  // mask_cone: two components of an open surface cross. Refused, and the message does not
+  // send the user to --solid as if the input enclosed a solid.
+  MeshJob cone;
+  cone.input_path = test::mesh_path("mask_cone.off");
+  try {
+    run_mesh_job(cone);
+    ADD_FAILURE() << "mask_cone was not refused";
+  } catch (const InvalidInputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("intersects itself"), std::string::npos) << what;
+    EXPECT_NE(what.find("the input is also open (64 border edges)"), std::string::npos) << what;
+    EXPECT_EQ(what.find("run again with --solid"), std::string::npos) << what;
+  }
 }
 
 // A user's polyline across a face: a curve of its own, splitting the face's patch.
