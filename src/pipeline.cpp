@@ -3,9 +3,7 @@
 
 #include "rdmesh/pipeline.h"
 
-#include <algorithm>
 #include <chrono>
-#include <map>
 #include <sstream>
 
 #include "rdmesh/certify.h"
@@ -139,10 +137,7 @@ std::optional<std::string> refuse_self_intersection(const TriangleMesh& mesh, do
       << near(pair->first);
   // An open input encloses a solid only once its holes are closed, which --solid does for
   // small ones only.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++uses[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
-  const auto border = std::count_if(uses.begin(), uses.end(), [](const auto& u) { return u.second == 1; });
+  const std::size_t border = analyze_topology(mesh).border_edges;
   if (border > 0)
     msg << "; the input is also open (" << border << " border edges), so it encloses a solid only "
         << "if --solid can close its holes (by cones adding at most 5% of its area); otherwise "

@@ -151,10 +151,6 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> border_edges(const FeatureS
   return out;
 }
 
-// Where an output that is not a manifold with the input's border is worst, for its reason:
-// its edges in one facet off the border curves and in three or more, the most of them
-// within `size` of one point (their midpoints counted by cells of that size), and the
-// patches of their facets. Empty when there is none.
 // The input's triangles turned over onto their neighbours: each of their edges shared with
 // one other triangle (two at least) between normals more than kTurnedOver apart, so that the
 // surface folds back onto itself there, flatter than any sample can follow. Their ids.
@@ -186,6 +182,11 @@ std::vector<std::uint32_t> turned_over(const TriangleMesh& input) {
   return out;
 }
 
+// Where an output that is not a manifold with the input's border is worst, for its reason:
+// its edges in one facet off the border curves and in three or more, the most of them
+// within `size` of one point (their midpoints counted by cells of that size), and the
+// patches of their facets, and the input's triangles turned over there. Empty when there is
+// none.
 std::string where_not_manifold(const TriangleMesh& mesh, const std::vector<std::uint32_t>& facet_patch,
                                const std::vector<std::pair<std::uint32_t, std::uint32_t>>& border,
                                const TriangleMesh& input, double size) {
