@@ -64,11 +64,22 @@ std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size) 
         bool common = false;
         for (const std::uint32_t p : pi) common |= std::binary_search(pj.begin(), pj.end(), p);
         if (!common) continue;
+        // At a third of the reach, and along the curves' first input edges (their tangents
+        // at the corner): a crease that bends away from its neighbour makes its smallest
+        // angle right at the corner, where the facets fan.
         const double r = shape.reach / 3.0;
-        const Vec3 di = normalized(point_along(points[ci], s[ci], i_start ? r : s[ci].back() - r) - o);
-        const Vec3 dj = normalized(point_along(points[cj], s[cj], j_start ? r : s[cj].back() - r) - o);
-        const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
-        shape.min_angle_deg = std::min(shape.min_angle_deg, angle);
+        const auto along = [&](std::uint32_t c, bool at_start, double d) {
+          return normalized(point_along(points[c], s[c], at_start ? d : s[c].back() - d) - o);
+        };
+        const auto first = [&](std::uint32_t c, bool at_start) {
+          return std::min(r, at_start ? s[c][1] : s[c].back() - s[c][s[c].size() - 2]);
+        };
+        for (const auto& [di, dj] : {std::pair{along(ci, i_start, r), along(cj, j_start, r)},
+                                     std::pair{along(ci, i_start, first(ci, i_start)),
+                                               along(cj, j_start, first(cj, j_start))}}) {
+          const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+          shape.min_angle_deg = std::min(shape.min_angle_deg, angle);
+        }
       }
   }
   return shapes;

@@ -205,7 +205,20 @@ Lists make_lists(std::size_t keys, ForEach&& for_each) {
 // first, or runs longer than kMaxContinuation edges (a walk across a tessellation whose
 // every edge is a fold, not a crease going on), is left. The starts are taken in vertex
 // order, each seeing the paths before it; the count of edges made sharp.
+//
+// At a hairpin (two creases meeting at less than kHairpinDeg) the fold is followed down to
+// kHairpinFoldDeg, turning by up to kHairpinTurnDeg. There the surface on the wide side
+// usually is two faces meeting along a seam too gentle to be a crease (a cylinder crossing a
+// box's edge nearly along it: the box's two faces and the cylinder; the seam is where the
+// cylinder meets the top face). Left one patch, that side holds both creases, a few degrees
+// apart and as close in space, at every scale down to the corner: its own sample cannot tell
+// them apart, and its facets span the narrow face between them (RandomPiecewiseUnions: 4 of
+// 160 cases fell back to the smooth mesh so, at hairpins of 5.8–8.9°). Cut along the seam,
+// each side holds one.
 constexpr std::size_t kMaxContinuation = 1024;
+constexpr double kHairpinDeg = 60.0;
+constexpr double kHairpinFoldDeg = 2.0;
+constexpr double kHairpinTurnDeg = 90.0;
 std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& edges,
                              const std::vector<double>& cos_normals, const FeatureOptions& options,
                              std::vector<std::uint8_t>& kind) {
@@ -237,11 +250,17 @@ std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& 
     if (!all_sharp) continue;
     // The way in: along the one crease; at a sharp turn, none (the fold may leave either way).
     Vec3 way{};
+    double cos_path = cos_fold, max_turn = options.corner_turn_deg;
     if (k == 1) {
       way = mesh.vertices[v] - mesh.vertices[other_end(in[0], v)];
-    } else if (turn_deg(mesh.vertices[v] - mesh.vertices[other_end(in[0], v)],
-                        mesh.vertices[other_end(in[1], v)] - mesh.vertices[v]) <= options.corner_turn_deg) {
-      continue;  // a crease going on: no end
+    } else {
+      const double turn = turn_deg(mesh.vertices[v] - mesh.vertices[other_end(in[0], v)],
+                                   mesh.vertices[other_end(in[1], v)] - mesh.vertices[v]);
+      if (turn <= options.corner_turn_deg) continue;  // a crease going on: no end
+      if (180.0 - turn < kHairpinDeg) {
+        cos_path = std::cos(kHairpinFoldDeg / kDegreesPerRadian);
+        max_turn = kHairpinTurnDeg;
+      }
     }
     path_edges.clear();
     path_vertices.assign(1, v);
@@ -250,10 +269,10 @@ std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& 
     for (std::uint32_t u = v, from = UINT32_MAX;;) {
       std::uint32_t best = UINT32_MAX;
       for (const std::uint32_t* e = at_vertex.begin(u); e != at_vertex.end(u); ++e) {
-        if (kind[*e] != kNoFeature || !(cos_normals[*e] < cos_fold)) continue;
+        if (kind[*e] != kNoFeature || !(cos_normals[*e] < cos_path)) continue;
         const std::uint32_t w = other_end(*e, u);
         if (w == from) continue;
-        if (squared_norm(way) > 0.0 && turn_deg(way, mesh.vertices[w] - mesh.vertices[u]) > options.corner_turn_deg)
+        if (squared_norm(way) > 0.0 && turn_deg(way, mesh.vertices[w] - mesh.vertices[u]) > max_turn)
           continue;
         if (best == UINT32_MAX || cos_normals[*e] < cos_normals[best]) best = *e;
       }

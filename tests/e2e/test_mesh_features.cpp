@@ -265,8 +265,9 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   EXPECT_TRUE(f.result.labels.facet_patch.empty());
   EXPECT_FALSE(f.warnings.empty());
   // mech-holes-shark: two single triangles of a hole's rim fold back at 160–172° on either
-  // side of a 3° spike of the face, near (0.499, -0.266, 0.396). The run ends not a manifold,
-  // its reason naming that place, the patches there and the two triangles turned over.
+  // side of a 3° spike of the face, near (0.499, -0.266, 0.396); the spike's creases meet at
+  // 21° at (0.5, -0.241, 0.456). The run ends not a manifold, its reason naming one of those
+  // places, the patches there and the two triangles turned over.
   const TriangleMesh shark =
       prepare_input(read_polygon_soup(test::mesh_path("mech-holes-shark.off")), {.solid = false, .features = true}).mesh;
   const MeshJobResult m = mesh_with_features(shark, 0.02);
@@ -277,7 +278,9 @@ TEST(MeshFeatures, WhatCannotBeKeptIsSaid) {
   ASSERT_EQ(std::sscanf(m.result.reason.c_str() + at, " lie within %lf of (%lf, %lf, %lf)", &within, &x, &y, &z), 4)
       << m.result.reason;
   EXPECT_NEAR(within, m.result.criteria.facet_size, 1e-3 * within);
-  EXPECT_LE(distance(Vec3{x, y, z}, Vec3{0.499, -0.266, 0.396}), m.result.criteria.facet_size) << m.result.reason;
+  EXPECT_LE(std::min(distance(Vec3{x, y, z}, Vec3{0.499, -0.266, 0.396}), distance(Vec3{x, y, z}, Vec3{0.5, -0.241, 0.456})),
+            m.result.criteria.facet_size)
+      << m.result.reason;
   EXPECT_NE(m.result.reason.find("on patches"), std::string::npos) << m.result.reason;
   EXPECT_NE(m.result.reason.find("folds back onto itself: 2 of its triangles are turned over"), std::string::npos)
       << m.result.reason;

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <sstream>
+#include <string>
 
 #include "rdmesh/certify.h"
 #include "rdmesh/implicit_oracle.h"
@@ -280,39 +282,36 @@ RC_GTEST_PROP(SolidUnions, MeshesPassVerifyWithTheUnionsComponents, ()) {
 }
 
 
-// Random piecewise-smooth solids: two or three boxes and cylinders, each turned about a random
-// axis and placed at random, meshed with features at 4% of the diagonal. Every corner is an
-// output vertex, every crease within 0.05 ε of the output's edges (0.005 ε on average), each
-// patch's topology kept, the output closed, and the same bytes on one thread and two. Apart
-// (each shape its own component) or overlapping (their union's boundary, as `--solid`'s
-// reference computes it: the crossings of the shapes' faces are creases, with corners where
-// they meet the shapes' edges).
-void check_random_piecewise_solid(bool overlapping) {
-  const int shapes = *rc::gen::inRange(2, 4);
+// A box or a capped cylinder of the piecewise-smooth solids below: a × b (the cylinder: height
+// 2a, radius b/2, sunk by a), turned by `angle` about (axis.x, axis.y, 1), moved by `shift`.
+struct SolidPiece {
+  bool box = true;
+  double a = 0.5, b = 0.5;
+  Vec3 axis{0, 0, 1};
+  double angle = 0.0;
+  Vec3 shift{};
+};
+
+TriangleMesh pieces_mesh(const std::vector<SolidPiece>& pieces) {
   TriangleMesh input;
-  for (int k = 0; k < shapes; ++k) {
-    const bool box = *rc::gen::arbitrary<bool>();
-    const double a = *rc::gen::inRange(30, 100) / 100.0, b = *rc::gen::inRange(30, 100) / 100.0;
-    TriangleMesh shape = box ? test::box({-a / 2, -b / 2, -0.4}, {a / 2, b / 2, 0.4})
-                             : test::cylinder(48, 2, 2 * a, true);
-    if (!box)
-      for (Vec3& v : shape.vertices) v = {b * 0.5 * v.x, b * 0.5 * v.y, v.z - a};
-    const Vec3 axis{*rc::gen::inRange(-100, 101) / 100.0, *rc::gen::inRange(-100, 101) / 100.0, 1.0};
-    const double angle = *rc::gen::inRange(0, 628) / 100.0;
-    // Apart: two and a half units apart along x (every shape lies within 1.3 of its centre).
-    // Overlapping: centres within 0.3 of each other along each axis.
-    const double spacing = overlapping ? 0.0 : 2.5;
-    const int jitter = overlapping ? 30 : 20;
-    const Vec3 shift{spacing * k + *rc::gen::inRange(-jitter, jitter + 1) / 100.0,
-                     *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0,
-                     *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0};
-    RC_LOG() << (box ? "box " : "cylinder ") << a << " x " << b << ", turned " << angle << " about ("
-             << axis.x << ", " << axis.y << ", 1), moved (" << shift.x << ", " << shift.y << ", "
-             << shift.z << ")\n";
-    input = test::concatenate(input, test::rotated(shape, axis, angle, shift));
+  for (const SolidPiece& s : pieces) {
+    TriangleMesh shape = s.box ? test::box({-s.a / 2, -s.b / 2, -0.4}, {s.a / 2, s.b / 2, 0.4})
+                               : test::cylinder(48, 2, 2 * s.a, true);
+    if (!s.box)
+      for (Vec3& v : shape.vertices) v = {s.b * 0.5 * v.x, s.b * 0.5 * v.y, v.z - s.a};
+    input = test::concatenate(input, test::rotated(shape, {s.axis.x, s.axis.y, 1.0}, s.angle, s.shift));
   }
-  const TriangleMesh boundary =
-      overlapping ? solid_boundary_reference(orient_for_solid(input).mesh) : input;
+  return input;
+}
+
+// Meshes `boundary` with features at 4% of the diagonal on one thread and two. Every corner
+// is an output vertex, every crease within 0.05 ε of the output's edges (0.005 ε on average),
+// each patch's topology kept, the output closed, and the same bytes on one thread and two.
+// With `may_fall_back`, a run that does not keep the features must instead be the smooth
+// mesh (closed, converged) and say so. What failed first, or nothing; `log` says what was
+// measured and `kept` whether the features were kept.
+std::string piecewise_failure(const TriangleMesh& boundary, bool may_fall_back, std::string& log,
+                              bool& kept) {
   const auto run = [&](int threads) {
     MeshJob job;
     job.input_mesh = boundary;
@@ -321,40 +320,102 @@ void check_random_piecewise_solid(bool overlapping) {
     job.options.threads = threads;
     return run_mesh_job(job);
   };
+  std::ostringstream out;
   const MeshJobResult one = run(1);
-  RC_LOG() << to_string(one.result.status) << ": " << one.result.reason << "\n";
-  RC_ASSERT(one.result.status == Status::Converged);
+  out << to_string(one.result.status) << ": " << one.result.reason << "\n";
+  kept = one.result.features && one.result.features->kept;
+  const auto failed = [&](const char* what) {
+    log = out.str();
+    return std::string(what);
+  };
+  if (one.result.status != Status::Converged) return failed("not converged");
   // (A union whose creases are all gentler than the feature angle has none to keep.)
-  // Overlapping shapes may leave corners the mesher cannot keep (two curves meeting at a
-  // few degrees inside a flat face: README, limits); the run then falls back to the smooth
-  // mesh, closed and converged, and says so. How often is reported (RC_CLASSIFY).
-  if (overlapping && one.result.features) RC_CLASSIFY(!one.result.features->kept, "features not kept");
-  if (one.result.features && (one.result.features->kept || !overlapping)) {
-    RC_LOG() << "features: " << (one.result.features->kept ? "kept" : one.result.features->not_kept) << "\n";
-    RC_ASSERT(one.result.features->kept);
-    RC_ASSERT(one.result.features->patches_match);
+  if (one.result.features && (kept || !may_fall_back)) {
+    const FeatureQuality& fq = *one.result.features;
+    out << "features: " << (fq.kept ? "kept" : fq.not_kept) << "\n";
+    if (!fq.kept) return failed("features not kept");
+    if (!fq.patches_match) return failed("a patch's topology differs from the input's");
     const double size = one.result.criteria.facet_size;
-    RC_LOG() << one.result.features->patches << " patches, " << one.result.features->curves << " curves, "
-             << one.result.features->corners << " corners; curve distance mean "
-             << one.result.features->curve_distance_mean / size << " ε, max "
-             << one.result.features->curve_distance_max / size << " ε\n";
-    RC_ASSERT(one.result.features->curve_distance_mean <= 0.005 * size);
-    RC_ASSERT(one.result.features->curve_distance_max <= 0.05 * size);
+    out << fq.patches << " patches, " << fq.curves << " curves, " << fq.corners
+        << " corners; curve distance mean " << fq.curve_distance_mean / size << " ε, max "
+        << fq.curve_distance_max / size << " ε\n";
+    if (fq.curve_distance_mean > 0.005 * size) return failed("creases farther than 0.005 ε on average");
+    if (fq.curve_distance_max > 0.05 * size) return failed("a crease farther than 0.05 ε");
     // The corners, found again from the prepared input: exact output vertices.
     const FeatureOptions fo = mesher_feature_options(MeshJob{}, size);
-
     PolygonSoup soup{boundary.vertices, {}};
     for (const auto& t : boundary.triangles) soup.faces.push_back({t[0], t[1], t[2]});
     const FeatureSet fs = detect_features(prepare_input(soup, {.solid = false, .features = true}).mesh, fo);
     for (const std::uint32_t c : fs.corners)
-      RC_ASSERT(std::find(one.result.mesh.vertices.begin(), one.result.mesh.vertices.end(),
-                          fs.mesh.vertices[c]) != one.result.mesh.vertices.end());
+      if (std::find(one.result.mesh.vertices.begin(), one.result.mesh.vertices.end(), fs.mesh.vertices[c]) ==
+          one.result.mesh.vertices.end())
+        return failed("a corner is not an output vertex");
   }
   const MeshTopology topo = analyze_topology(one.result.mesh);
-  RC_ASSERT(topo.closed() && topo.manifold() && topo.oriented());
+  if (!(topo.closed() && topo.manifold() && topo.oriented())) return failed("the output is not a closed manifold");
   const MeshJobResult two = run(2);
-  RC_ASSERT(one.result.mesh.vertices == two.result.mesh.vertices);
-  RC_ASSERT(one.result.mesh.triangles == two.result.mesh.triangles);
+  if (one.result.mesh.vertices != two.result.mesh.vertices || one.result.mesh.triangles != two.result.mesh.triangles)
+    return failed("two threads give other bytes than one");
+  log = out.str();
+  return {};
+}
+
+// Random piecewise-smooth solids: two or three boxes and cylinders, each turned about a random
+// axis and placed at random, checked as above. Apart (each shape its own component) or
+// overlapping (their union's boundary, as `--solid`'s reference computes it: the crossings of
+// the shapes' faces are creases, with corners where they meet the shapes' edges).
+// Overlapping shapes may leave corners the mesher cannot keep (curves meeting at a degree or
+// two, corners closer than the splits' floor: README, limits); the run then falls back to the
+// smooth mesh, closed and converged, and says so. How often is reported (RC_CLASSIFY).
+void check_random_piecewise_solid(bool overlapping) {
+  const int shapes = *rc::gen::inRange(2, 4);
+  std::vector<SolidPiece> pieces;
+  for (int k = 0; k < shapes; ++k) {
+    SolidPiece s;
+    s.box = *rc::gen::arbitrary<bool>();
+    s.a = *rc::gen::inRange(30, 100) / 100.0;
+    s.b = *rc::gen::inRange(30, 100) / 100.0;
+    s.axis = {*rc::gen::inRange(-100, 101) / 100.0, *rc::gen::inRange(-100, 101) / 100.0, 1.0};
+    s.angle = *rc::gen::inRange(0, 628) / 100.0;
+    // Apart: two and a half units apart along x (every shape lies within 1.3 of its centre).
+    // Overlapping: centres within 0.3 of each other along each axis.
+    const double spacing = overlapping ? 0.0 : 2.5;
+    const int jitter = overlapping ? 30 : 20;
+    s.shift = {spacing * k + *rc::gen::inRange(-jitter, jitter + 1) / 100.0,
+               *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0,
+               *rc::gen::inRange(-2 * jitter, 2 * jitter + 1) / 100.0};
+    RC_LOG() << (s.box ? "box " : "cylinder ") << s.a << " x " << s.b << ", turned " << s.angle << " about ("
+             << s.axis.x << ", " << s.axis.y << ", 1), moved (" << s.shift.x << ", " << s.shift.y << ", "
+             << s.shift.z << ")\n";
+    pieces.push_back(s);
+  }
+  const TriangleMesh input = pieces_mesh(pieces);
+  const TriangleMesh boundary =
+      overlapping ? solid_boundary_reference(orient_for_solid(input).mesh) : input;
+  std::string log;
+  bool kept = false;
+  const std::string failure = piecewise_failure(boundary, overlapping, log, kept);
+  RC_LOG() << log;
+  if (overlapping) RC_CLASSIFY(!kept, "features not kept");
+  RC_ASSERT(failure == "");
+}
+
+// Unions that fell back to the smooth mesh before the hairpin rule (features.cpp) and the
+// corner angle taken along the curves' first edges (corner_shapes), kept now.
+TEST(PiecewiseUnions, HairpinsAndCornersSharperAtTheirTipAreKept) {
+  // Two cylinders: one's cap rim meets the other's side at 7°, their seam gentler than 15°.
+  const std::vector<SolidPiece> hairpin{{false, 0.31, 0.36, {-0.99, -0.96, 1}, 0.24, {-0.26, -0.59, -0.56}},
+                                        {false, 0.34, 0.31, {-0.87, -0.95, 1}, 0.01, {-0.3, -0.58, -0.52}}};
+  // A box and a cylinder: two creases meet at 28°, at 31° a third of a size from the corner.
+  const std::vector<SolidPiece> narrow_tip{{true, 0.35, 0.5, {-0.96, -0.99, 1}, 0.57, {-0.15, -0.51, -0.44}},
+                                           {false, 0.51, 0.47, {-0.53, -0.46, 1}, 0.44, {-0.29, -0.45, -0.25}}};
+  for (const auto* pieces : {&hairpin, &narrow_tip}) {
+    const TriangleMesh boundary = solid_boundary_reference(orient_for_solid(pieces_mesh(*pieces)).mesh);
+    std::string log;
+    bool kept = false;
+    EXPECT_EQ(piecewise_failure(boundary, false, log, kept), "") << log;
+    EXPECT_TRUE(kept);
+  }
 }
 
 RC_GTEST_PROP(RandomPiecewiseSolids, KeepEveryCreaseAndCornerOnAnyThreadCount, ()) {
