@@ -212,12 +212,13 @@ Lists make_lists(std::size_t keys, ForEach&& for_each) {
 // box's edge nearly along it: the box's two faces and the cylinder; the seam is where the
 // cylinder meets the top face). Left one patch, that side holds both creases, a few degrees
 // apart and as close in space, at every scale down to the corner: its own sample cannot tell
-// them apart, and its facets span the narrow face between them (RandomPiecewiseUnions: 4 of
-// 160 cases fell back to the smooth mesh so, at hairpins of 5.8–8.9°). Cut along the seam,
-// each side holds one.
+// them apart, and its facets span the narrow face between them (RandomPiecewiseUnions: 5 of
+// 160 cases fell back to the smooth mesh so, at hairpins of 1.4–8.9°, and 2 of 400 more at
+// 0.6–0.8° whose seams fold by 0.9–1.7°: two boxes turned by a few hundredths of a radian).
+// Cut along the seam, each side holds one.
 constexpr std::size_t kMaxContinuation = 1024;
 constexpr double kHairpinDeg = 60.0;
-constexpr double kHairpinFoldDeg = 2.0;
+constexpr double kHairpinFoldDeg = 0.5;
 constexpr double kHairpinTurnDeg = 90.0;
 std::size_t continue_creases(const TriangleMesh& mesh, const std::vector<Edge>& edges,
                              const std::vector<double>& cos_normals, const FeatureOptions& options,

@@ -392,6 +392,10 @@ void check_random_piecewise_solid(bool overlapping) {
   const TriangleMesh input = pieces_mesh(pieces);
   const TriangleMesh boundary =
       overlapping ? solid_boundary_reference(orient_for_solid(input).mesh) : input;
+  // The union's boundary as the reference builds it is closed and manifold but for about one
+  // case in 600 (two boxes' faces nearly coincident): not a solid's surface, no case here.
+  const MeshTopology input_topology = analyze_topology(boundary);
+  RC_PRE(input_topology.closed() && input_topology.manifold());
   std::string log;
   bool kept = false;
   const std::string failure = piecewise_failure(boundary, overlapping, log, kept);
