@@ -80,6 +80,12 @@ struct Options {
   std::size_t split_from_estimate = 2000;
   /// Points per connected component of S in the initial sample.
   std::size_t initial_points_per_component = 12;
+  /// A dense first sample on a smooth surface (no protected creases): besides the points
+  /// above, the surface samples of the coverage check (every size/2) thinned greedily to
+  /// points at least 1.1 × size apart, inserted at once (CGAL's spatially sorted insertion)
+  /// and all their facets examined at once, before the refinement. The output differs
+  /// from that of the sparse first sample, and does not depend on the number of threads.
+  bool dense_first_sample = false;
   /// Called about every 0.1 s during refinement, from the calling thread.
   std::function<void(const Progress&)> progress;
   /// Polled during refinement; returning true stops the run with Status::Cancelled.

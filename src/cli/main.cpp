@@ -666,6 +666,11 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "Seed of the initial sample: the same seed gives the same output, byte for "
                   "byte.")
       ->capture_default_str();
+  cmd->add_flag("--dense-first-sample", args.job.options.dense_first_sample,
+                "Start from a dense sample (surface points 1.1 times the size apart, inserted "
+                "and examined at once) instead of a few points per component, on a smooth "
+                "surface (no effect on feature patches or --solid's creases). The output "
+                "differs, with the same guarantees.");
   cmd->add_option("--report", args.report,
                   "Write a JSON report (input, criteria, output, quality measured on the "
                   "output, the TetGen-ready checklist, timings) to this file, or to standard "

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "grid_key.h"
 #include "threads.h"
 
 namespace rdmesh::refine {
@@ -94,17 +95,44 @@ void Refiner::insert_initial_sample() {
     PatchSampling::first_sample(*this);
     return;
   }
-  const std::vector<Vec3> points =
+  std::vector<Vec3> points =
       oracle_.initial_points(options_.initial_points_per_component, options_.seed);
   Delaunay& dt = tri_.dt();
-  Cell_handle hint;
-  for (const Vec3& p : points) {
-    if (protection_.protecting(p) >= 0) continue;
-    const std::size_t before = dt.number_of_vertices();
-    const Vertex_handle v = dt.insert(to_point(p), hint);
-    if (dt.number_of_vertices() == before) continue;
-    tri_.name_next(v);
-    hint = v->cell();
+  // Protected creases keep the sample out of their balls point by point: the dense sample
+  // is for smooth surfaces only.
+  bool dense = options_.dense_first_sample && !protection_.active();
+  if (dense) {
+    // Not where it would take more than half the budget (a small --max-vertices).
+    std::vector<Vec3> sample = dense_sample(points);
+    dense = sample.size() <= budget_ / 2;
+    if (dense) points = std::move(sample);
+  }
+  if (dense) {
+    // CGAL's range insertion (spatially sorted, one thread: no lock structure is set, so
+    // only its Hilbert sort may use TBB, which splits at medians and gives the same order
+    // on any number of threads). Each vertex carries its point's place in `points` as its
+    // name, so the names do not follow CGAL's order.
+    std::vector<std::pair<Point, VertexInfo>> named(points.size());
+    for (std::size_t k = 0; k < points.size(); ++k)
+      named[k] = {to_point(points[k]), VertexInfo{static_cast<std::uint32_t>(k)}};
+    const auto insert_all = [&] { dt.insert(named.begin(), named.end()); };
+    if (arena_) {
+      arena_->execute(insert_all);
+    } else {
+      tbb::task_arena one(1);
+      one.execute(insert_all);
+    }
+    tri_.name_inserted(points.size());
+  } else {
+    Cell_handle hint;
+    for (const Vec3& p : points) {
+      if (protection_.protecting(p) >= 0) continue;
+      const std::size_t before = dt.number_of_vertices();
+      const Vertex_handle v = dt.insert(to_point(p), hint);
+      if (dt.number_of_vertices() == before) continue;
+      tri_.name_next(v);
+      hint = v->cell();
+    }
   }
   stats_.initial_points = tri_.named();
   if (dt.dimension() < 3) {
@@ -113,10 +141,130 @@ void Refiner::insert_initial_sample() {
         << " points) spans no volume: the surface is flat or degenerate";
     throw InvalidInputError(msg.str());
   }
-  for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it)
-    examine_and_queue(it->first, it->second);
+  if (dense) {
+    examine_all_facets();
+  } else {
+    for (auto it = dt.finite_facets_begin(); it != dt.finite_facets_end(); ++it)
+      examine_and_queue(it->first, it->second);
+  }
   if (criteria_.manifold)
     for (Vertex_handle v : tri_.by_id()) manifold_.mark_dirty(v);
+}
+
+std::vector<Vec3> Refiner::dense_sample(const std::vector<Vec3>& seeds) {
+  const std::vector<Vec3>& samples = coverage_.samples();
+  const double spacing = kDenseSpacing * criteria_.facet_size;
+  const double sq_spacing = spacing * spacing;
+  // Cells of side `spacing` at least: a point within `spacing` of p lies in p's cell or
+  // one of the 26 around it.
+  const GridKey grid(facets_.clip_box(), spacing);
+  std::vector<Vec3> kept;
+  kept.reserve(seeds.size() + estimate_ + estimate_ / 4);
+  constexpr std::uint32_t kNone = ~std::uint32_t{0};
+  std::vector<std::uint32_t> next;  // the point kept before kept[k] in its cell, or kNone
+  next.reserve(kept.capacity());
+  // Open addressing, linear probing, from a cell's key (kEmpty never is one: keys have 63
+  // bits) to the last point kept in it; at most half full.
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint32_t> heads;
+  std::size_t mask = 0, used = 0;
+  const auto slot = [&](std::uint64_t key) {
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & mask;
+    while (keys[h] != kEmpty && keys[h] != key) h = (h + 1) & mask;
+    return h;
+  };
+  const auto grow = [&](std::size_t size) {
+    std::vector<std::uint64_t> old_keys(size, kEmpty);
+    std::vector<std::uint32_t> old_heads(size, kNone);
+    keys.swap(old_keys);
+    heads.swap(old_heads);
+    mask = size - 1;
+    for (std::size_t k = 0; k < old_keys.size(); ++k)
+      if (old_keys[k] != kEmpty) {
+        const std::size_t h = slot(old_keys[k]);
+        keys[h] = old_keys[k];
+        heads[h] = old_heads[k];
+      }
+  };
+  std::size_t size = 1024;
+  while (size < 2 * kept.capacity()) size *= 2;
+  grow(size);
+  const auto keep = [&](const Vec3& p) {
+    if (2 * (used + 1) > keys.size()) grow(2 * keys.size());
+    const std::size_t h = slot(grid(p));
+    if (keys[h] == kEmpty) {
+      keys[h] = grid(p);
+      ++used;
+    }
+    next.push_back(heads[h]);
+    heads[h] = static_cast<std::uint32_t>(kept.size());
+    kept.push_back(p);
+  };
+  // A kept point nearer p than sq (squared), or kNone.
+  const auto near = [&](const Vec3& p, double sq) {
+    const auto c = grid.at(p);
+    // p's own cell first: most points are near one kept in it.
+    for (int m = 0; m < 27; ++m) {
+      const std::int64_t dx = (m % 3 + 1) % 3 - 1, dy = (m / 3 % 3 + 1) % 3 - 1,
+                         dz = (m / 9 + 1) % 3 - 1;
+      if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0) continue;
+      const std::size_t h = slot(GridKey::pack(c[0] + dx, c[1] + dy, c[2] + dz));
+      if (keys[h] == kEmpty) continue;
+      for (std::uint32_t j = heads[h]; j != kNone; j = next[j])
+        if (squared_distance(kept[j], p) < sq) return j;
+    }
+    return kNone;
+  };
+  // The seeds all, but for repeats (a vertex shared by two components is a seed of each).
+  for (const Vec3& p : seeds)
+    if (near(p, std::numeric_limits<double>::min()) == kNone) keep(p);
+  // Consecutive samples are close (a mesh oracle lists them triangle by triangle): the
+  // point that was near the last one is tried first.
+  std::uint32_t last = kNone;
+  for (const Vec3& p : samples) {
+    if (last != kNone && squared_distance(kept[last], p) < sq_spacing) continue;
+    last = near(p, sq_spacing);
+    if (last == kNone) keep(p);
+  }
+  return kept;
+}
+
+void Refiner::examine_all_facets() {
+  Delaunay& dt = tri_.dt();
+  std::vector<Cell_handle> cells;
+  cells.reserve(dt.number_of_finite_cells());
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) cells.push_back(c);
+  // Each cell's circumcentre is written by one task.
+  in_parallel(cells.size(), 256, [&](std::size_t k) { tri_.circumcenter(cells[k]); });
+  // Each facet from its owner (Triangulation::owns_facet; the finite cell of a facet on the
+  // hull), in blocks of cells, so that the results of a few hundred thousand facets are
+  // never held at once; recorded in the cells' order. Every facet's neighbour across it
+  // holds -1 until recorded, so examine_new decides each one alone (kept_ball has no
+  // crossing to go by), in any order and on any thread.
+  constexpr std::size_t kBlock = 1 << 13;
+  std::vector<std::array<Examined, 4>> results;
+  std::vector<std::uint8_t> owned;
+  for (std::size_t first = 0; first < cells.size(); first += kBlock) {
+    const std::size_t n = std::min(kBlock, cells.size() - first);
+    results.resize(n);
+    owned.assign(n, 0);
+    in_parallel(n, 16, [&](std::size_t k) {
+      thread_local std::vector<SurfaceHit> hits;
+      const Cell_handle c = cells[first + k];
+      for (int i = 0; i < 4; ++i)
+        if (tri_.owns_facet(c, i)) {
+          results[k][i] = facets_.examine_new(c, i, hits);
+          owned[k] |= static_cast<std::uint8_t>(1u << i);
+        }
+    });
+    for (std::size_t k = 0; k < n; ++k)
+      for (int i = 0; i < 4; ++i)
+        if (owned[k] & (1u << i)) {
+          count(results[k][i]);
+          record(cells[first + k], i, results[k][i]);
+        }
+  }
 }
 
 // --- the refinement loop -----------------------------------------------------------------

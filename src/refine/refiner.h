@@ -189,6 +189,14 @@ class Refiner {
           std::size_t budget, Delaunay* shared, bool parity);
 
   void insert_initial_sample();
+  // The dense first sample (Options::dense_first_sample): `seeds` (the oracle's initial
+  // points), then the coverage samples farther than kDenseSpacing·ε from every point kept
+  // before them, in the samples' order.
+  std::vector<Vec3> dense_sample(const std::vector<Vec3>& seeds);
+  // Every finite facet of the triangulation examined and recorded (the first sample's),
+  // the circumcentres and the oracle's questions on the refiner's threads, the results
+  // recorded in CGAL's facet order on this one.
+  void examine_all_facets();
   // The number of vertices the budget counts: this triangulation's, or every patch's.
   std::size_t vertices_used() const { return patch_ ? patch_->vertices() : tri_.named(); }
   void refine();
@@ -209,6 +217,11 @@ class Refiner {
   FacetRules rules_;
   Triangulation tri_;
   RestrictedFacets facets_;
+  // The dense first sample's spacing, times ε (see dense_sample). Measured on five shared
+  // meshes at 0.5 %, one thread: 1.1, 1.3 and 1.5 took about the same time (1.5 a little
+  // more); 1.1 gives vertex counts within 3 % of the sparse first sample's, 1.3 and 1.5
+  // 2-10 % fewer.
+  static constexpr double kDenseSpacing = 1.1;
   // Voxel side, times ε: at 2ε the single bit test of SurfaceGrid::misses proves a quarter
   // fewer misses on pinion (0.80M queries left at 0.5 % against 0.64M).
   static constexpr double kGridCell = 1.0;

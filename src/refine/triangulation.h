@@ -286,6 +286,18 @@ class Triangulation {
     v->info().id = static_cast<std::uint32_t>(by_id_.size());
     by_id_.push_back(v);
   }
+  // Names the vertices of a triangulation built by CGAL's range insertion of `count` distinct
+  // points, each vertex's id already its point's place in the range (VertexInfo through
+  // insert): by_id() then lists them in the range's order, not in CGAL's spatial one.
+  // \pre no vertex named yet
+  void name_inserted(std::size_t count) {
+    if (dt_.number_of_vertices() != count)
+      throw InternalError("a range insertion of distinct points lost " +
+                          std::to_string(count - dt_.number_of_vertices()) + " of them");
+    by_id_.assign(count, Vertex_handle());
+    for (auto v = dt_.finite_vertices_begin(); v != dt_.finite_vertices_end(); ++v)
+      by_id_[v->info().id] = v;
+  }
   std::uint32_t infinite_id() const { return dt_.infinite_vertex()->info().id; }
 
   // --- cells ----------------------------------------------------------------------------

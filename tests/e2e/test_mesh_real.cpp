@@ -436,6 +436,52 @@ TEST(MeshRealSplit, SameCertifiedOutputOnOneTwoAndThreeThreads) {
   }
 }
 
+// The dense first sample (Options::dense_first_sample): the coverage samples thinned to
+// 1.1 ε, inserted by CGAL's range insertion and examined at once. knot1 (smooth) and femur
+// (mirrors, manifold and topology repairs after it) at 1%, facet distance 0.1% (the
+// benchmark's criteria; without a distance femur takes 60% more vertices than from the
+// sparse first sample, in angle repairs along its sharp ridges) are certified, the first sample
+// holds more than half the estimated vertices, the output is within 10% of the sparse first
+// sample's vertex count, and one, two and three threads give the same output and counts.
+TEST(MeshRealDenseFirstSample, SameCertifiedOutputOnOneTwoAndThreeThreads) {
+  for (const char* name : {"knot1.off", "femur.off"}) {
+    const TriangleMesh input = test::load_shared_mesh(name);
+    const std::vector<int> genera = analyze_topology(input).sorted_genera();
+    std::optional<Result> first;
+    for (const int threads : {1, 2, 3}) {
+      EmbreeOracleOptions oo;
+      oo.threads = threads;
+      const auto oracle = make_embree_oracle(input, oo);
+      Criteria c;
+      c.facet_size = 0.01 * oracle->bounding_box().diagonal();
+      c.facet_distance = 0.001 * oracle->bounding_box().diagonal();
+      Options o;
+      o.threads = threads;
+      o.dense_first_sample = true;
+      Result r = mesh_surface(*oracle, c, o);
+      ASSERT_EQ(r.status, Status::Converged) << name << ": " << r.reason;
+      EXPECT_GT(2 * r.stats.initial_points, r.stats.estimated_vertices) << name;
+      if (!first) {
+        test::expect_certified(name, r.mesh, *make_aabb_oracle(input),
+                               {.size = c.facet_size, .genera = genera});
+        o.dense_first_sample = false;
+        const Result sparse = mesh_surface(*oracle, c, o);
+        EXPECT_NEAR(static_cast<double>(r.mesh.vertices.size()),
+                    static_cast<double>(sparse.mesh.vertices.size()),
+                    0.1 * static_cast<double>(sparse.mesh.vertices.size()))
+            << name;
+        first = std::move(r);
+        continue;
+      }
+      EXPECT_EQ(r.stats.initial_points, first->stats.initial_points) << name;
+      EXPECT_EQ(r.stats.insertions, first->stats.insertions) << name << ", " << threads << " threads";
+      EXPECT_EQ(r.stats.oracle_queries, first->stats.oracle_queries) << name;
+      EXPECT_EQ(r.mesh.vertices, first->mesh.vertices) << name << ", " << threads << " threads";
+      EXPECT_EQ(r.mesh.triangles, first->mesh.triangles) << name << ", " << threads << " threads";
+    }
+  }
+}
+
 // By default only outputs estimated at 2000 vertices or more are split: none at 2% of
 // elephant (estimate about 640), elephant at 1% (estimate about 2500) is.
 TEST(MeshRealSplit, OnlyLargerOutputsAreSplitByDefault) {
