@@ -85,6 +85,8 @@ struct Options {
   /// points at least 1.1 × size apart, inserted at once (CGAL's spatially sorted insertion)
   /// and all their facets examined at once, before the refinement. The output differs
   /// from that of the sparse first sample, and does not depend on the number of threads.
+  /// Off by default: measured a fifth faster on one thread, no faster on two (the range
+  /// insertion runs on one; benchmarks/README.md, "A bulk first sample").
   bool dense_first_sample = false;
   /// Called about every 0.1 s during refinement, from the calling thread.
   std::function<void(const Progress&)> progress;
