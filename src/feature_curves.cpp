@@ -28,6 +28,13 @@ Vec3 point_along(const std::vector<Vec3>& points, const std::vector<double>& s, 
   return points[k - 1] + t * (points[k] - points[k - 1]);
 }
 
+// The angle of `patch` in a corner's (patch, angle) list ascending by patch; 180 when absent.
+double angle_along(const std::vector<std::pair<std::uint32_t, double>>& patch_angle_deg, std::uint32_t patch) {
+  const auto it = std::lower_bound(patch_angle_deg.begin(), patch_angle_deg.end(), patch,
+                                   [](const auto& e, std::uint32_t q) { return e.first < q; });
+  return it != patch_angle_deg.end() && it->first == patch ? it->second : 180.0;
+}
+
 }  // namespace
 
 std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size) {
@@ -61,9 +68,10 @@ std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size) 
         const auto [cj, j_start] = shape.ends[j];
         const std::vector<std::uint32_t>& pi = features.curves[ci].patches;
         const std::vector<std::uint32_t>& pj = features.curves[cj].patches;
-        bool common = false;
-        for (const std::uint32_t p : pi) common |= std::binary_search(pj.begin(), pj.end(), p);
-        if (!common) continue;
+        std::vector<std::uint32_t> common;
+        for (const std::uint32_t p : pi)
+          if (std::binary_search(pj.begin(), pj.end(), p)) common.push_back(p);
+        if (common.empty()) continue;
         // At a third of the reach, and along the curves' first input edges (their tangents
         // at the corner): a crease that bends away from its neighbour makes its smallest
         // angle right at the corner, where the facets fan.
@@ -74,16 +82,24 @@ std::vector<CornerShape> corner_shapes(const FeatureSet& features, double size) 
         const auto first = [&](std::uint32_t c, bool at_start) {
           return std::min(r, at_start ? s[c][1] : s[c].back() - s[c][s[c].size() - 2]);
         };
+        double angle = 180.0;
         for (const auto& [di, dj] : {std::pair{along(ci, i_start, r), along(cj, j_start, r)},
                                      std::pair{along(ci, i_start, first(ci, i_start)),
-                                               along(cj, j_start, first(cj, j_start))}}) {
-          const double angle = std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
-          shape.min_angle_deg = std::min(shape.min_angle_deg, angle);
+                                               along(cj, j_start, first(cj, j_start))}})
+          angle = std::min(angle, std::acos(std::clamp(dot(di, dj), -1.0, 1.0)) * 180.0 / 3.14159265358979323846);
+        shape.min_angle_deg = std::min(shape.min_angle_deg, angle);
+        for (const std::uint32_t p : common) {
+          auto it = std::lower_bound(shape.patch_angle_deg.begin(), shape.patch_angle_deg.end(), p,
+                                     [](const auto& e, std::uint32_t q) { return e.first < q; });
+          if (it == shape.patch_angle_deg.end() || it->first != p) it = shape.patch_angle_deg.insert(it, {p, angle});
+          else it->second = std::min(it->second, angle);
         }
       }
   }
   return shapes;
 }
+
+double CornerShape::angle_at(std::uint32_t patch) const { return angle_along(patch_angle_deg, patch); }
 
 std::array<Vec3, 2> far_points_off_plane(const std::vector<Vec3>& points, const Box3& box) {
   const Vec3 a = points.front();
@@ -130,6 +146,7 @@ FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(si
     corner.sample = static_cast<std::uint32_t>(samples_.size());
     corner.ends = std::move(shapes[k].ends);
     corner.min_angle_deg = shapes[k].min_angle_deg;
+    corner.patch_angle_deg = shapes[k].patch_angle_deg;
     corner.reach = shapes[k].reach;
     samples_.push_back({mesh.vertices[features.corners[k]], static_cast<int>(k), {}});
     corners_.push_back(std::move(corner));
@@ -555,9 +572,10 @@ void FeatureCurves::refine_chords(std::uint32_t curve) {
   }
 }
 
-bool FeatureCurves::at_small_corner(const std::array<Vec3, 3>& points, double angle_deg) const {
+bool FeatureCurves::at_small_corner(const std::array<Vec3, 3>& points, double angle_deg,
+                                    std::uint32_t patch) const {
   for (const Corner& k : corners_) {
-    if (!(k.min_angle_deg < angle_deg)) continue;
+    if (!(angle_along(k.patch_angle_deg, patch) < angle_deg)) continue;
     const Vec3& o = samples_[k.sample].p;
     const double reach = k.reach * (1.0 + 1e-9);
     if (distance(points[0], o) <= reach && distance(points[1], o) <= reach && distance(points[2], o) <= reach)

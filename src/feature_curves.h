@@ -41,6 +41,11 @@ struct CornerShape {
   std::vector<std::pair<std::uint32_t, bool>> ends;  // (curve, at its start), by curve
   double reach = 0.0;            // kCornerReach × size, at most a third of its shortest curve
   double min_angle_deg = 180.0;  // between two of its curves along a common patch
+  // Per patch along two of its curves: the smallest angle they make (ascending by patch).
+  // The angle rule exempts a patch's facets only where that patch's own angle is small.
+  std::vector<std::pair<std::uint32_t, double>> patch_angle_deg;
+  // The smallest angle two of its curves along `patch` make (180 when none).
+  double angle_at(std::uint32_t patch) const;
 };
 
 // One per corner of `features` (in the order of features.corners). The reach is at most a
@@ -134,7 +139,9 @@ class FeatureCurves {
   // `angle_deg`: all three within the corner's reach (the angle bound does not hold there:
   // the input's own angle is smaller, and a point inside the wedge makes a facet thinner
   // still, at every scale).
-  bool at_small_corner(const std::array<Vec3, 3>& points, double angle_deg) const;
+  // Only a facet of a patch along the two curves that make the small angle is exempt: the
+  // other patches at the corner meet it at their own, larger, angles.
+  bool at_small_corner(const std::array<Vec3, 3>& points, double angle_deg, std::uint32_t patch) const;
   // The corners where two curves along a common patch meet at less than `angle_deg`.
   std::size_t small_corners(double angle_deg) const;
   // The reach of the angle rule at a corner, in sizes (see corner_shapes).
@@ -161,7 +168,8 @@ class FeatureCurves {
     // The ends of curves at the corner: (curve, at its start).
     std::vector<std::pair<std::uint32_t, bool>> ends;
     double min_angle_deg = 180.0;  // between two of its curves along a common patch
-    double reach = 0.0;            // kCornerReach × size, at most half its shortest curve
+    std::vector<std::pair<std::uint32_t, double>> patch_angle_deg;  // CornerShape's
+    double reach = 0.0;            // kCornerReach × size, at most a third of its shortest curve
   };
   struct Ball {
     Edge e;

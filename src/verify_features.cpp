@@ -269,12 +269,14 @@ std::vector<std::uint32_t> assign_facets(const TriangleMesh& mesh, const Places&
   return facet_patch;
 }
 
-// Whether facet `ids` lies at a small corner: each vertex within its reach (the corner's
-// shape from the input; FeatureCurves::at_small_corner).
+// Whether facet `ids` of patch `patch` lies at a small corner of that patch: each vertex
+// within its reach (the corner's shape from the input; FeatureCurves::at_small_corner).
 bool at_small_corner(const TriangleMesh& mesh, const FeatureSet& features,
                      const std::vector<CornerShape>& corners, const std::vector<std::uint32_t>& small,
-                     const std::array<std::uint32_t, 3>& ids, double tolerance) {
+                     const std::array<std::uint32_t, 3>& ids, std::uint32_t patch, double angle_deg,
+                     double tolerance) {
   for (const std::uint32_t k : small) {
+    if (!(corners[k].angle_at(patch) < angle_deg)) continue;
     const Vec3& o = features.mesh.vertices[features.corners[k]];
     const auto near = [&](std::uint32_t v) {
       const double d = distance(mesh.vertices[v], o);
@@ -335,14 +337,22 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
   const bool any_facet = indices_ok && !mesh.triangles.empty();
   check_self_intersection(mesh, any_facet, options, report);
 
-  // facet_angle: below the bound only at the small corners.
+  // Each facet's patch (facets_on_one_patch, reported below), for the angle rule.
+  CheckVerdict one = make("facets_on_one_patch");
+  std::size_t ambiguous = 0;
+  const std::vector<std::uint32_t> facet_patch =
+      any_facet ? assign_facets(mesh, at, patch, one, ambiguous) : std::vector<std::uint32_t>();
+
+  // facet_angle: below the bound only at the small corners, in the patches whose own angle
+  // there is small.
   const std::vector<CornerShape> corners = corner_shapes(f, options.size);
   std::vector<std::uint32_t> small;
   for (std::uint32_t k = 0; k < corners.size(); ++k)
     if (corners[k].min_angle_deg < options.angle_deg) small.push_back(k);
   fr.small_corners = small.size();
   const auto exempt = [&](std::size_t facet) {
-    return at_small_corner(mesh, f, corners, small, mesh.triangles[facet], tolerance);
+    return facet_patch[facet] != kNone && at_small_corner(mesh, f, corners, small, mesh.triangles[facet],
+                                                          facet_patch[facet], options.angle_deg, tolerance);
   };
   fr.min_angle_deg_elsewhere = check_angles(mesh, any_facet, options, "facet_angle", exempt,
                                             fr.facets_below_angle_at_small_corners, report);
@@ -376,9 +386,6 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
     report.checks.push_back(curves);
 
     // facets_on_one_patch
-    CheckVerdict one = make("facets_on_one_patch");
-    std::size_t ambiguous = 0;
-    const std::vector<std::uint32_t> facet_patch = assign_facets(mesh, at, patch, one, ambiguous);
     fr.straddling_facets = one.failures;
     if (one.passed)
       one.detail = "every facet's three vertices lie on a common patch (" + std::to_string(ambiguous) +

@@ -59,7 +59,7 @@ struct PatchState final : AngleExemption {
   }
   bool has_sample(std::uint32_t s) const { return s < vertex_of.size() && vertex_of[s] != Vertex_handle(); }
   // Whether the facet lies at a corner where the input's own angle is below the bound.
-  bool exempt(const FacetFrame& f) const override { return curves->at_small_corner(f.p, angle_deg); }
+  bool exempt(const FacetFrame& f) const override { return curves->at_small_corner(f.p, angle_deg, patch); }
 };
 
 class Refiner;

@@ -457,7 +457,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   fq.curve_distance_max = cd.max;
   // Facets below the angle bound: each at a small corner (the exemption), counted.
   if (criteria.facet_angle_deg > 0.0) {
-    for (const auto& t : result.mesh.triangles) {
+    for (std::size_t f = 0; f < result.mesh.triangles.size(); ++f) {
+      const auto& t = result.mesh.triangles[f];
       const auto a = triangle_angles_deg(result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
                                          result.mesh.vertices[t[2]]);
       const double smallest = std::min({a[0], a[1], a[2]});
@@ -465,7 +466,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
       if (smallest < criteria.facet_angle_deg)
         exempt = curves.at_small_corner({result.mesh.vertices[t[0]], result.mesh.vertices[t[1]],
                                          result.mesh.vertices[t[2]]},
-                                        criteria.facet_angle_deg);
+                                        criteria.facet_angle_deg, result.labels.facet_patch[f]);
       if (exempt) ++fq.facets_below_angle_at_features;
       else fq.min_angle_deg_elsewhere = std::min(fq.min_angle_deg_elsewhere, smallest);
     }

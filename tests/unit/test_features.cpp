@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "feature_curves.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/features.h"
 #include "rdmesh/io.h"
@@ -403,6 +404,30 @@ TEST(Features, ACreaseGoingOnAsAGentlerFoldIsContinuedUntilItReachesAnotherCurve
   long_fold[0] = too_long[0] = 1.2;
   EXPECT_EQ(detect_features(folded_strip(long_fold), {.continuation_deg = 15.0}).continued_edges, 999u);
   EXPECT_EQ(detect_features(folded_strip(too_long), {.continuation_deg = 15.0}).continued_edges, 0u);
+}
+
+TEST(Features, ASmallCornersAngleBelongsToThePatchAlongTheTwoCurvesThatMakeIt) {
+  // A prism whose cross-section has a 10° tip: at each end of the blade, the end face makes
+  // 10° between its two edges there, each side face 90° (its end edge and the blade).
+  const FeatureSet fs = detect_features(test::blade_prism(10), {});
+  const std::vector<CornerShape> shapes = corner_shapes(fs, 0.05);
+  ASSERT_EQ(shapes.size(), fs.corners.size());
+  std::size_t tips = 0;
+  for (const CornerShape& k : shapes) {
+    if (!(k.min_angle_deg < 30.0)) continue;
+    ++tips;
+    EXPECT_NEAR(k.min_angle_deg, 10.0, 0.5);
+    std::size_t small = 0, right = 0;
+    for (const auto& [patch, angle] : k.patch_angle_deg) {
+      EXPECT_EQ(k.angle_at(patch), angle);
+      small += angle < 30.0;
+      right += std::abs(angle - 90.0) < 0.5;
+    }
+    EXPECT_EQ(small, 1u);  // the end face
+    EXPECT_EQ(right, 2u);  // the two sides
+    EXPECT_EQ(k.angle_at(static_cast<std::uint32_t>(fs.patches.size())), 180.0);  // along no curve here
+  }
+  EXPECT_EQ(tips, 2u);
 }
 
 TEST(Features, ResultsDependOnTheInputOnly) {
