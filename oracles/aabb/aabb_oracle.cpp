@@ -105,10 +105,16 @@ class AabbOracle final : public mesh_queries::MeshOracleBase {
       // A segment lying in the triangle's plane to rounding, that the exact predicates still
       // find crossing it, gets a constructed point anywhere along it, even far outside the
       // triangle (a vertical line in the plane of a side of a turned box, through its top
-      // edge: 0.045 above the box). The point is then the nearest one of the triangle.
+      // edge: 0.045 above the box). The point is then the nearest one of the triangle. Only
+      // such a grazing segment: across the plane the constructed point is exact to rounding,
+      // while the nearest point of a needle (a CAD export's 56 × 0.002 triangle) is itself
+      // off by 1e-7 and would move a crossing well inside it.
       const Triangle& tri = triangles_[t];
-      const Vec3 on_triangle = closest_point_on_triangle(hit.point, from_cgal(tri[0]),
-                                                         from_cgal(tri[1]), from_cgal(tri[2]));
+      const Vec3 n = normal_of(t);
+      const bool grazing = !(std::abs(dot(d, n)) > kGrazingSine * std::sqrt(len2));
+      const Vec3 on_triangle =
+          grazing ? closest_point_on_triangle(hit.point, from_cgal(tri[0]), from_cgal(tri[1]), from_cgal(tri[2]))
+                  : hit.point;
       const double tolerance =
           1e-9 * (std::sqrt(len2) + std::max({std::abs(segment.source.x), std::abs(segment.source.y),
                                               std::abs(segment.source.z)}));
@@ -122,6 +128,8 @@ class AabbOracle final : public mesh_queries::MeshOracleBase {
     }
   }
 
+  // A segment whose direction makes a sine below this with a triangle's plane lies in it.
+  static constexpr double kGrazingSine = 1e-6;
   std::vector<Triangle> triangles_;
   Tree tree_;
 };

@@ -603,6 +603,23 @@ TEST(MeshOracleTest, CrossingsOfAFaceInACoordinatePlaneLieOnIt) {
   EXPECT_EQ(exact, 200u);
 }
 
+// A segment across a needle (a CAD export's triangle 56 long and 0.002 wide at its far end,
+// from anc101) meets it where the segment crosses its plane: the exact crossing, not the
+// nearest point of the triangle as computed in floating point (off by about 1e-7 for such a
+// needle, which moved verify's ball centres off their facets' axes and failed an empty ball).
+TEST(MeshOracleTest, CrossingOfANeedleIsWhereTheSegmentMeetsItsPlane) {
+  TriangleMesh needle;
+  needle.vertices = {{73.6503, 2.15366, 32.3551}, {73.6503, 58.1887, 31.6964}, {73.6503, 58.188, 31.6982}};
+  needle.triangles = {{0, 1, 2}};
+  const auto aabb = make_aabb_oracle(needle);
+  const Vec3 at{73.6503, 40.94141747, 31.90012532};  // inside the needle, 0.0013 wide there
+  std::vector<SurfaceHit> hits;
+  aabb->all_hits(Segment3{at - Vec3{2.0, 0, 0}, at + Vec3{2.0, 0, 0}}, hits);
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].primitive, 0u);
+  EXPECT_LE(distance(hits[0].point, at), 1e-12) << hits[0].point.y - at.y << " " << hits[0].point.z - at.z;
+}
+
 // Segments lying in the plane of a face of a turned box to rounding (from outside the box,
 // beyond a vertical edge, into the face): the exact classification of the rounded ends says
 // crossing or not as they fall, and where it says crossing, t from the ends' signed volumes
