@@ -114,6 +114,7 @@ add_library(rdmesh_core STATIC
   src/features.cpp
   src/feature_polylines.cpp
   src/io.cpp
+  src/size_field.cpp
   src/exact_checks.cpp
   src/export.cpp
   src/tetgen_ready.cpp

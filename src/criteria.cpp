@@ -22,6 +22,12 @@ void validate_criteria(const Criteria& criteria, bool force) {
     msg << "the facet size must be a positive length (got " << criteria.facet_size << ")";
     throw CriteriaError(msg.str());
   }
+  if (criteria.facet_size_field && criteria.facet_size_field->max() != criteria.facet_size) {
+    std::ostringstream msg;
+    msg << "with a size field the facet size must be the field's largest value ("
+        << criteria.facet_size_field->max() << "), got " << criteria.facet_size;
+    throw CriteriaError(msg.str());
+  }
   const double a = criteria.facet_angle_deg;
   if (!(a >= 0.0) || !std::isfinite(a)) {
     std::ostringstream msg;

@@ -105,7 +105,8 @@ std::array<Vec3, 2> far_points_off_plane(const std::vector<Vec3>& points, const 
   return {box.center() + reach * n, box.center() - reach * n};
 }
 
-FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(size) {
+FeatureCurves::FeatureCurves(const FeatureSet& features, double size, const SizeField* field)
+    : size_(size) {
   const TriangleMesh& mesh = features.mesh;
   if (!(size > 0.0)) throw InvalidInputError("feature curves: the size must be positive");
   // The sides of each patch along each curve, from the triangles at its first edge.
@@ -164,10 +165,15 @@ FeatureCurves::FeatureCurves(const FeatureSet& features, double size) : size_(si
   }
   // The first samples: corners, each corner's shell at its reach on every curve there, then
   // each curve uniformly between, at most kSpacing × ε apart.
-  const double spacing = kSpacing * size;
   for (std::uint32_t c = 0; c < curves_.size(); ++c) {
     Curve& curve = curves_[c];
     if (curve.points.size() < 2 || !(length(curve) > 0.0)) continue;
+    // With a size field, the curve's smallest size at its input vertices: a facet on a curve
+    // edge has a ball of radius at least half the edge, which must be within ε(x) there.
+    double curve_size = size;
+    if (field)
+      for (const Vec3& p : curve.points) curve_size = std::min(curve_size, field->at(p));
+    const double spacing = kSpacing * curve_size;
     const double L = length(curve);
     double lo = 0.0, hi = L;
     if (curve.start_corner >= 0) {

@@ -30,6 +30,7 @@
 
 #include "rdmesh/features.h"
 #include "rdmesh/geometry.h"
+#include "rdmesh/size_field.h"
 
 namespace rdmesh {
 
@@ -88,8 +89,9 @@ class FeatureCurves {
   };
 
   // Samples every curve of `features` at most kSpacing × size apart, corners first, each
-  // curve edge within kChord × size of the input curve.
-  FeatureCurves(const FeatureSet& features, double size);
+  // curve edge within kChord × size of the input curve. With a size field, each curve at
+  // most kSpacing × (the field's smallest value at the curve's input vertices) apart.
+  FeatureCurves(const FeatureSet& features, double size, const SizeField* field = nullptr);
 
   std::size_t curve_count() const { return curves_.size(); }
   std::size_t sample_count() const { return samples_.size(); }

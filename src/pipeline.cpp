@@ -49,6 +49,13 @@ void check_job(const MeshJob& job) {
     throw CriteriaError("the feature angle must lie strictly between 0 and 180 degrees");
   if (!job.feature_file.empty() && !job.features_angle_deg)
     throw InvalidInputError("a feature file needs features on (it cannot go with no features)");
+  // The field's bounds, in the units they are given in (both relative or both not).
+  if (!job.size_field.empty()) limit_sizes({}, {}, {job.size, job.min_size, job.gradation});
+  if ((job.min_size || job.gradation) && job.size_field.empty())
+    throw CriteriaError("a minimum size or a gradation needs a size field");
+  if (!job.size_field.empty() && !has_mesh_input(job))
+    throw InvalidInputError("a size field needs a mesh input (its sizes are at the input's "
+                            "vertices)");
   if (!job.feature_file.empty() && job.solid)
     throw InvalidInputError("a feature file cannot go with solid mode (features are kept on "
                             "the input's own surface)");
@@ -266,11 +273,57 @@ std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult
   return oracle;
 }
 
+// The input as read, for the size field: the file's vertices in its order (what the field's
+// sizes are given at), polygons split into fans.
+TriangleMesh size_field_mesh(const MeshJob& job) {
+  if (job.input_mesh) return *job.input_mesh;
+  const PolygonSoup soup = read_polygon_soup(job.input_path);
+  TriangleMesh mesh;
+  mesh.vertices = soup.points;
+  for (const auto& f : soup.faces)
+    for (std::size_t k = 2; k < f.size(); ++k)
+      mesh.triangles.push_back({static_cast<std::uint32_t>(f[0]),
+                                static_cast<std::uint32_t>(f[k - 1]),
+                                static_cast<std::uint32_t>(f[k])});
+  return mesh;
+}
+
+// A field's sizes as read, checked before any work; limited once the diagonal is known.
+struct FieldInput {
+  TriangleMesh mesh;
+  std::vector<double> sizes;
+};
+
+std::optional<FieldInput> read_job_field(const MeshJob& job) {
+  if (job.size_field.empty()) return std::nullopt;
+  FieldInput in;
+  in.mesh = size_field_mesh(job);
+  in.sizes = read_size_field(job.size_field, in.mesh.vertices.size());
+  return in;
+}
+
+std::shared_ptr<const SizeField> limited_field(FieldInput in, const MeshJob& job,
+                                               double diagonal) {
+  const double unit = job.relative ? diagonal : 1.0;
+  SizeFieldLimits limits;
+  if (job.size) limits.max_size = *job.size * unit;
+  if (job.min_size) limits.min_size = *job.min_size * unit;
+  limits.gradation = job.gradation;
+  std::vector<double> sizes = limit_sizes(in.mesh, std::move(in.sizes), limits);
+  auto nearest = std::shared_ptr<const SurfaceOracle>(make_aabb_oracle(in.mesh));
+  return std::make_shared<const SizeField>(std::move(in.mesh), std::move(sizes),
+                                           std::move(nearest));
+}
+
 // The criteria the job asks for on a surface of this bounding-box diagonal.
-Criteria job_criteria(const MeshJob& job, double diagonal) {
+Criteria job_criteria(const MeshJob& job, double diagonal, std::optional<FieldInput> field) {
   Criteria criteria;
   const double unit = job.relative ? diagonal : 1.0;
   criteria.facet_size = requested_facet_size(job.size, job.relative, diagonal);
+  if (field) {
+    criteria.facet_size_field = limited_field(std::move(*field), job, diagonal);
+    criteria.facet_size = criteria.facet_size_field->max();
+  }
   criteria.facet_angle_deg = job.angle_deg;
   if (job.distance) criteria.facet_distance = *job.distance * unit;
   validate_criteria(criteria, job.options.force);
@@ -307,6 +360,12 @@ FeatureOptions mesher_feature_options(const MeshJob& job, double size) {
   return fo;
 }
 
+std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal) {
+  check_job(job);
+  std::optional<FieldInput> in = read_job_field(job);
+  return in ? limited_field(std::move(*in), job, diagonal) : nullptr;
+}
+
 double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal) {
   return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;
 }
@@ -329,6 +388,8 @@ std::unique_ptr<SurfaceOracle> make_named_implicit_oracle(const std::string& nam
 
 MeshJobResult run_mesh_job(const MeshJob& job) {
   check_job(job);
+  // A size field is read and checked before any work.
+  std::optional<FieldInput> field = read_job_field(job);
   MeshJobResult run;
   std::unique_ptr<SurfaceOracle> oracle;
   if (has_mesh_input(job)) {
@@ -346,7 +407,7 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
   info.area = oracle->area();
   if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
 
-  const Criteria criteria = job_criteria(job, info.bbox_diagonal);
+  const Criteria criteria = job_criteria(job, info.bbox_diagonal, std::move(field));
   // A mesh input with features: its curves, corners and patches; without any (a closed smooth
   // input), meshed as without features.
   std::optional<FeatureInput> features;

@@ -301,6 +301,8 @@ class BallChecker {
   // Radius of the smallest empty ball centred on S along the axis of (a, b, c), if any.
   // `reach`: consider only centres within this distance of the circumcentre (infinity: the
   // whole line across the box).
+  // With a size field (set_field), the ball of smallest radius / ε(centre) instead.
+  void set_field(const SizeField* field) { field_ = field; }
   std::optional<double> smallest_empty_ball(const Triple& t, double reach) {
     const Vec3 &a = m_.vertices[t[0]], &b = m_.vertices[t[1]], &c = m_.vertices[t[2]];
     const AxisLine l = axis_of(a, b, c);
@@ -407,6 +409,22 @@ class BallChecker {
       radii_.push_back({std::max({squared_distance(h.point, a), squared_distance(h.point, b),
                                   squared_distance(h.point, c)}),
                         h.point});
+    if (field_) {
+      // Smallest radius over ε(centre) first: the ball the size bound is best met by.
+      keyed_.clear();
+      for (const auto& [r2, p] : radii_) {
+        const double e = field_->at(p);
+        keyed_.push_back({r2 / (e * e), r2, p, e});
+      }
+      std::sort(keyed_.begin(), keyed_.end(),
+                [](const Keyed& x, const Keyed& y) { return x.key < y.key; });
+      for (const Keyed& k : keyed_)
+        if (is_empty(k.p, k.r2)) {
+          last_size_ = k.size;
+          return std::sqrt(k.r2);
+        }
+      return std::nullopt;
+    }
     std::sort(radii_.begin(), radii_.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
     for (const auto& [r2, p] : radii_) {
@@ -430,6 +448,31 @@ class BallChecker {
   Delaunay::Cell_handle hint_;
   std::vector<SurfaceHit> hits_;
   std::vector<std::pair<double, Vec3>> radii_;
+  struct Keyed {
+    double key, r2;
+    Vec3 p;
+    double size;
+  };
+  std::vector<Keyed> keyed_;
+  const SizeField* field_ = nullptr;
+  double last_size_ = 0.0;
+
+  // Whether the ball of centre p and squared radius r2 holds no vertex (the tolerances of
+  // empty_ball_along).
+  bool is_empty(const Vec3& p, double r2) {
+    const Point q(p.x, p.y, p.z);
+    const auto v = dt_.nearest_vertex(q, hint_);
+    hint_ = v->cell();
+    const Vec3 w{v->point().x(), v->point().y(), v->point().z()};
+    const double r = std::sqrt(r2);
+    return squared_distance(w, p) >= r2 * (1 - kBallTolerance) - 2 * r * slack_;
+  }
+
+ public:
+  // ε(centre) of the ball smallest_empty_ball last returned (with a size field).
+  double last_size() const { return last_size_; }
+
+ private:
 };
 
 }  // namespace
@@ -537,6 +580,7 @@ void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,
                       const RestrictedScope& scope, const VerifyOptions& options,
                       RestrictedTallies& out) {
   BallChecker balls(mesh, surface, scope.vertices, scope.far_points_if_flat);
+  balls.set_field(options.size_field.get());
   const double reach = 4 * options.size;
   std::unordered_set<Triple, TripleHash> facets;
   const std::size_t count = scope.facets ? scope.facets->size() : mesh.triangles.size();
@@ -555,10 +599,14 @@ void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,
       continue;
     }
     if (*r > out.max_ball_radius) out.max_ball_radius = *r, out.worst_facet = static_cast<std::int64_t>(f);
-    if (*r > options.size * (1 + 1e-9)) {
+    const double eps = options.size_field ? balls.last_size() : options.size;
+    if (*r / eps > out.max_size_ratio) out.max_size_ratio = *r / eps;
+    if (*r > eps * (1 + 1e-9)) {
       std::ostringstream s;
       s << "facet " << f << scope.label << " has its smallest surface Delaunay ball of radius "
-        << std::setprecision(9) << *r << " = " << *r / options.size << " x size";
+        << std::setprecision(9) << *r << " = " << *r / eps
+        << (options.size_field ? " x the size field at its centre (" : " x size");
+      if (options.size_field) s << eps << ")";
       out.ball.fail(s.str(), centroid(mesh, f), static_cast<std::int64_t>(f), -1, *r);
     }
   }
@@ -592,13 +640,14 @@ void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,
   }
 }
 
-void add_restricted(RestrictedTallies& t, double size, const std::string& complete_what,
-                    VerifyReport& report) {
+void add_restricted(RestrictedTallies& t, double size, bool field,
+                    const std::string& complete_what, VerifyReport& report) {
   if (t.restricted.passed) t.restricted.detail = "every facet has an empty ball centred on the surface";
   if (t.radius.passed) {
     std::ostringstream s;
     s << "largest ball radius " << std::setprecision(9) << t.max_ball_radius << " = "
       << t.max_ball_radius / size << " x size (facet " << t.worst_facet << ")";
+    if (field) s << "; largest radius over the size field at its centre " << t.max_size_ratio;
     t.radius.detail = s.str();
     t.radius.facet = t.worst_facet;
   }
@@ -748,6 +797,8 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
   using namespace verify_parts;
   if (!(options.size > 0) || !std::isfinite(options.size))
     throw CriteriaError("verify: the size bound must be positive and finite");
+  if (options.size_field && options.size_field->max() != options.size)
+    throw CriteriaError("verify: with a size field the size must be its largest value");
   const auto start = std::chrono::steady_clock::now();
   VerifyReport report;
   report.diagonal = reference.bounding_box().diagonal();
@@ -766,7 +817,7 @@ VerifyReport verify_mesh(const TriangleMesh& mesh, const SurfaceOracle& referenc
   } else {
     RestrictedTallies tallies;
     check_restricted(mesh, reference, {}, options, tallies);
-    add_restricted(tallies, options.size,
+    add_restricted(tallies, options.size, options.size_field != nullptr,
                    "every restricted facet of the Delaunay triangulation of the vertices is in "
                    "the mesh",
                    report);

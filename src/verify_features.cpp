@@ -428,7 +428,7 @@ VerifyReport verify_piecewise_mesh(const TriangleMesh& mesh, const FeatureSet& f
       scope.label = " (patch " + std::to_string(p) + ")";
       check_restricted(mesh, *patch[p], scope, options, tallies);
     }
-    add_restricted(tallies, options.size,
+    add_restricted(tallies, options.size, options.size_field != nullptr,
                    "every restricted facet of each patch's Delaunay triangulation of its vertices, "
                    "against its own triangles, is in the mesh",
                    report);

@@ -100,6 +100,7 @@ struct RestrictedTallies {
   Tally rd{restricted}, ball{radius}, full{complete};
   double max_ball_radius = 0.0;
   std::int64_t worst_facet = 0;        // of max_ball_radius
+  double max_size_ratio = 0.0;         // largest radius / ε(centre)
   std::size_t restricted_facets = 0;   // of the triangulations
   std::size_t missing_facets = 0;
   std::string complete_skipped;        // why `complete` could not be checked, if it could not
@@ -128,7 +129,8 @@ void check_restricted(const TriangleMesh& mesh, const SurfaceOracle& surface,
                       RestrictedTallies& out);
 
 // Sets the details of the restricted checks that passed and adds the three verdicts.
-void add_restricted(RestrictedTallies& tallies, double size, const std::string& complete_what,
+void add_restricted(RestrictedTallies& tallies, double size, bool field,
+                    const std::string& complete_what,
                     VerifyReport& report);
 
 }  // namespace rdmesh::verify_parts

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "rdmesh/features.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/oracle.h"
+#include "rdmesh/size_field.h"
 
 namespace rdmesh {
 
@@ -22,6 +24,10 @@ namespace rdmesh {
 struct Criteria {
   /// ε: the largest allowed radius of a surface Delaunay ball. Must be > 0.
   double facet_size = 0.0;
+  /// ε(x), a graded size bound (size_field.h): a facet's surface Delaunay ball of centre c
+  /// must have radius ≤ ε(c). `facet_size` must then be the field's largest value (what the
+  /// coverage check, the budget's floor and the repairs' scales use). Unset: ε everywhere.
+  std::shared_ptr<const SizeField> facet_size_field;
   /// α: the smallest allowed facet angle, degrees. 0 turns the criterion off. Termination is
   /// guaranteed up to 30° (the inserted centre is then never closer to the sample than the
   /// facet's shortest edge); above 30° `Options::force` is required, below 60°.
@@ -162,6 +168,11 @@ struct Quality {
   /// circumcentre and its ball centre.
   double max_ball_radius = 0.0;
   double max_center_distance = 0.0;
+  /// Each facet's ball radius over ε at its ball centre (ε(c) with a size field, else ε):
+  /// the largest, and how many facets in each tenth of [0, 1), the last of the 11 bins for
+  /// 1 and above.
+  double max_ball_radius_over_size = 0.0;
+  std::vector<std::size_t> ball_size_ratio_histogram;
   bool closed = false;
   bool manifold = false;
   bool oriented = false;

@@ -47,6 +47,15 @@ struct MeshJob {
   double angle_deg = 30.0;
   /// δ, Criteria::facet_distance: a length, or a fraction of the diagonal with `relative`.
   std::optional<double> distance;
+  /// A size field (Criteria::facet_size_field): a file of sizes at the input file's vertices
+  /// (read_size_field: Medit .sol, or one number a line), lengths in the input's units,
+  /// interpolated on the input's triangles. `size` is then its upper bound (unset: none)
+  /// and `min_size` its lower bound. Needs a mesh input; empty: none.
+  std::string size_field;
+  /// The size field's lower bound: a length, or a fraction of the diagonal with `relative`.
+  std::optional<double> min_size;
+  /// The size field's gradation G (SizeFieldLimits::gradation); unset: the sizes as given.
+  std::optional<double> gradation;
 
   /// Piecewise-smooth inputs (features.h): the input's sharp edges (their two triangles'
   /// normals more than this many degrees apart, in (0, 180)), its border edges, its
@@ -177,6 +186,15 @@ std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
 ///         as read_polylines when the feature file cannot be parsed (naming its line);
 ///         IoError when it cannot be read.
 FeatureOptions mesher_feature_options(const MeshJob& job, double size);
+
+/// The size field of `job` (MeshJob::size_field) on a surface of this bounding-box diagonal:
+/// the sizes read from the file, limited by the job's size, min_size and gradation
+/// (limit_sizes), on the triangles of the input as read (its vertices in the file's order,
+/// polygons split into fans). Null without a field.
+/// \throws InvalidInputError when the job has a field but no mesh input.
+/// \throws CriteriaError as read_size_field and limit_sizes (the file and line named).
+/// \throws IoError when the input or the field cannot be read.
+std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal);
 
 /// The ε that `size` and `relative` ask for on a surface of this bounding-box diagonal
 /// (MeshJob::size): without a size, 0.01 of the diagonal, a size at which most shapes keep

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,12 +16,16 @@
 #include "rdmesh/geometry.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/oracle.h"
+#include "rdmesh/size_field.h"
 
 namespace rdmesh {
 
 struct VerifyOptions {
   /// Bound ε on the radius of every facet's smallest surface Delaunay ball (absolute).
   double size = 0.0;
+  /// ε(x) (size_field.h): a facet passes ball_radius when one of its empty balls centred on
+  /// the surface has radius ≤ ε at its centre; `size` must then be the field's largest value.
+  std::shared_ptr<const SizeField> size_field;
   /// Bound on the smallest facet angle, degrees, and the tolerance it is checked to.
   double angle_deg = 30.0;
   double angle_tolerance_deg = 1e-6;

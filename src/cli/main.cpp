@@ -138,6 +138,9 @@ struct VerifyArgs {
   bool relative = false;
   double angle = 30.0;
   std::optional<double> max_hausdorff;
+  std::string size_field;
+  std::optional<double> min_size;
+  std::optional<double> gradation;
   bool no_hausdorff = false;
   bool quiet = false;
   bool solid = false;
@@ -233,6 +236,10 @@ int check_criteria_only(const MeshArgs& args) {
   const rdmesh::MeshJob& job = args.job;
   if (job.size && !(*job.size > 0 && std::isfinite(*job.size)))
     return fail(kExitInvalidCriteria, "the size must be positive and finite");
+  if (job.min_size && !(*job.min_size > 0 && std::isfinite(*job.min_size)))
+    return fail(kExitInvalidCriteria, "the minimum size must be positive and finite");
+  if (job.min_size && job.size && *job.min_size > *job.size)
+    return fail(kExitInvalidCriteria, "the minimum size is above the size");
   rdmesh::Criteria c;
   c.facet_size = job.size.value_or(1.0);
   c.facet_angle_deg = job.angle_deg;
@@ -401,6 +408,9 @@ int run_verify(const VerifyArgs& args) {
   job.size = args.size;
   job.relative = args.relative;
   job.angle_deg = args.angle;
+  job.size_field = args.size_field;
+  job.min_size = args.min_size;
+  job.gradation = args.gradation;
   if (args.features_deg) {
     job.features_angle_deg = *args.features_deg;
     job.feature_file = args.feature_file;
@@ -427,6 +437,8 @@ int run_verify(const VerifyArgs& args) {
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
                            {"size", vo.size},
+                           {"size_field", args.size_field.empty() ? nlohmann::json(nullptr)
+                                                                  : nlohmann::json(args.size_field)},
                            {"angle_deg", vo.angle_deg},
                            {"seconds", seconds_since(t)}};
   if (args.features_deg) {
@@ -641,6 +653,17 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "Smallest facet angle, degrees, in [0, 30] (0 turns it off); above 30 "
                   "termination is not guaranteed and --force is required.")
       ->capture_default_str();
+  cmd->add_option("--size-field", args.job.size_field,
+                  "Sizes at the input file's vertices, lengths in its units (Medit .sol with "
+                  "SolAtVertices, or any other name: one number a line), interpolated on its "
+                  "triangles: every ball's radius is bounded by the field at its centre. "
+                  "--size is then the upper bound (default: none).");
+  cmd->add_option("--min-size", args.job.min_size,
+                  "Lower bound on the size field, a length (a fraction of the diagonal with "
+                  "--relative). Default: none.");
+  cmd->add_option("--gradation", args.job.gradation,
+                  "Limit the size field so that sizes grow by at most G per unit length along "
+                  "the input's edges (MMG's -hgrad 1+G). Default: off.");
   cmd->add_option("--distance", args.job.distance,
                   "Largest distance between a facet's circumcentre and its surface Delaunay "
                   "ball centre, a length (a fraction of the diagonal with --relative); with "
@@ -768,7 +791,12 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
                      "(a fraction of the surface's bounding-box diagonal with --relative). "
                      "Default: 0.01 of the diagonal.");
   verify->add_flag("--relative", vargs.relative,
-                   "Read --size and --max-hausdorff as fractions of the diagonal.");
+                   "Read --size, --min-size and --max-hausdorff as fractions of the diagonal.");
+  verify->add_option("--size-field", vargs.size_field,
+                     "Check every ball against this size field at its centre (as `mesh "
+                     "--size-field`, with the same --size, --min-size and --gradation).");
+  verify->add_option("--min-size", vargs.min_size, "The size field's lower bound (as `mesh`).");
+  verify->add_option("--gradation", vargs.gradation, "The size field's gradation (as `mesh`).");
   verify->add_option("--angle", vargs.angle, "Bound on the smallest facet angle, degrees.")
       ->capture_default_str();
   verify->add_option("--max-hausdorff", vargs.max_hausdorff,

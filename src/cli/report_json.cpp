@@ -117,12 +117,27 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                    // The default size is a fraction of the diagonal too.
                    {"given_relative_to_diagonal", job.relative || !job.size}};
 
+  if (const auto& f = c.facet_size_field) {
+    criteria["size_field"] = {{"file", job.size_field},
+                              {"min", f->min()},
+                              {"max", f->max()},
+                              {"min_size", job.min_size ? json(*job.min_size) : json(nullptr)},
+                              {"gradation", job.gradation ? json(*job.gradation) : json(nullptr)},
+                              {"measured_gradation", measured_gradation(f->mesh(), f->vertex_sizes())},
+                              {"estimated_vertices", f->estimate_vertex_count()}};
+  } else {
+    criteria["size_field"] = nullptr;
+  }
   int out_genus = 0;
   for (int g : q.component_genus) out_genus += g;
   json quality = {{"min_angle_deg", q.min_angle_deg},
                   {"max_angle_deg", q.max_angle_deg},
                   {"max_ball_radius", q.max_ball_radius},
                   {"max_ball_radius_over_size", q.max_ball_radius / c.facet_size},
+                  // radius / ε at the ball's centre (ε(c) with a size field): the largest,
+                  // and facets per tenth of [0, 1), the last bin 1 and above
+                  {"max_ball_radius_over_local_size", q.max_ball_radius_over_size},
+                  {"ball_radius_over_local_size_histogram", q.ball_size_ratio_histogram},
                   {"max_center_distance", q.max_center_distance},
                   {"closed", q.closed},
                   {"manifold", q.manifold},
@@ -139,8 +154,13 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
 
   // Each guarantee: the measured value against its bound, never the bound itself.
   json guarantees;
-  guarantees["facet_size"] = guarantee(q.max_ball_radius <= c.facet_size * (1 + kRelativeSlack),
-                                       q.max_ball_radius, c.facet_size);
+  // With a size field: the largest radius over the field at the ball's centre, against 1.
+  guarantees["facet_size"] =
+      c.facet_size_field
+          ? guarantee(q.max_ball_radius_over_size <= 1 + kRelativeSlack,
+                      q.max_ball_radius_over_size, 1.0)
+          : guarantee(q.max_ball_radius <= c.facet_size * (1 + kRelativeSlack),
+                      q.max_ball_radius, c.facet_size);
   // With features, the angle bound is measured away from the corners where the input's own
   // angle is below it (those facets are counted in the features section).
   const double min_angle =

@@ -19,6 +19,7 @@ VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run) {
   const auto reference = make_reference_oracle(job, run);
   VerifyOptions vo;
   vo.size = run.result.criteria.facet_size;
+  vo.size_field = run.result.criteria.facet_size_field;
   vo.angle_deg = run.result.criteria.facet_angle_deg;
   vo.solid = job.solid;
   // A run that kept its input's features gets the piecewise certificate, with the run's
@@ -36,6 +37,8 @@ VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
   const double diag = reference.bounding_box().diagonal();
   VerifyOptions vo;
   vo.size = requested_facet_size(job.size, job.relative, diag);
+  // With a size field, the field the mesher was given, built afresh from the files.
+  if ((vo.size_field = job_size_field(job, diag))) vo.size = vo.size_field->max();
   vo.angle_deg = job.angle_deg;
   vo.hausdorff = hausdorff;
   vo.solid = job.solid;

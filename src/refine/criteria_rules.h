@@ -61,17 +61,24 @@ struct Badness {
   }
 };
 
-// Size: the ball's radius r against ε.
+// Size: the ball's radius r against ε, or against ε(c) at the ball's centre c with a size
+// field (sq_size() is then the field's largest value, squared).
 class SizeRule {
  public:
-  explicit SizeRule(double size) : sq_size_(size * size) {}
+  SizeRule(double size, const SizeField* field) : sq_size_(size * size), field_(field) {}
   double sq_size() const { return sq_size_; }
   void check(const DualResult& d, const FacetFrame&, Badness& b) const {
-    if (d.sq_radius > sq_size_) b.fail(std::sqrt(d.sq_radius / sq_size_), Reason::Size);
+    double sq_size = sq_size_;
+    if (field_) {
+      const double e = field_->at(d.center);
+      sq_size = e * e;
+    }
+    if (d.sq_radius > sq_size) b.fail(std::sqrt(d.sq_radius / sq_size), Reason::Size);
   }
 
  private:
   double sq_size_;
+  const SizeField* field_;
 };
 
 // Facets the angle bound does not apply to: at a corner where the input's own angle is
@@ -126,7 +133,7 @@ class DistanceRule {
 class FacetRules {
  public:
   explicit FacetRules(const Criteria& c)
-      : size_(c.facet_size), angle_(c.facet_angle_deg), distance_(c.facet_distance) {}
+      : size_(c.facet_size, c.facet_size_field.get()), angle_(c.facet_angle_deg), distance_(c.facet_distance) {}
   const SizeRule& size() const { return size_; }
   const DistanceRule& distance() const { return distance_; }
   void set_angle_exemption(const AngleExemption* e) { angle_.set_exemption(e); }

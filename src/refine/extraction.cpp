@@ -137,6 +137,9 @@ Snapshot take_snapshot(Refiner& refiner) {
     while (v > current && !m.compare_exchange_weak(current, v, std::memory_order_relaxed)) {
     }
   };
+  std::atomic<double> max_size_ratio{snap.max_size_ratio};
+  std::vector<std::atomic<std::size_t>> ratio_bins(snap.size_ratio_histogram.size());
+  const Criteria& criteria = refiner.criteria();
   refiner.in_parallel(facets.size(), 256, [&](std::size_t k) {
     thread_local std::vector<SurfaceHit> hits;
     ExtractedFacet& e = facets[k];
@@ -147,6 +150,13 @@ Snapshot take_snapshot(Refiner& refiner) {
     if (!d.restricted) return;
     raise(max_sq_radius, d.sq_radius);
     raise(max_center_distance, distance(d.center, f.circumcenter));
+    const double eps = criteria.facet_size_field ? criteria.facet_size_field->at(d.center)
+                                                 : criteria.facet_size;
+    const double ratio = std::sqrt(d.sq_radius) / eps;
+    raise(max_size_ratio, ratio);
+    const std::size_t last = ratio_bins.size() - 1;
+    ratio_bins[ratio >= 1.0 ? last : std::min(last - 1, static_cast<std::size_t>(ratio * 10.0))]
+        .fetch_add(1, std::memory_order_relaxed);
     e.v = f.ids;
     e.surface_normal = d.normal;
     e.hits = d.hits;
@@ -171,6 +181,8 @@ Snapshot take_snapshot(Refiner& refiner) {
   }
   snap.max_sq_radius = max_sq_radius.load();
   snap.max_center_distance = max_center_distance.load();
+  snap.max_size_ratio = max_size_ratio.load();
+  for (std::size_t b = 0; b < ratio_bins.size(); ++b) snap.size_ratio_histogram[b] = ratio_bins[b].load();
   TriangleMesh& mesh = snap.mesh;
   const PatchState* patch = refiner.patch();
   for (std::uint32_t id = 0; id < by_id.size(); ++id) {

@@ -34,6 +34,10 @@ struct Snapshot {
   std::vector<std::uint32_t> vertex_ids;  // parallel to mesh.vertices: the refiner's names
   double max_sq_radius = 0.0;
   double max_center_distance = 0.0;
+  // Each facet's ball radius over ε at its centre (ε(c) with a size field): the largest,
+  // and how many in each tenth of [0, 1), the last bin for 1 and above (Quality).
+  double max_size_ratio = 0.0;
+  std::vector<std::size_t> size_ratio_histogram = std::vector<std::size_t>(11, 0);
   std::size_t lone = 0;  // sample points in no restricted facet (not output vertices;
                          // a flat patch's far vertices are not counted)
 };

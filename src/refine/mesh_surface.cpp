@@ -18,7 +18,10 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
   if (box.empty() || !(box.diagonal() > 0.0))
     throw InvalidInputError("the surface has an empty or degenerate bounding box");
   const double area = oracle.area();
-  const std::size_t estimate = estimate_vertex_count(area, criteria.facet_size);
+  // With a size field, its own estimate (each input triangle at its corners' smallest size).
+  const std::size_t estimate = criteria.facet_size_field
+                                   ? criteria.facet_size_field->estimate_vertex_count()
+                                   : estimate_vertex_count(area, criteria.facet_size);
   std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
   std::vector<std::vector<Vec3>> creases = oracle.protected_creases();
   if (!options.max_vertices && !creases.empty())

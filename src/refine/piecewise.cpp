@@ -255,7 +255,10 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   const Box3 box = whole.bounding_box();
   if (box.empty() || !(box.diagonal() > 0.0))
     throw InvalidInputError("the surface has an empty or degenerate bounding box");
-  const std::size_t estimate = estimate_vertex_count(whole.area(), criteria.facet_size);
+  // With a size field, its own estimate (each input triangle at its corners' smallest size).
+  const std::size_t estimate = criteria.facet_size_field
+                                   ? criteria.facet_size_field->estimate_vertex_count()
+                                   : estimate_vertex_count(whole.area(), criteria.facet_size);
   const std::size_t budget = options.max_vertices.value_or(default_vertex_budget(estimate));
   if (estimate > budget) {
     std::ostringstream msg;
@@ -269,7 +272,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
 
-  FeatureCurves curves(features, criteria.facet_size);
+  FeatureCurves curves(features, criteria.facet_size, criteria.facet_size_field.get());
   const std::size_t n = features.patches.size();
   std::vector<PatchState> states(n);
   std::vector<std::unique_ptr<Refiner>> refiners(n);
@@ -374,7 +377,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   result.criteria = criteria;
   std::vector<Snapshot> snaps;
   snaps.reserve(n);
-  double max_sq_radius = 0.0, max_center_distance = 0.0;
+  double max_sq_radius = 0.0, max_center_distance = 0.0, max_size_ratio = 0.0;
+  std::vector<std::size_t> ratio_histogram(11, 0);
   std::size_t failed = 0;
   for (std::uint32_t p = 0; p < n; ++p) {
     // A run stopped early (the budget, a cancel) may leave samples another patch inserted
@@ -383,6 +387,9 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     snaps.push_back(refiners[p]->final_snapshot());
     max_sq_radius = std::max(max_sq_radius, snaps.back().max_sq_radius);
     max_center_distance = std::max(max_center_distance, snaps.back().max_center_distance);
+    max_size_ratio = std::max(max_size_ratio, snaps.back().max_size_ratio);
+    for (std::size_t b = 0; b < ratio_histogram.size(); ++b)
+      ratio_histogram[b] += snaps.back().size_ratio_histogram[b];
     RefinementStats s = refiners[p]->stats();
     s.lone_points = snaps.back().lone;
     add_stats(result.stats, s);
@@ -414,6 +421,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   Quality& q = result.quality;
   q.max_ball_radius = std::sqrt(max_sq_radius);
   q.max_center_distance = max_center_distance;
+  q.max_ball_radius_over_size = max_size_ratio;
+  q.ball_size_ratio_histogram = ratio_histogram;
   const AngleRange angles = angle_range(result.mesh);
   q.min_angle_deg = angles.min_deg;
   q.max_angle_deg = angles.max_deg;

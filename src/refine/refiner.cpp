@@ -536,6 +536,8 @@ Result Refiner::extract() {
 
   result.quality.max_ball_radius = std::sqrt(max_sq_radius);
   result.quality.max_center_distance = max_center_distance;
+  result.quality.max_ball_radius_over_size = snap.max_size_ratio;
+  result.quality.ball_size_ratio_histogram = snap.size_ratio_histogram;
   result.stats = stats_;
   result.timings = timings_;
   result.timings.extraction_s =
