@@ -111,7 +111,7 @@ std::vector<double> read_sol(const std::string& path) {
         if (integer("a solution type") != 1 || types != 1)
           bad_line(path, w.line, "one scalar solution per vertex is expected (\"1 1\")");
       }
-      sizes.emplace().reserve(n);
+      sizes.emplace().reserve(std::min(n, words.size() - at));  // n is the file's word, not a promise
       for (std::size_t k = 0; k < n; ++k) {
         const Word& w = next("the last size");
         sizes->push_back(parse_size(w.text, path, w.line));

@@ -80,6 +80,10 @@ TEST(SizeField, RefusesBadFilesNamingFileAndLine) {
   EXPECT_NE(refused("short.sol", "MeshVersionFormatted 2\nDimension 3\nSolAtVertices\n3\n1 1\n1\n2\n", 3)
                 .find("the file ends before the last size"),
             std::string::npos);
+  // A count no file could hold is the file's claim, not an allocation.
+  EXPECT_NE(refused("huge.sol", "MeshVersionFormatted 2\nDimension 3\nSolAtVertices\n999999999999999999\n1 1\n0.1\nEnd\n", 3)
+                .find("line 7: 'End' is not a number"),
+            std::string::npos);
   EXPECT_NE(refused("negsol.sol", "MeshVersionFormatted 2\nDimension 3\nSolAtVertices\n2\n1 1\n1\n-1\nEnd\n", 2)
                 .find("line 7: the size -1 is not positive"),
             std::string::npos);
