@@ -66,7 +66,8 @@ struct FeatureOptions {
   /// too) or runs out of folds, or on for more than 1024 edges (then it is left). 0: off.
   /// The mesher sets a quarter of angle_deg: a fold that ends at a crease's corner would
   /// otherwise leave the two faces beside it in one patch, whose sample then reaches
-  /// across the crease's thin side.
+  /// across the crease's thin side. At a hairpin (two creases meeting at less than 60°)
+  /// any fold above 0.5° is followed, turning by up to 90° (src/features.cpp says why).
   double continuation_deg = 0.0;
 };
 
