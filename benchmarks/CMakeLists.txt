@@ -47,3 +47,12 @@ target_link_libraries(rdmesh_side_by_side PRIVATE rdmesh::core rdmesh::oracle_em
 target_compile_options(rdmesh_side_by_side PRIVATE ${RDMESH_WARNINGS})
 target_compile_definitions(rdmesh_side_by_side PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")
+
+# The whole process, file in and file out, rdmesh's command against CGAL Mesh_3's whole run,
+# on the shared meshes and a scale series (run: build/benchmarks/rdmesh_whole_process).
+add_executable(rdmesh_whole_process whole_process.cpp)
+target_link_libraries(rdmesh_whole_process PRIVATE rdmesh::core rdmesh_bench_support
+                      rdmesh_bench_cgal_mesh3 CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(rdmesh_whole_process PRIVATE ${RDMESH_WARNINGS})
+target_compile_definitions(rdmesh_whole_process PRIVATE
+  RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")

@@ -11,9 +11,14 @@
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Polyhedral_mesh_domain_3.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
+#include <CGAL/facets_in_complex_3_to_triangle_mesh.h>
 #include <CGAL/make_mesh_3.h>
 
 #include <chrono>
+#include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace rdmesh::bench {
@@ -71,7 +76,67 @@ void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& 
   }
 }
 
+template <class Concurrency>
+void mesh_and_write(const Domain& domain, const Mesh3Criteria& criteria,
+                    const std::string& output_path, Mesh3FileRun& out) {
+  using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, Concurrency>::type;
+  using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
+  using Criteria = CGAL::Mesh_criteria_3<Tr>;
+  const Criteria mesh_criteria(
+      typename Criteria::Facet_criteria(criteria.facet_angle_deg, criteria.facet_size,
+                                        criteria.facet_distance),
+      typename Criteria::Cell_criteria(0.0, 0.0));
+  auto t0 = std::chrono::steady_clock::now();
+  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(
+      domain, mesh_criteria, CGAL::parameters::manifold(), CGAL::parameters::no_perturb(),
+      CGAL::parameters::no_exude(), CGAL::parameters::no_lloyd(), CGAL::parameters::no_odt());
+  out.mesh_s = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  SurfaceMesh surface;
+  CGAL::facets_in_complex_3_to_triangle_mesh(c3t3, surface);
+  if (!CGAL::IO::write_OFF(output_path, surface, CGAL::parameters::stream_precision(17)))
+    throw std::runtime_error("CGAL could not write " + output_path);
+  out.write_s = seconds_since(t0);
+  out.vertices = surface.number_of_vertices();
+  out.facets = surface.number_of_faces();
+}
+
+// Calls run(CGAL::Parallel_tag{}) when `parallel`, else run(CGAL::Sequential_tag{}).
+template <class Run>
+void with_concurrency(bool parallel, Run&& run) {
+  if (!parallel) return run(CGAL::Sequential_tag{});
+#ifdef CGAL_LINKED_WITH_TBB
+  run(CGAL::Parallel_tag{});
+#else
+  throw std::runtime_error("CGAL was not linked with TBB: no Parallel_tag run");
+#endif
+}
+
 }  // namespace
+
+Mesh3FileRun run_cgal_mesh3_file(const std::string& input_path, const std::string& output_path,
+                                 double relative_size, double relative_distance, bool parallel) {
+  Mesh3FileRun out;
+  CGAL::get_default_random() = CGAL::Random(0);
+  auto t0 = std::chrono::steady_clock::now();
+  SurfaceMesh sm;
+  if (!CGAL::IO::read_polygon_mesh(input_path, sm) || !CGAL::is_closed(sm))
+    throw std::runtime_error("CGAL could not read " + input_path + " as a closed mesh");
+  out.read_s = seconds_since(t0);
+  out.input_triangles = sm.number_of_faces();
+  const CGAL::Bbox_3 b = CGAL::Polygon_mesh_processing::bbox(sm);
+  const double diagonal = std::sqrt((b.xmax() - b.xmin()) * (b.xmax() - b.xmin()) +
+                                    (b.ymax() - b.ymin()) * (b.ymax() - b.ymin()) +
+                                    (b.zmax() - b.zmin()) * (b.zmax() - b.zmin()));
+  t0 = std::chrono::steady_clock::now();
+  const Domain domain(sm);
+  out.domain_s = seconds_since(t0);
+  const Mesh3Criteria criteria{30.0, relative_size * diagonal, relative_distance * diagonal};
+  with_concurrency(parallel, [&](auto tag) {
+    mesh_and_write<decltype(tag)>(domain, criteria, output_path, out);
+  });
+  return out;
+}
 
 Mesh3Output run_cgal_mesh3(const TriangleMesh& input, const Mesh3Criteria& criteria,
                            bool parallel, const Box3& clip) {
@@ -82,15 +147,7 @@ Mesh3Output run_cgal_mesh3(const TriangleMesh& input, const Mesh3Criteria& crite
   const SurfaceMesh sm = to_surface_mesh<SurfaceMesh>(input);
   const Domain domain(sm);
   out.domain_s = seconds_since(t0);
-  if (parallel) {
-#ifdef CGAL_LINKED_WITH_TBB
-    mesh_with<CGAL::Parallel_tag>(domain, criteria, clip, out);
-#else
-    throw std::runtime_error("CGAL was not linked with TBB: no Parallel_tag run");
-#endif
-  } else {
-    mesh_with<CGAL::Sequential_tag>(domain, criteria, clip, out);
-  }
+  with_concurrency(parallel, [&](auto tag) { mesh_with<decltype(tag)>(domain, criteria, clip, out); });
   return out;
 }
 

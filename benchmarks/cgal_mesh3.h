@@ -4,6 +4,7 @@
 // files include Mesh_3 (heavy to compile: one without features, one with).
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "rdmesh/geometry.h"
@@ -44,6 +45,24 @@ struct Mesh3Output {
 /// The duals are computed after the timed part.
 Mesh3Output run_cgal_mesh3(const TriangleMesh& input, const Mesh3Criteria& criteria,
                            bool parallel, const Box3& clip);
+
+/// A whole CGAL run as its user writes it: file in, file out.
+struct Mesh3FileRun {
+  double read_s = 0.0;    ///< CGAL::IO::read_polygon_mesh into a Surface_mesh
+  double domain_s = 0.0;  ///< Polyhedral_mesh_domain_3 (its AABB tree)
+  double mesh_s = 0.0;    ///< make_mesh_3
+  double write_s = 0.0;   ///< facets_in_complex_3_to_triangle_mesh + CGAL::IO::write_OFF
+  std::size_t input_triangles = 0;
+  std::size_t vertices = 0;  ///< of the written surface
+  std::size_t facets = 0;
+};
+
+/// Reads `input_path` with CGAL's reader, meshes it as run_cgal_mesh3 does, with the size and
+/// the distance given as fractions of the input's bounding-box diagonal, and writes the
+/// surface of the complex to `output_path` (OFF). \throws std::runtime_error when the file
+/// cannot be read as a closed mesh or the output cannot be written.
+Mesh3FileRun run_cgal_mesh3_file(const std::string& input_path, const std::string& output_path,
+                                 double relative_size, double relative_distance, bool parallel);
 
 /// The criteria of a run with features: the facet criteria plus the size of the edges
 /// along the feature curves, and the angle at which detect_features calls an edge sharp.

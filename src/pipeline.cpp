@@ -85,7 +85,8 @@ FeatureInput build_feature_input(const TriangleMesh& mesh, const MeshJob& job, d
 
 // The job's mesh input as a soup: a mesh in memory goes through the same preparation as a
 // file's faces, so both are merged, cleaned and validated alike.
-PreparedInput prepare_job_input(const MeshJob& job) {
+PreparedInput prepare_job_input(const MeshJob& job, MeshJobTimings* timings = nullptr) {
+  const auto t = Clock::now();
   PolygonSoup soup;
   if (job.input_mesh) {
     soup.points = job.input_mesh->vertices;
@@ -94,10 +95,16 @@ PreparedInput prepare_job_input(const MeshJob& job) {
   } else {
     soup = read_polygon_soup(job.input_path);
   }
+  const auto t_prepare = Clock::now();
   PrepareOptions po;
   po.solid = job.solid;
   po.features = features_on(job);
-  return prepare_input(std::move(soup), po);
+  PreparedInput prepared = prepare_input(std::move(soup), po);
+  if (timings) {
+    timings->read_s = std::chrono::duration<double>(t_prepare - t).count();
+    timings->prepare_s = seconds_since(t_prepare);
+  }
+  return prepared;
 }
 
 // Self-crossings of a component shallower than this fraction of the size are meshed through.
@@ -243,8 +250,8 @@ std::unique_ptr<SurfaceOracle> build_plain_oracle(PreparedInput prepared,
 
 // Loads a mesh input, fills what the report says about it and builds its oracle.
 std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult& run) {
+  PreparedInput prepared = prepare_job_input(job, &run.timings);
   auto t = Clock::now();
-  PreparedInput prepared = prepare_job_input(job);
   if (!job.solid) {
     // The size, as the criteria will set it, from the input's own box.
     const double size =
@@ -252,10 +259,14 @@ std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult
     if (auto warning = refuse_self_intersection(prepared.mesh, size))
       run.warnings.push_back(std::move(*warning));
   }
-  run.timings.load_s = seconds_since(t);
+  run.timings.input_check_s = seconds_since(t);
+  t = Clock::now();
   InputSummary& info = run.input;
   info.source = job.input_mesh ? "memory" : job.input_path;
   info.mesh_topology = analyze_topology(prepared.mesh);
+  run.timings.input_topology_s = seconds_since(t);
+  run.timings.load_s = run.timings.read_s + run.timings.prepare_s + run.timings.input_check_s +
+                       run.timings.input_topology_s;
   info.repairs = prepared.repairs;
   info.vertices = prepared.mesh.vertices.size();
   info.facets = prepared.mesh.triangles.size();

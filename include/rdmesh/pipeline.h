@@ -99,7 +99,13 @@ struct InputSummary {
 
 /// Wall time of the run's stages, seconds.
 struct MeshJobTimings {
-  double load_s = 0.0;          ///< reading, preparing, the self-intersection check
+  /// Reading, preparing, the self-intersection check and the input's topology: the sum of
+  /// the four below.
+  double load_s = 0.0;
+  double read_s = 0.0;            ///< parsing the file (0 for a mesh in memory)
+  double prepare_s = 0.0;         ///< prepare_input: merging, cleaning, validating
+  double input_check_s = 0.0;     ///< the crossing and contact refusal (not in solid mode)
+  double input_topology_s = 0.0;  ///< analyze_topology of the prepared input
   double oracle_build_s = 0.0;  ///< orienting, the solid's reference, the oracle
   double mesh_s = 0.0;          ///< mesh_surface
 };

@@ -221,6 +221,10 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
 
   const Timings& t = result.timings;
   json timings = {{"load", stages.load_s},
+                  {"read", stages.read_s},
+                  {"prepare", stages.prepare_s},
+                  {"input_check", stages.input_check_s},
+                  {"input_topology", stages.input_topology_s},
                   {"oracle_build", stages.oracle_build_s},
                   {"initial_sample", t.initial_sample_s},
                   {"refinement", t.refinement_s},

@@ -107,6 +107,12 @@ TEST(Cli, MeshesAFileAndWritesOutputAndReport) {
   EXPECT_LT(q["max_vertex_surface_distance"].get<double>(), 1e-9);
   for (const char* phase : {"load", "oracle_build", "refinement", "extraction", "write"})
     EXPECT_TRUE(j["timings_s"].contains(phase)) << phase;
+  // The load's parts add up to it.
+  const auto& ts = j["timings_s"];
+  EXPECT_NEAR(ts["read"].get<double>() + ts["prepare"].get<double>() +
+                  ts["input_check"].get<double>() + ts["input_topology"].get<double>(),
+              ts["load"].get<double>(), 1e-9);
+  EXPECT_GT(ts["read"].get<double>(), 0.0);
   for (const auto& [name, g] : j["guarantees"].items()) EXPECT_TRUE(g["holds"].get<bool>()) << name;
 }
 
