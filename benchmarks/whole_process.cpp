@@ -363,6 +363,8 @@ int main(int argc, char** argv) {
   app.add_option("--scale-splits", splits, "n of each member of the series (n² triangles each)");
   app.add_flag("--no-cgal", no_cgal, "rdmesh alone");
   app.add_option("--timeout", s.timeout_s, "seconds allowed to each run");
+  std::string keep;
+  app.add_option("--keep", keep, "write the generated inputs and the outputs into this folder and keep them");
   app.add_option("--json", json_path, "where the results go");
   app.add_option("--markdown", markdown_path, "also write the tables as Markdown here");
   CLI11_PARSE(app, argc, argv);
@@ -371,15 +373,18 @@ int main(int argc, char** argv) {
     return 1;
   }
   char pattern[] = "/tmp/rdmesh_whole_XXXXXX";
-  if (!::mkdtemp(pattern)) {
+  if (keep.empty() && !::mkdtemp(pattern)) {
     std::cerr << "cannot make a temporary folder\n";
     return 1;
   }
-  s.work = pattern;
+  s.work = keep.empty() ? std::string(pattern) : keep;
+  std::filesystem::create_directories(s.work);
   struct Cleanup {
     std::string dir;
-    ~Cleanup() { std::filesystem::remove_all(dir); }
-  } cleanup{s.work};
+    ~Cleanup() {
+      if (!dir.empty()) std::filesystem::remove_all(dir);
+    }
+  } cleanup{keep.empty() ? s.work : std::string()};
 
   std::vector<Case> cases;
   if (!scale_only)

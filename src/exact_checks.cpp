@@ -331,8 +331,11 @@ class BoxGrid {
 // `degenerate_counts`. The candidates are tested on every thread TBB allows (the command
 // line's --threads): the answer is the smallest accepted pair, whatever the order in which
 // the candidates are found or the threads test them.
-// With `across` (a group per triangle), only pairs of different groups are candidates, found
-// by BoxGrid; otherwise every pair of meeting boxes, by CGAL's box intersection.
+// With `across` (a group per triangle), only pairs of different groups are candidates;
+// otherwise every pair of meeting boxes. BoxGrid finds them: on 2.94M triangles (elephant
+// split into 23² per triangle, float32 coordinates, two threads) the crossing refusal took
+// 8.1-9.3 s with it against 16.7-17.3 s with CGAL's parallel box intersection, whose sorts
+// of box pointers were a third of the whole run.
 template <class Meet>
 std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degenerate_counts,
                                           Meet meet,
@@ -364,11 +367,6 @@ std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degener
       const auto& tri = mesh.triangles[t];
       if (CGAL::collinear(points[tri[0]], points[tri[1]], points[tri[2]])) degenerate(t);
     }
-  } else if (!across) {
-    if (tbb::this_task_arena::max_concurrency() > 1)
-      for_each_box_pair<CGAL::Parallel_tag>(mesh, points, candidate, degenerate);
-    else
-      for_each_box_pair(mesh, points, candidate, degenerate);
   } else {
     // The boxes of the non-degenerate triangles (collinearity decided in parallel, the
     // degenerate ones offered in order).
@@ -389,7 +387,7 @@ std::optional<Pair> smallest_meeting_pair(const TriangleMesh& mesh, bool degener
       }
       BoxGrid::Box& b = boxes.emplace_back();
       b.id = t;
-      b.group = (*across)[t];
+      b.group = across ? (*across)[t] : t;  // without groups, every pair is a candidate
       const auto& tri = mesh.triangles[t];
       for (int k = 0; k < 3; ++k) {
         const double x = mesh.vertices[tri[0]][k], y = mesh.vertices[tri[1]][k],
