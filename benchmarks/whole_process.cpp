@@ -273,8 +273,7 @@ std::string tables(const json& rows, const std::vector<int>& threads) {
          << r["vertices"].get<std::size_t>() << " | " << fixed(engine, 2) << " | ";
       if (ours)
         md << "read " << fixed(t(r, "read"), 2) << ", prepare " << fixed(t(r, "prepare"), 2)
-           << ", input check " << fixed(t(r, "input_check"), 2) << ", topology "
-           << fixed(t(r, "input_topology"), 2) << ", oracle " << fixed(t(r, "oracle_build"), 2)
+           << ", input check " << fixed(t(r, "input_check"), 2) << ", oracle " << fixed(t(r, "oracle_build"), 2)
            << ", sample " << fixed(t(r, "initial_sample"), 2) << ", refine "
            << fixed(t(r, "refinement"), 2) << ", measure "
            << fixed(t(r, "extraction") + t(r, "measurement"), 2) << ", write "

@@ -260,13 +260,10 @@ std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult
       run.warnings.push_back(std::move(*warning));
   }
   run.timings.input_check_s = seconds_since(t);
-  t = Clock::now();
+  run.timings.load_s = run.timings.read_s + run.timings.prepare_s + run.timings.input_check_s;
   InputSummary& info = run.input;
   info.source = job.input_mesh ? "memory" : job.input_path;
-  info.mesh_topology = analyze_topology(prepared.mesh);
-  run.timings.input_topology_s = seconds_since(t);
-  run.timings.load_s = run.timings.read_s + run.timings.prepare_s + run.timings.input_check_s +
-                       run.timings.input_topology_s;
+  info.mesh_topology = prepared.topology;
   info.repairs = prepared.repairs;
   info.vertices = prepared.mesh.vertices.size();
   info.facets = prepared.mesh.triangles.size();

@@ -19,6 +19,10 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
 #include "rdmesh/errors.h"
 #include "rdmesh/io.h"
 #include "rdmesh/mesh.h"
@@ -514,27 +518,38 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
 
   // 2. Merge points with equal coordinates (how STL connectivity is recovered) into the first
   // of them. Sorting by coordinates then index makes the choice independent of memory layout.
+  // The points are sorted with their indices beside them (a comparison reads no other
+  // memory), on every thread TBB allows: the order is total, so the result is the same for
+  // any thread count. On 4.9M points (2.94M triangles) an index sort reading the points took
+  // most of this step.
   const std::size_t n_points = soup.points.size();
-  std::vector<std::uint32_t> order(n_points);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t i, std::uint32_t j) {
-    const Vec3& a = soup.points[i];
-    const Vec3& b = soup.points[j];
-    if (a.x != b.x) return a.x < b.x;
-    if (a.y != b.y) return a.y < b.y;
-    if (a.z != b.z) return a.z < b.z;
-    return i < j;
+  struct Keyed {
+    Vec3 p;
+    std::uint32_t index;
+  };
+  std::vector<Keyed> order(n_points);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_points, 1 << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        order[i] = {soup.points[i], static_cast<std::uint32_t>(i)};
+                    });
+  tbb::parallel_sort(order.begin(), order.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.p.x != b.p.x) return a.p.x < b.p.x;
+    if (a.p.y != b.p.y) return a.p.y < b.p.y;
+    if (a.p.z != b.p.z) return a.p.z < b.p.z;
+    return a.index < b.index;
   });
   std::vector<std::uint32_t> representative(n_points);
   for (std::size_t k = 0; k < n_points;) {
     std::size_t end = k;
-    while (end < n_points && soup.points[order[end]] == soup.points[order[k]]) {
-      representative[order[end]] = order[k];
+    while (end < n_points && order[end].p == order[k].p) {
+      representative[order[end].index] = order[k].index;
       ++end;
     }
     repairs.duplicate_points_merged += end - k - 1;
     k = end;
   }
+  std::vector<Keyed>().swap(order);
 
   // Both modes: only border points move, so a closed input is untouched, and an open one
   // that the weld does not close is refused below as before.
@@ -559,18 +574,28 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
 
   // 4. Drop triangles with the same three vertices as an earlier one, whatever their
   // orientation.
-  std::vector<std::uint32_t> by_vertex_set(merged.size());
-  std::iota(by_vertex_set.begin(), by_vertex_set.end(), 0u);
-  auto sorted_key = [&](std::uint32_t t) {
-    std::array<std::uint32_t, 3> key = merged[t];
-    std::sort(key.begin(), key.end());
-    return key;
+  // As the points: keys sorted with their triangles beside them, in parallel (a total order).
+  struct VertexSet {
+    std::array<std::uint32_t, 3> key;  // the corners, sorted
+    std::uint32_t t;
+    bool operator<(const VertexSet& o) const { return key != o.key ? key < o.key : t < o.t; }
   };
+  std::vector<VertexSet> sets(merged.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, merged.size(), 1 << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t t = r.begin(); t != r.end(); ++t) {
+                        sets[t] = {merged[t], static_cast<std::uint32_t>(t)};
+                        std::sort(sets[t].key.begin(), sets[t].key.end());
+                      }
+                    });
+  tbb::parallel_sort(sets.begin(), sets.end());
+  std::vector<std::uint32_t> by_vertex_set(merged.size());
   std::vector<std::array<std::uint32_t, 3>> keys(merged.size());
-  for (std::uint32_t t = 0; t < merged.size(); ++t) keys[t] = sorted_key(t);
-  std::sort(by_vertex_set.begin(), by_vertex_set.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
-  });
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    by_vertex_set[k] = sets[k].t;
+    keys[sets[k].t] = sets[k].key;
+  }
+  std::vector<VertexSet>().swap(sets);
   std::vector<char> keep(merged.size(), 1);
   // Whether a triangle's corners are an even permutation of its sorted key.
   auto even = [&](std::uint32_t t) {
@@ -643,7 +668,8 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
   }
 
   // 6. The mesher needs a closed manifold surface.
-  const MeshTopology topology = analyze_topology(mesh);
+  MeshTopology& topology = result.topology;
+  topology = analyze_topology(mesh);
   // Solid mode closes holes itself; with features a border is a feature curve.
   if (topology.border_edges > 0 && !options.solid && !options.features) {
     const EdgeExample e = *first_edge(mesh, true);
@@ -683,6 +709,7 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
             "); rdmesh meshes manifold surfaces",
         -1, original_of[pinched.example]);
   repairs.pinched_vertices_split = options.solid ? pinched.copies : 0;
+  if (repairs.pinched_vertices_split > 0) topology = analyze_topology(mesh);  // new vertices
   return result;
 }
 

@@ -132,6 +132,9 @@ struct InputRepairs {
 struct PreparedInput {
   TriangleMesh mesh;
   InputRepairs repairs;
+  /// analyze_topology(mesh), as the checks found it (computed once: it is a sort of every
+  /// edge, seconds on millions of triangles).
+  MeshTopology topology;
 };
 
 /// Turns a soup into the closed manifold triangle mesh the mesher requires:

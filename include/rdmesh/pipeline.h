@@ -99,13 +99,11 @@ struct InputSummary {
 
 /// Wall time of the run's stages, seconds.
 struct MeshJobTimings {
-  /// Reading, preparing, the self-intersection check and the input's topology: the sum of
-  /// the four below.
+  /// Reading, preparing and the self-intersection check: the sum of the three below.
   double load_s = 0.0;
-  double read_s = 0.0;            ///< parsing the file (0 for a mesh in memory)
-  double prepare_s = 0.0;         ///< prepare_input: merging, cleaning, validating
-  double input_check_s = 0.0;     ///< the crossing and contact refusal (not in solid mode)
-  double input_topology_s = 0.0;  ///< analyze_topology of the prepared input
+  double read_s = 0.0;         ///< parsing the file (0 for a mesh in memory)
+  double prepare_s = 0.0;      ///< prepare_input: merging, cleaning, validating, topology
+  double input_check_s = 0.0;  ///< the crossing and contact refusal (not in solid mode)
   double oracle_build_s = 0.0;  ///< orienting, the solid's reference, the oracle
   double mesh_s = 0.0;          ///< mesh_surface
 };

@@ -110,7 +110,7 @@ TEST(Cli, MeshesAFileAndWritesOutputAndReport) {
   // The load's parts add up to it.
   const auto& ts = j["timings_s"];
   EXPECT_NEAR(ts["read"].get<double>() + ts["prepare"].get<double>() +
-                  ts["input_check"].get<double>() + ts["input_topology"].get<double>(),
+                  ts["input_check"].get<double>(),
               ts["load"].get<double>(), 1e-9);
   EXPECT_GT(ts["read"].get<double>(), 0.0);
   for (const auto& [name, g] : j["guarantees"].items()) EXPECT_TRUE(g["holds"].get<bool>()) << name;
