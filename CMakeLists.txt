@@ -115,6 +115,7 @@ add_library(rdmesh_core STATIC
   src/feature_polylines.cpp
   src/io.cpp
   src/size_field.cpp
+  src/lfs.cpp
   src/exact_checks.cpp
   src/export.cpp
   src/tetgen_ready.cpp

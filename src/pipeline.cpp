@@ -4,6 +4,7 @@
 #include "rdmesh/pipeline.h"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include "rdmesh/certify.h"
@@ -49,11 +50,21 @@ void check_job(const MeshJob& job) {
     throw CriteriaError("the feature angle must lie strictly between 0 and 180 degrees");
   if (!job.feature_file.empty() && !job.features_angle_deg)
     throw InvalidInputError("a feature file needs features on (it cannot go with no features)");
+  if (job.lfs) {
+    if (!(*job.lfs > 0.0 && std::isfinite(*job.lfs))) {
+      std::ostringstream s;
+      s << "the local feature size factor F (--lfs) must be positive and finite, got " << *job.lfs;
+      throw CriteriaError(s.str());
+    }
+    if (!job.size_field.empty())
+      throw CriteriaError("give a size field file or --lfs, not both");
+  }
+  const bool field = !job.size_field.empty() || job.lfs;
   // The field's bounds, in the units they are given in (both relative or both not).
-  if (!job.size_field.empty()) limit_sizes({}, {}, {job.size, job.min_size, job.gradation});
-  if ((job.min_size || job.gradation) && job.size_field.empty())
-    throw CriteriaError("a minimum size or a gradation needs a size field");
-  if (!job.size_field.empty() && !has_mesh_input(job))
+  if (field) limit_sizes({}, {}, {job.size, job.min_size, job.gradation});
+  if ((job.min_size || job.gradation) && !field)
+    throw CriteriaError("a minimum size or a gradation needs a size field (--size-field or --lfs)");
+  if (field && !has_mesh_input(job))
     throw InvalidInputError("a size field needs a mesh input (its sizes are at the input's "
                             "vertices)");
   if (!job.feature_file.empty() && job.solid)
@@ -289,40 +300,72 @@ TriangleMesh size_field_mesh(const MeshJob& job) {
 }
 
 // A field's sizes as read, checked before any work; limited once the diagonal is known.
+// With --lfs the sizes are estimated then, from the input as read.
 struct FieldInput {
   TriangleMesh mesh;
   std::vector<double> sizes;
 };
 
 std::optional<FieldInput> read_job_field(const MeshJob& job) {
-  if (job.size_field.empty()) return std::nullopt;
+  if (job.size_field.empty() && !job.lfs) return std::nullopt;
   FieldInput in;
   in.mesh = size_field_mesh(job);
-  in.sizes = read_size_field(job.size_field, in.mesh.vertices.size());
+  if (!job.lfs) in.sizes = read_size_field(job.size_field, in.mesh.vertices.size());
   return in;
 }
 
 std::shared_ptr<const SizeField> limited_field(FieldInput in, const MeshJob& job,
-                                               double diagonal) {
+                                               double diagonal, LfsFieldSummary* summary) {
   const double unit = job.relative ? diagonal : 1.0;
   SizeFieldLimits limits;
   if (job.size) limits.max_size = *job.size * unit;
   if (job.min_size) limits.min_size = *job.min_size * unit;
   limits.gradation = job.gradation;
-  std::vector<double> sizes = limit_sizes(in.mesh, std::move(in.sizes), limits);
   auto nearest = std::shared_ptr<const SurfaceOracle>(make_aabb_oracle(in.mesh));
+  if (job.lfs) {
+    /* ε(x) = F × lfs(x), between the size (by default the default size: lfs alone would
+       give a ball-shaped part balls of a tenth of its diagonal, of the right topology but a
+       poor approximation) and the minimum size (by default kLfsMinSize of it). The
+       estimate's rays go through the exact AABB oracle, as `verify` builds it: the same
+       field in both. */
+    const auto t = Clock::now();
+    LfsFieldSummary lfs;
+    lfs.factor = *job.lfs;
+    lfs.crease_angle_deg = job.features_angle_deg.value_or(60.0);
+    lfs.max_size = requested_facet_size(job.size, job.relative, diagonal);
+    lfs.min_size = job.min_size ? *job.min_size * unit : kLfsMinSize * lfs.max_size;
+    if (lfs.min_size > lfs.max_size) {
+      std::ostringstream s;
+      s << "the minimum size " << lfs.min_size << " is above the default size " << lfs.max_size
+        << " (0.01 of the diagonal), the upper bound of --lfs: give --size too";
+      throw CriteriaError(s.str());
+    }
+    limits.max_size = lfs.max_size;
+    limits.min_size = lfs.min_size;
+    lfs.estimate = estimate_lfs(in.mesh, *nearest,
+                                {.crease_angle_deg = lfs.crease_angle_deg,
+                                 .threads = job.options.threads});
+    in.sizes = lfs.estimate.lfs;
+    for (double& h : in.sizes) h *= lfs.factor;
+    lfs.seconds = seconds_since(t);
+    if (summary) *summary = std::move(lfs);
+  }
+  std::vector<double> sizes = limit_sizes(in.mesh, std::move(in.sizes), limits);
   return std::make_shared<const SizeField>(std::move(in.mesh), std::move(sizes),
                                            std::move(nearest));
 }
 
 // The criteria the job asks for on a surface of this bounding-box diagonal.
-Criteria job_criteria(const MeshJob& job, double diagonal, std::optional<FieldInput> field) {
+Criteria job_criteria(const MeshJob& job, double diagonal, std::optional<FieldInput> field,
+                      std::optional<LfsFieldSummary>& lfs) {
   Criteria criteria;
   const double unit = job.relative ? diagonal : 1.0;
   criteria.facet_size = requested_facet_size(job.size, job.relative, diagonal);
   if (field) {
-    criteria.facet_size_field = limited_field(std::move(*field), job, diagonal);
+    LfsFieldSummary summary;
+    criteria.facet_size_field = limited_field(std::move(*field), job, diagonal, &summary);
     criteria.facet_size = criteria.facet_size_field->max();
+    if (job.lfs) lfs = std::move(summary);
   }
   criteria.facet_angle_deg = job.angle_deg;
   if (job.distance) criteria.facet_distance = *job.distance * unit;
@@ -360,10 +403,11 @@ FeatureOptions mesher_feature_options(const MeshJob& job, double size) {
   return fo;
 }
 
-std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal) {
+std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal,
+                                                LfsFieldSummary* lfs) {
   check_job(job);
   std::optional<FieldInput> in = read_job_field(job);
-  return in ? limited_field(std::move(*in), job, diagonal) : nullptr;
+  return in ? limited_field(std::move(*in), job, diagonal, lfs) : nullptr;
 }
 
 double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal) {
@@ -407,7 +451,7 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
   info.area = oracle->area();
   if (const auto topo = oracle->topology()) info.component_genus = topo->component_genus;
 
-  const Criteria criteria = job_criteria(job, info.bbox_diagonal, std::move(field));
+  const Criteria criteria = job_criteria(job, info.bbox_diagonal, std::move(field), run.lfs);
   // A mesh input with features: its curves, corners and patches; without any (a closed smooth
   // input), meshed as without features.
   std::optional<FeatureInput> features;

@@ -18,6 +18,7 @@
 
 #include "rdmesh/features.h"
 #include "rdmesh/io.h"
+#include "rdmesh/lfs.h"
 #include "rdmesh/mesh.h"
 #include "rdmesh/mesh_surface.h"
 #include "rdmesh/oracle.h"
@@ -56,6 +57,13 @@ struct MeshJob {
   std::optional<double> min_size;
   /// The size field's gradation G (SizeFieldLimits::gradation); unset: the sizes as given.
   std::optional<double> gradation;
+  /// F of a size field graded by the local feature size, ε(x) = F × lfs(x), lfs estimated
+  /// from the input as read (estimate_lfs, its sectors split at `features_angle_deg`, 60
+  /// without features) at its vertices; suggested 0.2–0.5. Bounded above by `size` (unset:
+  /// the default size, 0.01 of the diagonal) and below by `min_size` (unset: kLfsMinSize of
+  /// the upper bound); `gradation` applies. Needs a mesh input; not with `size_field`.
+  /// Unset: none.
+  std::optional<double> lfs;
 
   /// Piecewise-smooth inputs (features.h): the input's sharp edges (their two triangles'
   /// normals more than this many degrees apart, in (0, 180)), its border edges, its
@@ -130,6 +138,21 @@ struct SolidSummary {
   std::string reference_error;
 };
 
+/// How the size field of MeshJob::lfs was made (the report's criteria.size_field.lfs).
+struct LfsFieldSummary {
+  LfsEstimate estimate;  ///< lfs at the input file's vertices, before F and the bounds
+  double factor = 0.0;   ///< F
+  double crease_angle_deg = 0.0;
+  double max_size = 0.0;  ///< the bounds applied to F × lfs, lengths
+  double min_size = 0.0;
+  double seconds = 0.0;  ///< to estimate it
+};
+
+/// Without `--min-size`, an lfs field is bounded below by this fraction of its upper bound:
+/// sizes span at most a factor of 20 (vertex densities 400), so that noise or a sliver the
+/// estimate reads as a tiny feature cannot ask for an unbounded number of vertices.
+inline constexpr double kLfsMinSize = 0.05;
+
 /// The outcome of run_mesh_job.
 struct MeshJobResult {
   /// The mesh, its status and its measured quality (`result.criteria`: the criteria used,
@@ -146,6 +169,8 @@ struct MeshJobResult {
   std::optional<TriangleMesh> reference;
   /// Set in solid mode.
   std::optional<SolidSummary> solid;
+  /// Set with MeshJob::lfs.
+  std::optional<LfsFieldSummary> lfs;
 };
 
 /// Runs `job`: loads and prepares the input, builds the oracle, sets the criteria from the
@@ -187,14 +212,17 @@ std::unique_ptr<SurfaceOracle> make_reference_oracle(const MeshJob& job,
 ///         IoError when it cannot be read.
 FeatureOptions mesher_feature_options(const MeshJob& job, double size);
 
-/// The size field of `job` (MeshJob::size_field) on a surface of this bounding-box diagonal:
-/// the sizes read from the file, limited by the job's size, min_size and gradation
-/// (limit_sizes), on the triangles of the input as read (its vertices in the file's order,
-/// polygons split into fans). Null without a field.
+/// The size field of `job` (MeshJob::size_field or MeshJob::lfs) on a surface of this
+/// bounding-box diagonal: the sizes read from the file, or F × the lfs estimated from the
+/// input, limited by the job's size, min_size and gradation (limit_sizes), on the triangles
+/// of the input as read (its vertices in the file's order, polygons split into fans). Null
+/// without a field. The same inputs give the same field, to the bit.
+/// \param lfs when not null and the job has `lfs`, set to how the field was made.
 /// \throws InvalidInputError when the job has a field but no mesh input.
 /// \throws CriteriaError as read_size_field and limit_sizes (the file and line named).
 /// \throws IoError when the input or the field cannot be read.
-std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal);
+std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diagonal,
+                                                LfsFieldSummary* lfs = nullptr);
 
 /// The ε that `size` and `relative` ask for on a surface of this bounding-box diagonal
 /// (MeshJob::size): without a size, 0.01 of the diagonal, a size at which most shapes keep

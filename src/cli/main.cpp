@@ -141,6 +141,7 @@ struct VerifyArgs {
   std::string size_field;
   std::optional<double> min_size;
   std::optional<double> gradation;
+  std::optional<double> lfs;
   bool no_hausdorff = false;
   bool quiet = false;
   bool solid = false;
@@ -240,6 +241,9 @@ int check_criteria_only(const MeshArgs& args) {
     return fail(kExitInvalidCriteria, "the minimum size must be positive and finite");
   if (job.min_size && job.size && *job.min_size > *job.size)
     return fail(kExitInvalidCriteria, "the minimum size is above the size");
+  if (job.lfs && !(*job.lfs > 0 && std::isfinite(*job.lfs)))
+    return fail(kExitInvalidCriteria, "the local feature size factor F (--lfs) must be positive "
+                                      "and finite");
   rdmesh::Criteria c;
   c.facet_size = job.size.value_or(1.0);
   c.facet_angle_deg = job.angle_deg;
@@ -411,6 +415,7 @@ int run_verify(const VerifyArgs& args) {
   job.size_field = args.size_field;
   job.min_size = args.min_size;
   job.gradation = args.gradation;
+  job.lfs = args.lfs;
   if (args.features_deg) {
     job.features_angle_deg = *args.features_deg;
     job.feature_file = args.feature_file;
@@ -431,9 +436,10 @@ int run_verify(const VerifyArgs& args) {
                               static_cast<std::uint32_t>(face[2])});
   }
   rdmesh::VerifyOptions vo;
+  rdmesh::LfsFieldSummary lfs;
   const rdmesh::VerifyReport verdict = rdmesh::verify_job_mesh(
       job, *reference, mesh, args.features_deg.has_value(), !args.no_hausdorff,
-      args.max_hausdorff, &vo);
+      args.max_hausdorff, &vo, &lfs);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
                            {"size", vo.size},
@@ -441,6 +447,7 @@ int run_verify(const VerifyArgs& args) {
                                                                   : nlohmann::json(args.size_field)},
                            {"angle_deg", vo.angle_deg},
                            {"seconds", seconds_since(t)}};
+  if (args.lfs) report["lfs"] = rdmesh::lfs_json(lfs);
   if (args.features_deg) {
     report["features_angle_deg"] = *args.features_deg;
     report["feature_file"] = args.feature_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.feature_file);
@@ -658,9 +665,16 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "SolAtVertices, or any other name: one number a line), interpolated on its "
                   "triangles: every ball's radius is bounded by the field at its centre. "
                   "--size is then the upper bound (default: none).");
+  cmd->add_option("--lfs", args.job.lfs,
+                  "Grade the size by the local feature size: every ball's radius is bounded by "
+                  "F times the lfs at its centre, the lfs estimated from the input at its "
+                  "vertices (tangent balls through neighbours, half the normal rays to the "
+                  "surface, per side of the sharp edges; see docs/graded-meshes.md). Suggested "
+                  "F: 0.2-0.5. --size is the upper bound (default 0.01 of the diagonal), "
+                  "--min-size the lower (default 1/20 of the upper); --gradation applies.");
   cmd->add_option("--min-size", args.job.min_size,
                   "Lower bound on the size field, a length (a fraction of the diagonal with "
-                  "--relative). Default: none.");
+                  "--relative). Default: none (with --lfs, 1/20 of the upper bound).");
   cmd->add_option("--gradation", args.job.gradation,
                   "Limit the size field so that sizes grow by at most G per unit length along "
                   "the input's edges (MMG's -hgrad 1+G). Default: off.");
@@ -795,6 +809,10 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   verify->add_option("--size-field", vargs.size_field,
                      "Check every ball against this size field at its centre (as `mesh "
                      "--size-field`, with the same --size, --min-size and --gradation).");
+  verify->add_option("--lfs", vargs.lfs,
+                     "Check every ball against F times the local feature size at its centre, "
+                     "the lfs estimated afresh from the input as `mesh --lfs` does (with the "
+                     "same --size, --min-size, --gradation, --relative and --features).");
   verify->add_option("--min-size", vargs.min_size, "The size field's lower bound (as `mesh`).");
   verify->add_option("--gradation", vargs.gradation, "The size field's gradation (as `mesh`).");
   verify->add_option("--angle", vargs.angle, "Bound on the smallest facet angle, degrees.")

@@ -69,6 +69,27 @@ nlohmann::json solid_report(const SolidSummary& solid,
 
 }  // namespace
 
+nlohmann::json lfs_json(const LfsFieldSummary& lfs) {
+  const LfsEstimate& e = lfs.estimate;
+  return {{"factor", lfs.factor},
+          {"estimator", "per vertex, per sector between edges sharper than crease_angle_deg: "
+                        "the least of the tangent balls through its neighbours and of half its "
+                        "normal rays to the surface, then 1-Lipschitz along the edges"},
+          {"crease_angle_deg", lfs.crease_angle_deg},
+          {"lfs_min", e.min},
+          {"lfs_max", e.max},
+          {"lfs_cap", e.diagonal},
+          {"bounded_by",
+           {{"curvature", e.counts.curvature},
+            {"thickness", e.counts.thickness},
+            {"lipschitz", e.counts.lipschitz},
+            {"none", e.counts.unbounded}}},
+          {"rays", e.rays},
+          {"max_size", lfs.max_size},
+          {"min_size", lfs.min_size},
+          {"seconds", lfs.seconds}};
+}
+
 nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                            const ReportOutput& output) {
   using nlohmann::json;
@@ -118,13 +139,14 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                    {"given_relative_to_diagonal", job.relative || !job.size}};
 
   if (const auto& f = c.facet_size_field) {
-    criteria["size_field"] = {{"file", job.size_field},
+    criteria["size_field"] = {{"file", job.size_field.empty() ? json(nullptr) : json(job.size_field)},
                               {"min", f->min()},
                               {"max", f->max()},
                               {"min_size", job.min_size ? json(*job.min_size) : json(nullptr)},
                               {"gradation", job.gradation ? json(*job.gradation) : json(nullptr)},
                               {"measured_gradation", measured_gradation(f->mesh(), f->vertex_sizes())},
                               {"estimated_vertices", f->estimate_vertex_count()}};
+    criteria["size_field"]["lfs"] = run.lfs ? lfs_json(*run.lfs) : json(nullptr);
   } else {
     criteria["size_field"] = nullptr;
   }

@@ -45,6 +45,11 @@ struct TetgenRun {
 nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                            const ReportOutput& output);
 
+/// The `lfs` part of the report's criteria.size_field (and of `verify --lfs`'s report): F,
+/// the estimator and its crease angle, the estimate's range and what bounded it, the bounds
+/// applied to F × lfs, the time taken.
+nlohmann::json lfs_json(const LfsFieldSummary& lfs);
+
 /// The verdicts of `verify_mesh`: {"passed", "failed": [names], "checks": {name: {...}},
 /// measurements}.
 nlohmann::json verify_json(const VerifyReport& report);

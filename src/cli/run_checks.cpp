@@ -33,12 +33,14 @@ VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run) {
 
 VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
                              const TriangleMesh& mesh, bool piecewise, bool hausdorff,
-                             const std::optional<double>& max_hausdorff, VerifyOptions* options) {
+                             const std::optional<double>& max_hausdorff, VerifyOptions* options,
+                             LfsFieldSummary* lfs) {
   const double diag = reference.bounding_box().diagonal();
   VerifyOptions vo;
   vo.size = requested_facet_size(job.size, job.relative, diag);
-  // With a size field, the field the mesher was given, built afresh from the files.
-  if ((vo.size_field = job_size_field(job, diag))) vo.size = vo.size_field->max();
+  // With a size field, the field the mesher was given, built afresh from the files (with
+  // --lfs estimated afresh from the input, the same way).
+  if ((vo.size_field = job_size_field(job, diag, lfs))) vo.size = vo.size_field->max();
   vo.angle_deg = job.angle_deg;
   vo.hausdorff = hausdorff;
   vo.solid = job.solid;

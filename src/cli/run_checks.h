@@ -28,11 +28,12 @@ VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run);
 /// `rdmesh verify`: `mesh` checked against `reference` (make_reference_oracle(job)) at the
 /// job's size (of the reference's diagonal with `relative`, 0.01 of it unset) and angle, with
 /// the piecewise certificate (verify_features) when `piecewise`; `max_hausdorff` is relative
-/// like the size. `options`, when given, receives the options the checks ran with.
+/// like the size. `options`, when given, receives the options the checks ran with; `lfs`,
+/// with MeshJob::lfs, how the field checked against was estimated (afresh from the input).
 VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
                              const TriangleMesh& mesh, bool piecewise, bool hausdorff,
                              const std::optional<double>& max_hausdorff,
-                             VerifyOptions* options = nullptr);
+                             VerifyOptions* options = nullptr, LfsFieldSummary* lfs = nullptr);
 
 /// `mesh -o path`: `mesh` in the format of `path`'s extension (.off .obj .ply .stl through
 /// write_mesh, the other tools' formats through write_surface), with `labels`' patches and
