@@ -32,6 +32,7 @@ add_executable(rdmesh_unit_tests
   unit/test_features.cpp
   unit/test_feature_measures.cpp
   unit/test_size_field.cpp
+  unit/test_lfs.cpp
 )
 target_link_libraries(rdmesh_unit_tests PRIVATE rdmesh_test_support rdmesh_cli_lib rdmesh_oracle_common
                       GTest::gtest_main TBB::tbb)
@@ -53,6 +54,7 @@ add_executable(rdmesh_e2e_tests
   e2e/test_pipeline.cpp
   e2e/test_mesh_features.cpp
   e2e/test_size_field.cpp
+  e2e/test_lfs.cpp
 )
 target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support rdmesh::pipeline GTest::gtest_main
                       nlohmann_json::nlohmann_json)
