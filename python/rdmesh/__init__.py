@@ -166,8 +166,11 @@ def _arrays(surface, faces=None):
 
 
 def _job(size, relative, angle, distance, features, feature_file, solid, threads, seed,
-         max_vertices, force):
+         max_vertices, force, lfs=None, min_size=None, gradation=None):
     a = _rdmesh.Job()
+    a.lfs = None if lfs is None else float(lfs)
+    a.min_size = None if min_size is None else float(min_size)
+    a.gradation = None if gradation is None else float(gradation)
     a.size = None if size is None else float(size)
     a.relative = bool(relative)
     a.angle_deg = float(angle)
@@ -214,6 +217,11 @@ _DOC_OPTIONS = """
     max_vertices: vertex budget (None: the tool's default); reaching it is a status.
     verify: check the result as `rdmesh verify` does; the verdict is report["verify"].
     progress: called from the calling thread about every 0.1 s with a Progress.
+    lfs: F, a size graded by the local feature size: every ball's radius <= F x lfs at its
+        centre, lfs estimated from the input (the tool's --lfs; mesh inputs only); size is
+        then the upper bound (None: 0.01 of the diagonal). Suggested 0.3-0.5.
+    min_size: the lower bound of the lfs field (relative like size; None: 1/20 of the upper).
+    gradation: G, sizes grow by at most G per unit length along the input's edges.
     Raises InvalidInputError / CriteriaError (ValueError), IoError (OSError), and
     KeyboardInterrupt on Ctrl-C (the run stops).
 """
@@ -223,7 +231,9 @@ def mesh(vertices, faces=None, size: Optional[float] = 0.01, relative: bool = Tr
          angle: float = 30.0, distance: Optional[float] = None, solid: bool = False,
          threads: int = 0, seed: int = 0, max_vertices: Optional[int] = None,
          verify: bool = False, progress: Optional[Callable[[Progress], Any]] = None,
-         features: Optional[float] = 60.0, feature_file=None, force: bool = False
+         features: Optional[float] = 60.0, feature_file=None, force: bool = False,
+         lfs: Optional[float] = None, min_size: Optional[float] = None,
+         gradation: Optional[float] = None
          ) -> MeshResult:
     """Mesh a triangle mesh given in memory: `vertices` (n, 3) reals and `faces` (m, 3)
     integers (any array-like, any dtype, C or Fortran order), or a meshio.Mesh, a
@@ -231,7 +241,7 @@ def mesh(vertices, faces=None, size: Optional[float] = 0.01, relative: bool = Tr
     """
     v, f = _arrays(vertices, faces)
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force)
+                seed, max_vertices, force, lfs, min_size, gradation)
     return _finish(_rdmesh.mesh_arrays(v, f, args, bool(verify), None, progress), None)
 
 
@@ -239,11 +249,13 @@ def mesh_file(path, size: Optional[float] = 0.01, relative: bool = True, angle: 
               distance: Optional[float] = None, solid: bool = False, threads: int = 0,
               seed: int = 0, max_vertices: Optional[int] = None, verify: bool = False,
               progress: Optional[Callable[[Progress], Any]] = None,
-              features: Optional[float] = 60.0, feature_file=None, force: bool = False
+              features: Optional[float] = 60.0, feature_file=None, force: bool = False,
+              lfs: Optional[float] = None, min_size: Optional[float] = None,
+              gradation: Optional[float] = None
               ) -> MeshResult:
     """Mesh a triangle mesh file (.off .obj .ply .stl), as `rdmesh mesh PATH` does."""
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force)
+                seed, max_vertices, force, lfs, min_size, gradation)
     return _finish(_rdmesh.mesh_source(os.fspath(path), "", args, bool(verify), None,
                                        progress), None)
 
@@ -266,14 +278,16 @@ def tet(vertices, faces=None, switches: str = "q1.414", size: Optional[float] = 
         solid: bool = False, threads: int = 0, seed: int = 0,
         max_vertices: Optional[int] = None,
         progress: Optional[Callable[[Progress], Any]] = None,
-        features: Optional[float] = 60.0, feature_file=None, force: bool = False
+        features: Optional[float] = 60.0, feature_file=None, force: bool = False,
+        lfs: Optional[float] = None, min_size: Optional[float] = None,
+        gradation: Optional[float] = None
         ) -> TetResult:
     """Mesh the surface, then fill the solid it bounds with tetrahedra by TetGen (switches
     pY + `switches` + Q), as `rdmesh tet` does. `vertices` may also be a path (str or
     os.PathLike). Raises TetgenError when TetGen fails or the surface is not TetGen-ready.
     """
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force)
+                seed, max_vertices, force, lfs, min_size, gradation)
     if faces is None and isinstance(vertices, (str, os.PathLike)):
         run = _rdmesh.mesh_source(os.fspath(vertices), "", args, False, str(switches), progress)
     else:
@@ -289,7 +303,8 @@ for _f in (mesh, mesh_file, implicit, tet):
 def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
            angle: float = 30.0, features: Optional[float] = None, feature_file=None,
            solid: bool = False, hausdorff: bool = True, max_hausdorff: Optional[float] = None,
-           threads: int = 0) -> VerifyResult:
+           threads: int = 0, lfs: Optional[float] = None, min_size: Optional[float] = None,
+           gradation: Optional[float] = None) -> VerifyResult:
     """Check `mesh` against the surface it should represent, as `rdmesh verify` does,
     trusting nothing else: closed oriented manifold, no self-intersection, angles, empty
     surface Delaunay balls of radius <= size, completeness, vertices on the surface,
@@ -298,6 +313,9 @@ def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
     surface: a file path, an analytic surface as "implicit:NAME", or a mesh (arrays pair,
     meshio.Mesh, MeshResult); mesh: a (vertices, faces) pair, meshio.Mesh or MeshResult.
     features: the piecewise checks of `mesh --features DEG` (None: the smooth ones).
+    lfs, min_size, gradation: check every ball against F x the local feature size at its
+    centre, estimated afresh from the surface as `mesh(..., lfs=F)` does (give the same
+    size, min_size, gradation, relative and features).
     """
     # As `rdmesh verify`: the surface is prepared as the mesher's default (features on,
     # so an open one is taken), and `features` picks the piecewise certificate.
@@ -305,7 +323,7 @@ def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
     if feature_file is not None and not piecewise:
         raise InvalidInputError("feature_file needs features=DEG (the piecewise checks)")
     args = _job(size, relative, angle, None, features if piecewise else 60.0, feature_file,
-                solid, threads, 0, None, False)
+                solid, threads, 0, None, False, lfs, min_size, gradation)
     path, name, sv, sf = "", "", None, None
     if isinstance(surface, (str, os.PathLike)):
         text = os.fspath(surface)

@@ -222,3 +222,20 @@ def test_verify_piecewise(tmp_path):
         rdmesh.verify((v, f), r, feature_file=tmp_path / "x.txt")
     with pytest.raises(ValueError, match="analytic"):
         rdmesh.verify("implicit:torus", r, features=60)
+
+
+def test_lfs_grades_by_the_local_feature_size(sphere):
+    # A sphere's lfs is its radius: F x lfs = 0.3 under the cap 0.2 x diagonal (0.69).
+    v, f = sphere
+    r = rdmesh.mesh(v, f, lfs=0.3, size=0.2)
+    assert r.converged
+    lfs = r.report["criteria"]["size_field"]["lfs"]
+    assert lfs["factor"] == 0.3
+    assert 0.9 < lfs["lfs_min"] <= lfs["lfs_max"] <= 1 + 1e-9
+    assert r.report["guarantees"]["facet_size"]["holds"]
+    assert rdmesh.verify((v, f), r, lfs=0.3, size=0.2).passed
+    # A mesh at the cap is too coarse for 0.3 x lfs.
+    assert not rdmesh.verify((v, f), rdmesh.mesh(v, f, size=0.2), lfs=0.3, size=0.2,
+                             hausdorff=False).passed
+    with pytest.raises(ValueError, match="--lfs"):
+        rdmesh.mesh(v, f, lfs=0.0)
