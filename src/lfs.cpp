@@ -4,7 +4,6 @@
 #include "rdmesh/lfs.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
