@@ -484,6 +484,17 @@ std::string summary_line(const nlohmann::json& r) {
                 q["max_ball_radius"].get<double>(), q["max_ball_radius_over_size"].get<double>(),
                 shape, q["genus"].get<int>());
   std::string line = buf + features;
+  // With --lfs, what the estimate found: its range and the field's, of the diagonal.
+  const auto& field = r["criteria"]["size_field"];
+  if (field.is_object() && field.contains("lfs") && field["lfs"].is_object()) {
+    const double d = r["input"]["bbox_diagonal"].get<double>();
+    char lb[256];
+    std::snprintf(lb, sizeof lb, "; lfs %.3g-%.3g%% of the diagonal, sizes %.3g-%.3g%%",
+                  100 * field["lfs"]["lfs_min"].get<double>() / d,
+                  100 * field["lfs"]["lfs_max"].get<double>() / d,
+                  100 * field["min"].get<double>() / d, 100 * field["max"].get<double>() / d);
+    line += lb;
+  }
   line += all ? "; all guarantees hold" : "; guarantees FAILED:" + failed.str();
   if (!r["output"]["path"].is_null()) line += "; wrote " + r["output"]["path"].get<std::string>();
   return line;

@@ -160,17 +160,19 @@ TEST(LfsApi, RunMeshJobAndJobSizeFieldAgree) {
   EXPECT_NEAR(again.min_size, 0.05 * run.lfs->max_size, 1e-12);
 }
 
-// The estimate runs on the job's threads: the bytes must not depend on them.
+// The estimate runs on the job's threads: the bytes must not depend on them. The summary
+// line gives the estimate's range (the horn's radius, 1.2% of the diagonal).
 TEST(LfsCli, SameBytesOnOneAndTwoThreads) {
   const std::string dir = test::temp_dir();
   const std::string input = horn_file(dir, 0.05);
   std::string first;
   for (const int threads : {1, 2}) {
     const std::string out = dir + "/t" + std::to_string(threads) + ".off";
-    ASSERT_EQ(run_cli("mesh " + quote(input) + " -q -o " + quote(out) +
-                      " --lfs 0.4 --size 0.05 --relative --threads " + std::to_string(threads))
-                  .exit_code,
-              0);
+    const auto r = run_cli("mesh " + quote(input) + " -o " + quote(out) +
+                           " --lfs 0.4 --size 0.05 --relative --threads " + std::to_string(threads));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    // The summary line says what the estimate found.
+    EXPECT_NE(r.output.find("; lfs 1.1"), std::string::npos) << r.output;
     if (first.empty())
       first = test::read_file(out);
     else
