@@ -186,6 +186,38 @@ void warn_solid_repairs(const SolidOrientation& oriented, const InputRepairs& re
                                                              : "a cavity (normals in)"));
 }
 
+// Where the solid's boundary (the reference) is itself not a manifold: parts that touch
+// along an edge (four or more of its triangles there) or at a point. No closed manifold mesh
+// has that shape; the run is made all the same (its status says what came of it).
+std::optional<std::string> non_manifold_boundary(const TriangleMesh& boundary,
+                                                 const MeshTopology& topology) {
+  if (topology.non_manifold_edges == 0 && topology.non_manifold_vertices == 0) return std::nullopt;
+  std::ostringstream w;
+  w << "the solid's boundary is not a manifold: ";
+  if (topology.non_manifold_edges > 0) {
+    const std::vector<EdgeUse> edges = sorted_edge_uses(boundary.triangles);
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+      if (j - i >= 3) {
+        const Vec3 at = 0.5 * (boundary.vertices[edges[i].lo] + boundary.vertices[edges[i].hi]);
+        w << topology.non_manifold_edges
+          << (topology.non_manifold_edges == 1 ? " edge is" : " edges are") << " shared by "
+          << (j - i) << " or more of its triangles (for example near (" << at.x << ", " << at.y
+          << ", " << at.z << "): parts of the solid touch along an edge there)";
+        break;
+      }
+      i = j;
+    }
+  } else {
+    w << topology.non_manifold_vertices
+      << (topology.non_manifold_vertices == 1 ? " vertex is" : " vertices are")
+      << " pinched (parts of the solid touch at a point)";
+  }
+  w << "; no closed manifold mesh has its shape there";
+  return w.str();
+}
+
 // Solid mode: orients the prepared input by nesting depth, computes the solid's boundary
 // the independent way (its topology is what the refiner's topology repair aims at), and
 // builds the winding-number oracle.
@@ -208,7 +240,10 @@ std::unique_ptr<SurfaceOracle> build_solid_oracle(PreparedInput prepared,
     ref.closed_manifold = rt.closed() && rt.manifold();
     ref.components = rt.components.size();
     ref.component_genus = rt.sorted_genera();
+    ref.non_manifold_edges = rt.non_manifold_edges;
+    ref.non_manifold_vertices = rt.non_manifold_vertices;
     ref.seconds = seconds_since(t_ref);
+    if (const auto why = non_manifold_boundary(*run.reference, rt)) run.warnings.push_back(*why);
   } catch (const InvalidInputError& e) {
     run.reference.reset();
     summary.reference.reset();
@@ -448,6 +483,12 @@ MeshJobResult run_mesh_job(const MeshJob& job) {
     run.result = mesh_surface(*oracle, criteria, job.options);
   }
   run.timings.mesh_s = seconds_since(t);
+  if (run.result.status == Status::NotManifold && run.solid && run.solid->reference &&
+      (run.solid->reference->non_manifold_edges > 0 ||
+       run.solid->reference->non_manifold_vertices > 0))
+    run.result.reason = "the solid's boundary itself is not a manifold (parts of it touch along "
+                        "an edge or at a point; see the warnings), so no closed manifold mesh "
+                        "has its shape: " + run.result.reason;
   // In solid mode the vertices' distance to the solid's boundary is measured against the
   // exact reference boundary (as verify's on_surface) when there is one: the solid oracle's
   // closest point judges buried or not with probes 1e-5 of the diagonal long, and took two

@@ -654,7 +654,9 @@ PreparedInput prepare_input(PolygonSoup soup, const PrepareOptions& options) {
             "); without features (--no-features) rdmesh meshes closed surfaces only: with them (the default) a border is kept as a feature curve, and --solid closes holes by cones",
         as_id(mesh_source[e.triangle]), original_of[e.a]);
   }
-  if (topology.non_manifold_edges > 0 && !options.features) {
+  // The solid mode takes them as part of the soup: the winding number is defined for any set
+  // of oriented triangles (two parts exported touching along an edge give four there).
+  if (topology.non_manifold_edges > 0 && !options.features && !options.solid) {
     const EdgeExample e = *first_edge(mesh, false);
     throw InvalidInputError(
         (topology.non_manifold_edges == 1

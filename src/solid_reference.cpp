@@ -1,29 +1,51 @@
 // The solid's boundary computed without the mesher's oracle (see solid.h): the reference
 // that `verify --solid` checks a mesh against, and the source of the solid's topology.
 //
-// 1. CGAL's autorefinement (exact predicates and constructions, rounded once) splits the
-//    triangles so that no two cross any more: every crossing curve becomes edges.
-// 2. Each refined triangle is then wholly on the boundary or wholly buried. It is on the
-//    boundary when the winding number just in front of it is 0 and just behind it 1,
-//    counted exactly: signed crossings of a ray through the input triangles (CGAL AABB tree,
-//    exact orientation predicates; a ray through an edge or a vertex is replaced by another).
-// 3. The kept triangles' copies of the crossing-curve points are merged by coordinates.
-// Its own translation unit: the corefinement headers are the slowest to compile.
+// The input is taken as a soup of oriented triangles: no halfedge structure, so edges of
+// three or more triangles (parts exported touching along an edge) and copies of a point
+// (split pinched vertices) are simply part of it.
+//
+// 1. Candidate pairs of triangles are those whose boxes meet (CGAL's box intersection). A
+//    pair that meets only at shared corners or along a shared edge adds nothing (decided
+//    combinatorially and by exact predicates, see needs_refinement); any other contact is
+//    computed exactly (Epeck) and kept, on both triangles, as points and segments.
+// 2. A triangle with no such contact is wholly on the boundary or wholly buried, and is
+//    taken as it is. A triangle with some is split by them: its contacts are the
+//    constraints of an exact constrained Delaunay triangulation in its plane (projected by
+//    dropping the dominant coordinate of its normal; crossings of constraints computed
+//    exactly), each sub-triangle lifted back onto the plane exactly, then rounded to double
+//    once. Every point a triangle gets on its edges is also a contact of the triangles
+//    across them, so the pieces meet edge to edge (in exact arithmetic).
+// 3. Each piece is then wholly on the boundary or wholly buried. It is on the boundary when
+//    the winding number just in front of it is 0 and just behind it 1 or more, counted
+//    exactly: signed crossings of a ray through the input triangles (CGAL AABB tree, exact
+//    orientation predicates; a ray through an edge or a vertex is replaced by another).
+//    Where coplanar triangles overlap facing the same way, the boundary is taken from the
+//    first of them (in input order) only.
+// 4. The kept pieces' copies of a point are merged by coordinates.
+// Until 2026-12 step 1–2 was CGAL 5.5's experimental autorefine on a halfedge mesh: it
+// could not take an edge of three or more triangles, and with such a triangle given its own
+// copies of its corners it crashed (faces coinciding along whole edges without sharing
+// vertices).
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/corefinement.h>
-#include <CGAL/Surface_mesh.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "rdmesh/errors.h"
@@ -38,6 +60,13 @@ using Triangle = Kernel::Triangle_3;
 using TriangleIterator = std::vector<Triangle>::const_iterator;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+// Exact constructions for the contacts and the splitting.
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using Tds = CGAL::Triangulation_data_structure_2<CGAL::Triangulation_vertex_base_2<EK>,
+                                                 CGAL::Constrained_triangulation_face_base_2<EK>>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<EK, Tds, CGAL::Exact_intersections_tag>;
+using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t>;
 
 // Exact winding number of q with respect to the (oriented, closed) triangles: the signed
 // crossings of a segment from q to beyond the box, in the first direction of a fixed
@@ -77,39 +106,260 @@ int winding_number(const Tree& tree, double reach, const Point& q) {
   throw InternalError("solid reference: every ray from a point meets an edge or a vertex");
 }
 
+EK::Point_3 exact_point(const Vec3& v) { return {v.x, v.y, v.z}; }
+Point inexact_point(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+// What the other triangles leave on one triangle: the points and segments where they meet
+// it beyond shared corners and edges, and the earlier coplanar triangles facing the same way
+// that overlap it.
+struct Contacts {
+  std::vector<EK::Point_3> points;
+  std::vector<EK::Segment_3> segments;
+  std::vector<std::uint32_t> same_sheet_before;
+};
+
+// The input as the splitting sees it: its points numbered by coordinates (copies of a point
+// are one point), each triangle flat or not.
+struct Soup {
+  std::vector<std::array<std::uint32_t, 3>> corners;  // by coordinates
+  std::vector<std::array<Point, 3>> points;
+  std::vector<char> flat;  // collinear corners: a segment or a point, never split or kept
+};
+
+Soup soup_of(const TriangleMesh& mesh) {
+  std::map<std::tuple<double, double, double>, std::uint32_t> id;
+  std::vector<std::uint32_t> same(mesh.vertices.size());
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Vec3& p = mesh.vertices[v];
+    same[v] = id.emplace(std::make_tuple(p.x, p.y, p.z), static_cast<std::uint32_t>(id.size()))
+                  .first->second;
+  }
+  Soup s;
+  for (const auto& t : mesh.triangles) {
+    s.corners.push_back({same[t[0]], same[t[1]], same[t[2]]});
+    s.points.push_back({inexact_point(mesh.vertices[t[0]]), inexact_point(mesh.vertices[t[1]]),
+                        inexact_point(mesh.vertices[t[2]])});
+    s.flat.push_back(CGAL::collinear(s.points.back()[0], s.points.back()[1], s.points.back()[2]));
+  }
+  return s;
+}
+
+// Whether triangles s and t (neither flat) meet other than at shared corners or along a
+// shared edge (exact predicates):
+//  - sharing an edge, they meet only along it unless they are coplanar with their third
+//    corners on the same side (one folded onto the other);
+//  - sharing a corner v, they meet elsewhere iff the edge of one opposite v meets the
+//    other: a point x ≠ v of both lies on a ray from v that leaves each triangle through
+//    its edge opposite v, and the nearer of those two exits is in both triangles;
+//  - sharing nothing, they meet iff they intersect.
+bool needs_refinement(const Soup& soup, std::uint32_t s, std::uint32_t t) {
+  const auto &cs = soup.corners[s], &ct = soup.corners[t];
+  const auto &ps = soup.points[s], &pt = soup.points[t];
+  std::array<int, 3> in_t{-1, -1, -1};  // for each corner of s, its position in t
+  int shared = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (cs[i] == ct[j]) {
+        in_t[i] = j;
+        ++shared;
+      }
+  if (shared == 3) return true;
+  if (shared == 2) {
+    const int i = static_cast<int>(std::find(in_t.begin(), in_t.end(), -1) - in_t.begin());
+    int j = 0;
+    while (std::find(in_t.begin(), in_t.end(), j) != in_t.end()) ++j;
+    const Point &p = ps[(i + 1) % 3], &q = ps[(i + 2) % 3];
+    if (CGAL::orientation(p, q, ps[i], pt[j]) != CGAL::COPLANAR) return false;
+    return CGAL::coplanar_orientation(p, q, ps[i], pt[j]) == CGAL::POSITIVE;
+  }
+  const Triangle ts(ps[0], ps[1], ps[2]), tt(pt[0], pt[1], pt[2]);
+  if (shared == 1) {
+    const int i = static_cast<int>(std::find_if(in_t.begin(), in_t.end(), [](int k) { return k >= 0; }) -
+                                   in_t.begin());
+    const int j = in_t[i];
+    return CGAL::do_intersect(Kernel::Segment_3(ps[(i + 1) % 3], ps[(i + 2) % 3]), tt) ||
+           CGAL::do_intersect(Kernel::Segment_3(pt[(j + 1) % 3], pt[(j + 2) % 3]), ts);
+  }
+  return CGAL::do_intersect(ts, tt);
+}
+
+EK::Triangle_3 exact_triangle(const TriangleMesh& mesh, std::uint32_t t) {
+  const auto& tri = mesh.triangles[t];
+  return {exact_point(mesh.vertices[tri[0]]), exact_point(mesh.vertices[tri[1]]),
+          exact_point(mesh.vertices[tri[2]])};
+}
+
+// A flat triangle as the segment between its two farthest corners (or a point).
+EK::Segment_3 flat_as_segment(const TriangleMesh& mesh, std::uint32_t t) {
+  const auto& tri = mesh.triangles[t];
+  std::array<EK::Point_3, 3> p{exact_point(mesh.vertices[tri[0]]), exact_point(mesh.vertices[tri[1]]),
+                              exact_point(mesh.vertices[tri[2]])};
+  std::sort(p.begin(), p.end());  // lexicographic: along the line, the extremes are first and last
+  return {p[0], p[2]};
+}
+
+void add_contact(Contacts& c, const EK::Point_3& p) { c.points.push_back(p); }
+void add_contact(Contacts& c, const EK::Segment_3& s) { c.segments.push_back(s); }
+void add_contact(Contacts& c, const EK::Triangle_3& t) {
+  for (int k = 0; k < 3; ++k) c.segments.emplace_back(t.vertex(k), t.vertex((k + 1) % 3));
+}
+void add_contact(Contacts& c, const std::vector<EK::Point_3>& polygon) {
+  for (std::size_t k = 0; k < polygon.size(); ++k)
+    c.segments.emplace_back(polygon[k], polygon[(k + 1) % polygon.size()]);
+}
+
+// Records, on both triangles, where s and t meet (they are known to, beyond shared corners
+// and edges).
+void record_contact(const TriangleMesh& mesh, std::uint32_t s, std::uint32_t t,
+                    std::vector<Contacts>& contacts) {
+  const EK::Triangle_3 es = exact_triangle(mesh, s), et = exact_triangle(mesh, t);
+  const auto result = CGAL::intersection(es, et);
+  if (!result) return;
+  bool area = false;
+  const auto record = [&](const auto& piece) {
+    add_contact(contacts[s], piece);
+    add_contact(contacts[t], piece);
+  };
+  if (const auto* p = boost::get<EK::Point_3>(&*result)) record(*p);
+  else if (const auto* g = boost::get<EK::Segment_3>(&*result)) record(*g);
+  else if (const auto* r = boost::get<EK::Triangle_3>(&*result)) { record(*r); area = true; }
+  else if (const auto* v = boost::get<std::vector<EK::Point_3>>(&*result)) { record(*v); area = true; }
+  // Coplanar and overlapping: the same sheet where their normals agree.
+  const auto ns = CGAL::cross_product(es[1] - es[0], es[2] - es[0]);
+  const auto nt = CGAL::cross_product(et[1] - et[0], et[2] - et[0]);
+  if (area && CGAL::is_positive(ns * nt)) contacts[std::max(s, t)].same_sheet_before.push_back(std::min(s, t));
+}
+
+// Records on the (not flat) triangle t where the flat triangle f meets it: f's segment and
+// those of its corners that are on t (a corner in the middle of a zero-area seam triangle
+// is where t's neighbours are split).
+void record_flat_contact(const TriangleMesh& mesh, std::uint32_t f, std::uint32_t t,
+                         std::vector<Contacts>& contacts) {
+  const EK::Triangle_3 et = exact_triangle(mesh, t);
+  const EK::Segment_3 seg = flat_as_segment(mesh, f);
+  if (seg.is_degenerate()) {
+    if (CGAL::do_intersect(seg.source(), et)) add_contact(contacts[t], seg.source());
+    return;
+  }
+  const auto result = CGAL::intersection(seg, et);
+  if (!result) return;
+  if (const auto* p = boost::get<EK::Point_3>(&*result)) add_contact(contacts[t], *p);
+  else if (const auto* g = boost::get<EK::Segment_3>(&*result)) add_contact(contacts[t], *g);
+  for (std::uint32_t v : mesh.triangles[f]) {
+    const EK::Point_3 p = exact_point(mesh.vertices[v]);
+    if (CGAL::do_intersect(p, et)) add_contact(contacts[t], p);
+  }
+}
+
+// The contacts of every triangle.
+std::vector<Contacts> find_contacts(const TriangleMesh& mesh, const Soup& soup) {
+  std::vector<Box> boxes;
+  boxes.reserve(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& p = soup.points[t];
+    boxes.emplace_back(p[0].bbox() + p[1].bbox() + p[2].bbox(), t);
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+    pairs.emplace_back(std::min(a.info(), b.info()), std::max(a.info(), b.info()));
+  });
+  std::sort(pairs.begin(), pairs.end());  // the order of the contacts: the input's, not the boxes'
+  std::vector<Contacts> contacts(mesh.triangles.size());
+  for (const auto& [s, t] : pairs) {
+    if (soup.flat[s] && soup.flat[t]) continue;
+    if (soup.flat[s] || soup.flat[t]) {
+      record_flat_contact(mesh, soup.flat[s] ? s : t, soup.flat[s] ? t : s, contacts);
+      continue;
+    }
+    if (needs_refinement(soup, s, t)) record_contact(mesh, s, t, contacts);
+  }
+  return contacts;
+}
+
+// One piece of the refined soup, oriented as its input triangle.
+struct Piece {
+  std::array<Point, 3> corner;
+};
+
+// Splits triangle t by its contacts (see the file's comment), appending the pieces.
+void split(const TriangleMesh& mesh, std::uint32_t t, const Contacts& contacts,
+           std::vector<Piece>& out) {
+  const EK::Triangle_3 tri = exact_triangle(mesh, t);
+  const auto normal = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+  // The dominant axis of the normal is dropped (exactly nonzero: the triangle is not flat).
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (CGAL::compare(CGAL::abs(normal[k]), CGAL::abs(normal[axis])) == CGAL::LARGER) axis = k;
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const auto project = [&](const EK::Point_3& p) { return EK::Point_2(p[u], p[v]); };
+  // On the plane n · (x − a) = 0: x[axis] = a[axis] − (n[u] (x[u] − a[u]) + n[v] (x[v] − a[v])) / n[axis].
+  const EK::Point_3& a = tri[0];
+  const auto lift = [&](const EK::Point_2& q) {
+    std::array<EK::FT, 3> x;
+    x[u] = q.x();
+    x[v] = q.y();
+    x[axis] = a[axis] - (normal[u] * (q.x() - a[u]) + normal[v] * (q.y() - a[v])) / normal[axis];
+    return EK::Point_3(x[0], x[1], x[2]);
+  };
+  const bool counter_clockwise = CGAL::is_positive(normal[axis]);  // (u, v) keep the turn
+  Cdt cdt;
+  for (int k = 0; k < 3; ++k) cdt.insert(project(tri[k]));
+  for (const EK::Point_3& p : contacts.points) cdt.insert(project(p));
+  for (const EK::Segment_3& s : contacts.segments)
+    cdt.insert_constraint(project(s.source()), project(s.target()));
+  std::vector<EK::Triangle_2> earlier;  // the earlier coplanar sheets, projected alike
+  for (std::uint32_t e : contacts.same_sheet_before) {
+    const EK::Triangle_3 o = exact_triangle(mesh, e);
+    earlier.emplace_back(project(o[0]), project(o[1]), project(o[2]));
+  }
+  const auto rounded = [](const EK::Point_3& p) {
+    return Point(CGAL::to_double(CGAL::exact(p.x())), CGAL::to_double(CGAL::exact(p.y())),
+                 CGAL::to_double(CGAL::exact(p.z())));
+  };
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    const EK::Point_2 &p0 = f->vertex(0)->point(), &p1 = f->vertex(1)->point(),
+                      &p2 = f->vertex(2)->point();
+    if (!earlier.empty()) {
+      // Wholly inside an earlier sheet or wholly outside it: its centroid says which.
+      const EK::Point_2 centre = CGAL::centroid(p0, p1, p2);
+      if (std::any_of(earlier.begin(), earlier.end(), [&](const EK::Triangle_2& o) {
+            return o.bounded_side(centre) == CGAL::ON_BOUNDED_SIDE;
+          }))
+        continue;
+    }
+    Piece piece{{rounded(lift(p0)), rounded(lift(p1)), rounded(lift(p2))}};
+    if (!counter_clockwise) std::swap(piece.corner[1], piece.corner[2]);
+    out.push_back(piece);
+  }
+}
+
 }  // namespace
 
 TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
-  using Mesh = CGAL::Surface_mesh<Point>;
-  Mesh m;
-  std::vector<Mesh::Vertex_index> handle;
-  handle.reserve(oriented.vertices.size());
-  for (const Vec3& v : oriented.vertices) handle.push_back(m.add_vertex({v.x, v.y, v.z}));
-  for (std::size_t t = 0; t < oriented.triangles.size(); ++t) {
-    const auto& tri = oriented.triangles[t];
-    if (m.add_face(handle[tri[0]], handle[tri[1]], handle[tri[2]]) == Mesh::null_face())
-      throw InvalidInputError("solid reference: triangle " + std::to_string(t) +
-                                  " cannot join a halfedge mesh (the input is not a manifold "
-                                  "surface there)",
-                              static_cast<std::int64_t>(t));
-  }
+  const Soup soup = soup_of(oriented);
+  std::vector<Piece> pieces;
   try {
-    CGAL::Polygon_mesh_processing::experimental::autorefine(m);
-  } catch (const std::exception& e) {
-    throw InvalidInputError(std::string("solid reference: CGAL's autorefinement failed: ") +
+    const std::vector<Contacts> contacts = find_contacts(oriented, soup);
+    for (std::uint32_t t = 0; t < oriented.triangles.size(); ++t) {
+      if (soup.flat[t]) continue;
+      const Contacts& c = contacts[t];
+      if (c.points.empty() && c.segments.empty())
+        pieces.push_back({soup.points[t]});
+      else
+        split(oriented, t, c, pieces);
+    }
+  } catch (const CGAL::Failure_exception& e) {
+    throw InvalidInputError(std::string("solid reference: the exact splitting failed: ") +
                             e.what());
   }
 
-  // The winding number is that of the input triangles (the refined ones cover the same set).
+  // The winding number is that of the input triangles (the pieces cover the same set).
   std::vector<Triangle> input;
   input.reserve(oriented.triangles.size());
   Box3 box;
-  for (const auto& t : oriented.triangles) {
-    const Vec3 &a = oriented.vertices[t[0]], &b = oriented.vertices[t[1]], &c = oriented.vertices[t[2]];
-    input.emplace_back(Point(a.x, a.y, a.z), Point(b.x, b.y, b.z), Point(c.x, c.y, c.z));
-    box.extend(a);
-    box.extend(b);
-    box.extend(c);
+  for (const auto& p : soup.points) {
+    input.emplace_back(p[0], p[1], p[2]);
+    for (const Point& q : p) box.extend(Vec3{q.x(), q.y(), q.z()});
   }
   const Tree tree(input.begin(), input.end());
   const double reach = 4.0 * box.diagonal() + 1.0;
@@ -124,13 +374,8 @@ TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
     return index[key] = static_cast<std::uint32_t>(out.vertices.size() - 1);
   };
   std::set<std::array<std::uint32_t, 3>> seen;  // kept triangles, smallest vertex first
-  for (Mesh::Face_index f : m.faces()) {
-    std::array<Point, 3> p;
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (k == 3) throw InternalError("solid reference: CGAL returned a face that is not a triangle");
-      p[k++] = m.point(v);
-    }
+  for (const Piece& piece : pieces) {
+    const std::array<Point, 3>& p = piece.corner;
     if (CGAL::collinear(p[0], p[1], p[2])) continue;
     // Probe points in front of and behind the triangle's centroid, closer than its edges.
     const Vec3 a{p[0].x(), p[0].y(), p[0].z()}, b{p[1].x(), p[1].y(), p[1].z()},

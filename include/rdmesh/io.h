@@ -142,13 +142,15 @@ struct PreparedInput {
 /// \throws InvalidInputError naming the problem and the offending face or vertex: no faces;
 ///         a face with fewer than 3 corners or an index out of range; a NaN or infinite
 ///         coordinate; a polygon that cannot be triangulated; border edges (open surface,
-///         with their count); edges shared by three or more triangles (non-manifold);
+///         with their count); edges shared by three or more triangles (non-manifold) and
 ///         a pinched vertex (its triangles form two or more fans), outside solid mode.
 /// With `solid` (for `mesh --solid`): triangles on the same three vertices are taken as
 /// oriented copies whose winding numbers add up: copies facing opposite ways cancel in pairs
 /// and are removed, and one copy is kept of those left over (all facing one way). Border
 /// edges are allowed (`orient_for_solid` closes the holes); before that, points on border
-/// edges within 1e-6 × the diagonal of each other are welded into one.
+/// edges within 1e-6 × the diagonal of each other are welded into one. Edges shared by three
+/// or more triangles are allowed (the winding number is that of the soup); where there are
+/// none, each fan of a pinched vertex after the first gets its own copy of the point.
 /// With `features` (a piecewise-smooth input, features.h): border edges and edges shared by
 /// three or more triangles are allowed (they are feature curves); pinched vertices are still
 /// refused where every edge has at most two triangles.

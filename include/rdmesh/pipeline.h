@@ -111,6 +111,11 @@ struct SolidReferenceSummary {
   std::size_t components = 0;
   std::vector<int> component_genus;  ///< sorted
   double seconds = 0.0;              ///< to compute it and its topology
+  /// Edges of three or more of its triangles, and vertices whose triangles form more than
+  /// one fan: where the solid's boundary itself is not a manifold (parts that touch along
+  /// an edge or at a point), no closed manifold mesh has its shape.
+  std::size_t non_manifold_edges = 0;
+  std::size_t non_manifold_vertices = 0;
 };
 
 /// What solid mode did with the input (the report's "solid" section).

@@ -11,8 +11,8 @@
 ///  - `make_solid_oracle` (rdmesh::oracle_solid): the SurfaceOracle the refiner uses, a
 ///    winding-number filter over the Embree oracle;
 ///  - `solid_boundary_reference` (rdmesh::verify): the same boundary computed another way
-///    (CGAL's exact autorefinement of the input, buried triangles removed by exact winding
-///    numbers), for `verify` and for the solid's topology.
+///    (the input's triangles split exactly where they meet, buried pieces removed by exact
+///    winding numbers), for `verify` and for the solid's topology.
 
 #include <cstddef>
 #include <memory>
@@ -58,7 +58,9 @@ struct SolidOrientation {
 /// shell bounds the material between them whichever way the input oriented it, and
 /// overlapping components (depth 0, touching) all point outward and their union is the
 /// solid.
-/// \pre no edge is shared by three or more triangles (as `prepare_input` leaves it).
+/// An edge shared by three or more triangles (two parts exported touching along an edge)
+/// joins them into one component but links none of them for the orientation: which of them
+/// continue each other is not decided, and the winding number does not depend on it.
 /// \throws InvalidInputError when triangles joined by two-triangle edges cannot be oriented
 ///         consistently (a one-sided band), or when the holes' cones would add more than 5%
 ///         to the surface's area (an open surface, not one with small gaps).
@@ -99,12 +101,18 @@ struct SolidOracleOptions {
 std::unique_ptr<SolidSurfaceOracle> make_solid_oracle(TriangleMesh oriented,
                                                       const SolidOracleOptions& options = {});
 
-/// The boundary of the solid computed independently of the oracle: CGAL's autorefinement of
-/// `oriented` (no two triangles cross afterwards), then each refined triangle kept when the
-/// exact winding number is 0 just in front of it and 1 just behind it (signed ray crossings
-/// with exact predicates through a CGAL AABB tree), copies of the crossing-curve points
+/// The boundary of the solid computed independently of the oracle. `oriented` is taken as a
+/// soup of oriented triangles (edges of three or more triangles and copies of a point are
+/// allowed; flat triangles are left out). Each triangle that meets another other than at
+/// shared corners or along a shared edge is split where they meet (exact intersections,
+/// an exact constrained Delaunay triangulation in its plane, the pieces rounded to double
+/// once), so that no two pieces cross; each piece, and each triangle that needed no split,
+/// is kept when the exact winding number is 0 just in front of it and 1 or more just behind
+/// it (signed ray crossings with exact predicates through a CGAL AABB tree), once where
+/// coplanar triangles overlap facing the same way; copies of the crossing-curve points are
 /// merged. Enclosed air pockets are cavities: their walls are kept.
-/// \throws InvalidInputError when CGAL cannot complete it (reports which step failed).
+/// \throws InvalidInputError when no part of the input is on the boundary, or when CGAL
+///         cannot complete the splitting (the message says so).
 TriangleMesh solid_boundary_reference(const TriangleMesh& oriented);
 
 }  // namespace rdmesh

@@ -805,7 +805,7 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   verify->add_flag("--solid", vargs.solid,
                    "The mesh represents the boundary of the solid the input encloses (as "
                    "`mesh --solid` makes): it is checked against that boundary, computed by "
-                   "CGAL's exact autorefinement of the input.");
+                   "splitting the input's triangles exactly where they meet.");
   verify->add_option("--features", vargs.features_deg,
                      "Check the mesh as `mesh --features DEG` makes it (piecewise smooth): the "
                      "input's feature curves (sharp edges at this angle, borders, non-manifold "

@@ -35,9 +35,12 @@ nlohmann::json solid_report(const SolidSummary& solid,
   json reference;
   if (solid.reference) {
     const SolidReferenceSummary& r = *solid.reference;
-    reference = {{"method", "CGAL autorefinement, buried triangles removed by exact winding numbers"},
+    reference = {{"method", "input triangles split exactly where they meet, buried pieces removed "
+                            "by exact winding numbers"},
                  {"triangles", r.triangles},
                  {"closed_manifold", r.closed_manifold},
+                 {"non_manifold_edges", r.non_manifold_edges},
+                 {"non_manifold_vertices", r.non_manifold_vertices},
                  {"components", r.components},
                  {"component_genus", r.component_genus},
                  {"seconds", r.seconds}};

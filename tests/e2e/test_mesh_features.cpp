@@ -202,7 +202,7 @@ TEST(MeshFeatures, OpenSurfacesKeepTheirBorders) {
   EXPECT_EQ(tt.components[0].border_loops, 2u);
 }
 
-// A union (CGAL's exact autorefinement of an overlapping box and cylinder, the buried parts
+// A union (solid_boundary_reference of an overlapping box and cylinder, the buried parts
 // dropped): the circles where the cylinder leaves the box are creases of their own, kept.
 TEST(MeshFeatures, UnionOfABoxAndACylinder) {
   TriangleMesh cylinder = test::cylinder(64, 4, 2.0, true);

@@ -1,7 +1,8 @@
 // Solid mode: the boundary of the solid a self-intersecting or overlapping input encloses.
 // Every case is generated here (icospheres, a grid torus) except `bones`; each result is
-// checked by verify against the solid's boundary computed the other way (CGAL's
-// autorefinement), never against the oracle that built it.
+// checked by verify against the solid's boundary computed the other way (the input's
+// triangles split exactly where they meet, solid_boundary_reference), never against the
+// oracle that built it.
 
 #include <gtest/gtest.h>
 
@@ -288,6 +289,99 @@ TEST(SolidMode, GluedBoxesLoseTheirSharedWall) {
   EXPECT_GT(volume, 2.0 * 0.97);
 }
 
+// The number of edges of `mesh` shared by `uses` or more triangles.
+std::size_t edges_of_at_least(const TriangleMesh& mesh, std::size_t uses) {
+  const std::vector<EdgeUse> edges = sorted_edge_uses(mesh.triangles);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+    count += j - i >= uses;
+    i = j;
+  }
+  return count;
+}
+
+PolygonSoup soup_of(const TriangleMesh& mesh) {
+  PolygonSoup soup{mesh.vertices, {}};
+  for (const auto& t : mesh.triangles) soup.faces.push_back({t[0], t[1], t[2]});
+  return soup;
+}
+
+// Two boxes exported as one mesh touching along an edge, [0,1]³ and [1,2]²×[0,1]: the
+// edge's two segments are each in four triangles, two of each box.
+TriangleMesh boxes_sharing_an_edge() {
+  return test::concatenate(grid_box({0, 0, 0}, {1, 1, 1}, 2), grid_box({1, 1, 0}, {2, 2, 1}, 2));
+}
+
+// The same edge buried in a third box that crosses both: the solid's boundary is a manifold.
+TriangleMesh boxes_sharing_a_buried_edge() {
+  return test::concatenate(boxes_sharing_an_edge(),
+                           grid_box({0.7, 0.75, -0.3}, {1.35, 1.3, 1.4}, 2));
+}
+// 2 + the third box − its parts in the first two.
+constexpr double kBuriedEdgeVolume = 2.0 + 0.65 * 0.55 * 1.7 - 0.3 * 0.25 - 0.35 * 0.3;
+
+// The reference takes the input as a soup: an edge of four triangles that nothing else
+// meets needs no split (every triangle kept as it is, the boundary non-manifold there, as
+// the solid is); buried in a third box, the boundary is the closed manifold union. (CGAL's
+// autorefine, used before, needed a halfedge mesh: it refused the first and crashed on the
+// second once the four triangles had their own copies of the edge.)
+TEST(SolidReference, EdgeOfFourTrianglesIsPartOfTheSoup) {
+  const SolidOrientation touching = prepared_for_solid(boxes_sharing_an_edge());
+  ASSERT_EQ(edges_of_at_least(touching.mesh, 4), 2u) << "the edge's two segments";
+  const TriangleMesh boundary = solid_boundary_reference(touching.mesh);
+  EXPECT_EQ(boundary.triangles.size(), 96u) << "2 boxes x 6 faces x 2 x 2 squares x 2";
+  EXPECT_EQ(edges_of_at_least(boundary, 4), 2u);
+  const MeshTopology open = analyze_topology(boundary);
+  EXPECT_EQ(open.border_edges, 0u);
+  EXPECT_NEAR(surface_area(boundary), 12.0, 1e-12);
+
+  const SolidOrientation buried = prepared_for_solid(boxes_sharing_a_buried_edge());
+  ASSERT_EQ(edges_of_at_least(buried.mesh, 4), 2u);
+  const TriangleMesh reference = solid_boundary_reference(buried.mesh);
+  const MeshTopology topo = analyze_topology(reference);
+  EXPECT_TRUE(topo.closed() && topo.manifold());
+  EXPECT_EQ(topo.sorted_genera(), std::vector<int>{0});
+  EXPECT_NEAR(enclosed_volume(reference), kBuriedEdgeVolume, 1e-12);
+}
+
+// Two parts exported as one mesh that share part of a face: a box on the side of a taller
+// one, the smaller grid of the shared part's edges on the taller one's grid lines, so that
+// those edges are each in four triangles and the two faces overlap there with their
+// diagonals crossing. The plain mode refuses the edges; the solid mode takes them as part of
+// the soup and meshes the L-shaped union (the reference splits the overlapping faces).
+TEST(SolidMode, BoxesSharingPartOfAFaceAreOneSolid) {
+  const TriangleMesh input = test::concatenate(grid_box({0, 0, 0}, {1, 1, 1}, 4),
+                                               grid_box({1, 0, 0}, {2, 1, 2}, 4));
+  EXPECT_THROW(prepare_input(soup_of(input)), InvalidInputError) << "non-manifold without --solid";
+  const SolidOrientation oriented = prepared_for_solid(input);
+  EXPECT_GE(edges_of_at_least(oriented.mesh, 4), 4u);
+  const TriangleMesh reference = solid_boundary_reference(oriented.mesh);
+  const MeshTopology topo = analyze_topology(reference);
+  EXPECT_TRUE(topo.closed() && topo.manifold());
+  EXPECT_NEAR(enclosed_volume(reference), 3.0, 1e-12);
+  EXPECT_NEAR(surface_area(reference), 14.0, 1e-12);
+  const double size = 0.03 * std::sqrt(4.0 + 1.0 + 4.0);
+  const SolidRun run = mesh_solid(input, size);
+  expect_verified("boxes sharing part of a face", run, size, {0});
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 3.0 + 1e-9);
+  EXPECT_GT(volume, 3.0 * 0.97);
+}
+
+// Two boxes that share an edge only (each of its two segments in four triangles), the edge
+// buried in a third box that crosses both: meshed and verified as one genus-0 solid.
+TEST(SolidMode, BoxesSharingABuriedEdgeAreOneSolid) {
+  const TriangleMesh input = boxes_sharing_a_buried_edge();
+  const double size = 0.03 * std::sqrt(4.0 + 4.0 + 1.7 * 1.7);
+  const SolidRun run = mesh_solid(input, size);
+  expect_verified("boxes sharing a buried edge", run, size, {0});
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, kBuriedEdgeVolume + 1e-9);
+  EXPECT_GT(volume, kBuriedEdgeVolume * 0.97);
+}
+
 // Two parts that share only a corner (a pinched vertex): the plain mode refuses it by name;
 // the solid mode gives each fan its own copy of the point. Here the corner is buried in a
 // third box that both parts cross, so the solid's boundary is a manifold.
@@ -572,6 +666,58 @@ TEST(SolidCli, PlainModeRefusesComponentsThatMeetWithoutCrossing) {
   const auto solid = test::run_cli("mesh " + quote(in) + " --solid --relative --size 0.05 -o " +
                                    quote(dir + "/solid.off") + " -q");
   EXPECT_EQ(solid.exit_code, 0) << solid.output;
+}
+
+// `rdmesh mesh IN --solid --relative --size SIZE -o OUT`, its report read into `report`.
+test::CommandResult mesh_solid_cli(const std::string& in, const std::string& out,
+                                   const std::string& size, nlohmann::json& report) {
+  const std::string json = out + ".json";
+  const auto run = test::run_cli("mesh " + quote(in) + " --solid --relative --size " + size +
+                                 " -o " + quote(out) + " --report " + quote(json) + " -q");
+  report = nlohmann::json::parse(test::read_file(json));
+  return run;
+}
+
+// As a user runs it: boxes sharing an edge (four triangles on it) buried in a third mesh with
+// --solid and pass verify --solid; without --solid they are refused as before.
+TEST(SolidCli, EdgesOfFourTrianglesMeshAndVerifyInSolidMode) {
+  const std::string dir = test::temp_dir();
+  const std::string in = dir + "/edge.off";
+  write_mesh(in, boxes_sharing_a_buried_edge());
+  const auto plain = test::run_cli("mesh " + quote(in) + " --no-features -o " +
+                                   quote(dir + "/plain.off"));
+  EXPECT_EQ(plain.exit_code, 3) << plain.output;
+  EXPECT_NE(plain.output.find("shared by three or more triangles"), std::string::npos)
+      << plain.output;
+  const std::string out = dir + "/solid.off";
+  nlohmann::json report;
+  const auto solid = mesh_solid_cli(in, out, "0.03", report);
+  ASSERT_EQ(solid.exit_code, 0) << solid.output;
+  EXPECT_TRUE(report["solid"]["reference"]["closed_manifold"].get<bool>()) << report["solid"].dump();
+  EXPECT_TRUE(report["guarantees"]["topology"]["holds"].get<bool>());
+  const auto verified = test::run_cli("verify " + quote(in) + " " + quote(out) +
+                                      " --solid --relative --size 0.03 -q");
+  EXPECT_EQ(verified.exit_code, 0) << verified.output;
+}
+
+// Two boxes touching along an edge, nothing around it: the solid's boundary itself is not a
+// manifold there (four of its faces meet at the edge). The run is made, ends not a closed
+// manifold (exit 5, the mesh written), and says why: the report's reference counts the
+// edges, a warning names the place, and the reason starts with it.
+TEST(SolidCli, BoxesTouchingAlongAnEdgeSayTheSolidIsNotAManifold) {
+  const std::string dir = test::temp_dir();
+  const std::string in = dir + "/touching.off";
+  write_mesh(in, boxes_sharing_an_edge());
+  nlohmann::json report;
+  const auto run = mesh_solid_cli(in, dir + "/out.off", "0.05", report);
+  EXPECT_EQ(run.exit_code, 5) << run.output;
+  EXPECT_FALSE(report["solid"]["reference"]["closed_manifold"].get<bool>());
+  EXPECT_EQ(report["solid"]["reference"]["non_manifold_edges"], 2) << report["solid"].dump();
+  EXPECT_NE(report["reason"].get<std::string>().find("the solid's boundary itself is not a manifold"),
+            std::string::npos)
+      << report["reason"];
+  EXPECT_NE(report.dump().find("parts of the solid touch along an edge there"), std::string::npos)
+      << report["warnings"].dump();
 }
 
 TEST(SolidCli, SolidNeedsAFile) {

@@ -367,7 +367,8 @@ std::string piecewise_failure(const TriangleMesh& boundary, bool may_fall_back, 
 // Overlapping shapes may leave corners the mesher cannot keep (curves meeting at a degree or
 // two, corners closer than the splits' floor: README, limits); the run then falls back to the
 // smooth mesh, closed and converged, and says so. How often is reported (RC_CLASSIFY).
-void check_random_piecewise_solid(bool overlapping) {
+// Two or three random shapes, apart or overlapping (as below).
+std::vector<SolidPiece> random_pieces(bool overlapping) {
   const int shapes = *rc::gen::inRange(2, 4);
   std::vector<SolidPiece> pieces;
   for (int k = 0; k < shapes; ++k) {
@@ -389,13 +390,18 @@ void check_random_piecewise_solid(bool overlapping) {
              << s.shift.z << ")\n";
     pieces.push_back(s);
   }
-  const TriangleMesh input = pieces_mesh(pieces);
+  return pieces;
+}
+
+void check_random_piecewise_solid(bool overlapping) {
+  const TriangleMesh input = pieces_mesh(random_pieces(overlapping));
   const TriangleMesh boundary =
       overlapping ? solid_boundary_reference(orient_for_solid(input).mesh) : input;
-  // The union's boundary as the reference builds it is closed and manifold but for about one
-  // case in 600 (two boxes' faces nearly coincident): not a solid's surface, no case here.
+  // The union's boundary as the reference builds it is closed and manifold (with CGAL's
+  // autorefine, used before, it was not in about one case in 600, two boxes' faces nearly
+  // coincident; RandomUnionReferences checks it alone).
   const MeshTopology input_topology = analyze_topology(boundary);
-  RC_PRE(input_topology.closed() && input_topology.manifold());
+  RC_ASSERT(input_topology.closed() && input_topology.manifold());
   std::string log;
   bool kept = false;
   const std::string failure = piecewise_failure(boundary, overlapping, log, kept);
@@ -419,6 +425,27 @@ TEST(PiecewiseUnions, HairpinsAndCornersSharperAtTheirTipAreKept) {
     bool kept = false;
     EXPECT_EQ(piecewise_failure(boundary, false, log, kept), "") << log;
     EXPECT_TRUE(kept);
+  }
+}
+
+// The reference boundary of random unions of the shapes above, alone (no meshing: a
+// hundredth of the time, so ten times as many cases): a closed oriented manifold enclosing
+// a positive volume no larger than the shapes' volumes added. With CGAL's autorefine (before
+// the reference split the triangles itself) about one case in 600 came out open (18 border
+// edges where two boxes' faces nearly coincide).
+RC_GTEST_PROP(RandomUnionReferences, AreClosedOrientedManifolds, ()) {
+  for (int k = 0; k < 10; ++k) {
+    const TriangleMesh input = pieces_mesh(random_pieces(true));
+    const TriangleMesh boundary = solid_boundary_reference(orient_for_solid(input).mesh);
+    const MeshTopology topo = analyze_topology(boundary);
+    RC_LOG() << topo.border_edges << " border edges, " << topo.non_manifold_edges
+             << " non-manifold edges, " << topo.non_manifold_vertices << " non-manifold vertices\n";
+    RC_ASSERT(topo.closed() && topo.manifold() && topo.oriented());
+    double volume = 0.0, pieces_volume = 0.0;
+    for (const auto& c : topo.components) volume += c.signed_volume;
+    for (const auto& c : analyze_topology(input).components) pieces_volume += std::abs(c.signed_volume);
+    RC_ASSERT(volume > 0.0);
+    RC_ASSERT(volume <= pieces_volume * (1 + 1e-9));
   }
 }
 
