@@ -175,7 +175,7 @@ target_compile_options(rdmesh_oracle_implicit PRIVATE ${RDMESH_WARNINGS})
 # AABB oracle).
 add_library(rdmesh_verify STATIC src/verify.cpp src/verify_features.cpp src/solid_reference.cpp)
 add_library(rdmesh::verify ALIAS rdmesh_verify)
-target_link_libraries(rdmesh_verify PUBLIC rdmesh::core PRIVATE rdmesh::oracle_aabb CGAL::CGAL)
+target_link_libraries(rdmesh_verify PUBLIC rdmesh::core PRIVATE rdmesh::oracle_aabb CGAL::CGAL TBB::tbb)
 target_compile_options(rdmesh_verify PRIVATE ${RDMESH_WARNINGS})
 # rdmesh::tetgen — TetGen 1.5 in-process (rdmesh::libtet: see cmake/rdmesh_find_tetgen.cmake).
 include(cmake/rdmesh_find_tetgen.cmake)

@@ -32,16 +32,19 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
@@ -63,7 +66,9 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 // Exact constructions for the contacts and the splitting.
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
-using Tds = CGAL::Triangulation_data_structure_2<CGAL::Triangulation_vertex_base_2<EK>,
+// Each vertex of a split's triangulation remembers its point in 3D, rounded (once).
+using RoundedVertex = CGAL::Triangulation_vertex_base_with_info_2<std::optional<Point>, EK>;
+using Tds = CGAL::Triangulation_data_structure_2<RoundedVertex,
                                                  CGAL::Constrained_triangulation_face_base_2<EK>>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<EK, Tds, CGAL::Exact_intersections_tag>;
 using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t>;
@@ -303,7 +308,9 @@ void split(const TriangleMesh& mesh, std::uint32_t t, const Contacts& contacts,
   };
   const bool counter_clockwise = CGAL::is_positive(normal[axis]);  // (u, v) keep the turn
   Cdt cdt;
-  for (int k = 0; k < 3; ++k) cdt.insert(project(tri[k]));
+  const auto& corners = mesh.triangles[t];
+  for (int k = 0; k < 3; ++k)
+    cdt.insert(project(tri[k]))->info() = inexact_point(mesh.vertices[corners[k]]);
   for (const EK::Point_3& p : contacts.points) cdt.insert(project(p));
   for (const EK::Segment_3& s : contacts.segments)
     cdt.insert_constraint(project(s.source()), project(s.target()));
@@ -312,10 +319,13 @@ void split(const TriangleMesh& mesh, std::uint32_t t, const Contacts& contacts,
     const EK::Triangle_3 o = exact_triangle(mesh, e);
     earlier.emplace_back(project(o[0]), project(o[1]), project(o[2]));
   }
+  // From the exact value, so that every copy of a point rounds alike.
   const auto rounded = [](const EK::Point_3& p) {
-    return Point(CGAL::to_double(CGAL::exact(p.x())), CGAL::to_double(CGAL::exact(p.y())),
-                 CGAL::to_double(CGAL::exact(p.z())));
+    const auto& e = CGAL::exact(p);
+    return Point(CGAL::to_double(e.x()), CGAL::to_double(e.y()), CGAL::to_double(e.z()));
   };
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+    if (!v->info()) v->info() = rounded(lift(v->point()));
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     const EK::Point_2 &p0 = f->vertex(0)->point(), &p1 = f->vertex(1)->point(),
                       &p2 = f->vertex(2)->point();
@@ -327,31 +337,65 @@ void split(const TriangleMesh& mesh, std::uint32_t t, const Contacts& contacts,
           }))
         continue;
     }
-    Piece piece{{rounded(lift(p0)), rounded(lift(p1)), rounded(lift(p2))}};
+    Piece piece{{*f->vertex(0)->info(), *f->vertex(1)->info(), *f->vertex(2)->info()}};
     if (!counter_clockwise) std::swap(piece.corner[1], piece.corner[2]);
     out.push_back(piece);
   }
+}
+
+// Whether the piece p is on the solid's boundary, facing out: the exact winding number is
+// 0 or less just in front of it and 1 or more just behind it.
+bool on_boundary(const Tree& tree, double reach, const std::array<Point, 3>& p) {
+  if (CGAL::collinear(p[0], p[1], p[2])) return false;
+  // Probe points in front of and behind the triangle's centroid, closer than its edges.
+  const Vec3 a{p[0].x(), p[0].y(), p[0].z()}, b{p[1].x(), p[1].y(), p[1].z()},
+      c{p[2].x(), p[2].y(), p[2].z()};
+  const Vec3 n = cross(b - a, c - a);
+  const double area2 = norm(n);
+  const double perimeter = norm(b - a) + norm(c - b) + norm(a - c);
+  const double inradius = area2 / perimeter;
+  const Vec3 centre = (a + b + c) / 3.0;
+  // The offset grows until both probes are strictly off the triangle's plane (a tiny
+  // refined triangle's offset can round away). A sliver that rounding made flat (two
+  // vertices a few ulps apart) has no side to probe: it is left out.
+  Point front, back;
+  bool probed = false;
+  for (double scale = 1e-3; scale <= 0.25 && !probed; scale *= 2.0) {
+    const Vec3 offset = (scale * inradius / area2) * n;
+    const Vec3 f = centre + offset, k = centre - offset;
+    front = Point(f.x, f.y, f.z);
+    back = Point(k.x, k.y, k.z);
+    probed = CGAL::orientation(p[0], p[1], p[2], front) == CGAL::POSITIVE &&
+             CGAL::orientation(p[0], p[1], p[2], back) == CGAL::NEGATIVE;
+  }
+  if (!probed) return false;
+  return winding_number(tree, reach, front) <= 0 && winding_number(tree, reach, back) >= 1;
 }
 
 }  // namespace
 
 TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
   const Soup soup = soup_of(oriented);
-  std::vector<Piece> pieces;
+  // Pieces of each triangle, on both cores (Epeck's lazy numbers are thread-safe in CGAL
+  // 5.5), gathered in the input's order: the result does not depend on the threads.
+  std::vector<std::vector<Piece>> pieces_of(oriented.triangles.size());
   try {
     const std::vector<Contacts> contacts = find_contacts(oriented, soup);
-    for (std::uint32_t t = 0; t < oriented.triangles.size(); ++t) {
-      if (soup.flat[t]) continue;
+    tbb::parallel_for(std::size_t{0}, oriented.triangles.size(), [&](std::size_t t) {
+      if (soup.flat[t]) return;
       const Contacts& c = contacts[t];
       if (c.points.empty() && c.segments.empty())
-        pieces.push_back({soup.points[t]});
+        pieces_of[t].push_back({soup.points[t]});
       else
-        split(oriented, t, c, pieces);
-    }
+        split(oriented, static_cast<std::uint32_t>(t), c, pieces_of[t]);
+    });
   } catch (const CGAL::Failure_exception& e) {
     throw InvalidInputError(std::string("solid reference: the exact splitting failed: ") +
                             e.what());
   }
+  std::vector<Piece> pieces;
+  for (const auto& p : pieces_of) pieces.insert(pieces.end(), p.begin(), p.end());
+  pieces_of = {};
 
   // The winding number is that of the input triangles (the pieces cover the same set).
   std::vector<Triangle> input;
@@ -361,8 +405,13 @@ TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
     input.emplace_back(p[0], p[1], p[2]);
     for (const Point& q : p) box.extend(Vec3{q.x(), q.y(), q.z()});
   }
-  const Tree tree(input.begin(), input.end());
+  Tree tree(input.begin(), input.end());
+  tree.build();  // before the threads query it
   const double reach = 4.0 * box.diagonal() + 1.0;
+  std::vector<char> kept(pieces.size(), 0);
+  tbb::parallel_for(std::size_t{0}, pieces.size(), [&](std::size_t k) {
+    kept[k] = on_boundary(tree, reach, pieces[k].corner);
+  });
 
   TriangleMesh out;
   std::map<std::tuple<double, double, double>, std::uint32_t> index;
@@ -374,37 +423,12 @@ TriangleMesh solid_boundary_reference(const TriangleMesh& oriented) {
     return index[key] = static_cast<std::uint32_t>(out.vertices.size() - 1);
   };
   std::set<std::array<std::uint32_t, 3>> seen;  // kept triangles, smallest vertex first
-  for (const Piece& piece : pieces) {
-    const std::array<Point, 3>& p = piece.corner;
-    if (CGAL::collinear(p[0], p[1], p[2])) continue;
-    // Probe points in front of and behind the triangle's centroid, closer than its edges.
-    const Vec3 a{p[0].x(), p[0].y(), p[0].z()}, b{p[1].x(), p[1].y(), p[1].z()},
-        c{p[2].x(), p[2].y(), p[2].z()};
-    const Vec3 n = cross(b - a, c - a);
-    const double area2 = norm(n);
-    const double perimeter = norm(b - a) + norm(c - b) + norm(a - c);
-    const double inradius = area2 / perimeter;
-    const Vec3 centre = (a + b + c) / 3.0;
-    // The offset grows until both probes are strictly off the triangle's plane (a tiny
-    // refined triangle's offset can round away). A sliver that rounding made flat (two
-    // vertices a few ulps apart) has no side to probe: it is left out.
-    Point front, back;
-    bool probed = false;
-    for (double scale = 1e-3; scale <= 0.25 && !probed; scale *= 2.0) {
-      const Vec3 offset = (scale * inradius / area2) * n;
-      const Vec3 f = centre + offset, k = centre - offset;
-      front = Point(f.x, f.y, f.z);
-      back = Point(k.x, k.y, k.z);
-      probed = CGAL::orientation(p[0], p[1], p[2], front) == CGAL::POSITIVE &&
-               CGAL::orientation(p[0], p[1], p[2], back) == CGAL::NEGATIVE;
-    }
-    if (!probed) continue;
-    const int w_front = winding_number(tree, reach, front);
-    const int w_back = winding_number(tree, reach, back);
-    if (!(w_front <= 0 && w_back >= 1)) continue;  // buried (or facing into the solid)
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    if (!kept[k]) continue;
+    const std::array<Point, 3>& p = pieces[k].corner;
     std::array<std::uint32_t, 3> tri{vertex(p[0]), vertex(p[1]), vertex(p[2])};
-    // Coplanar sheets that overlap facing the same way are refined into the same triangles
-    // twice: the boundary keeps one copy.
+    // Overlapping coplanar sheets facing the same way keep the first one's pieces (split);
+    // two copies of one triangle, should the input hold them, give one.
     std::array<std::uint32_t, 3> key = tri;
     std::rotate(key.begin(), std::min_element(key.begin(), key.end()), key.end());
     if (!seen.insert(key).second) continue;

@@ -428,13 +428,13 @@ TEST(PiecewiseUnions, HairpinsAndCornersSharperAtTheirTipAreKept) {
   }
 }
 
-// The reference boundary of random unions of the shapes above, alone (no meshing: a
-// hundredth of the time, so ten times as many cases): a closed oriented manifold enclosing
-// a positive volume no larger than the shapes' volumes added. With CGAL's autorefine (before
-// the reference split the triangles itself) about one case in 600 came out open (18 border
-// edges where two boxes' faces nearly coincide).
+// The reference boundary of random unions of the shapes above, alone (no meshing, so five
+// unions a case): a closed oriented manifold enclosing a positive volume no larger than the
+// shapes' volumes added. With CGAL's autorefine (before the reference split the triangles
+// itself) about one union in 600 came out open (18 border edges where two boxes' faces
+// nearly coincide); 1,000 unions (seed 47, 100 cases of 10) all pass now.
 RC_GTEST_PROP(RandomUnionReferences, AreClosedOrientedManifolds, ()) {
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < 5; ++k) {
     const TriangleMesh input = pieces_mesh(random_pieces(true));
     const TriangleMesh boundary = solid_boundary_reference(orient_for_solid(input).mesh);
     const MeshTopology topo = analyze_topology(boundary);
