@@ -1176,6 +1176,12 @@ TEST(PrepareErrors, NonManifoldEdge) {
   EXPECT_MESSAGE_HAS(*e, "1 edge is shared by three or more triangles");
   EXPECT_MESSAGE_HAS(*e, "between vertices 0 and 1");
   EXPECT_MESSAGE_HAS(*e, "shared by 4 triangles");
+  // The solid mode takes the edge as part of the soup (issue 30, point 5).
+  PrepareOptions solid;
+  solid.solid = true;
+  const TriangleMesh taken = prepare_input(soup_of(m), solid).mesh;
+  EXPECT_EQ(analyze_topology(taken).non_manifold_edges, 1u);
+  EXPECT_EQ(taken.triangles.size(), 8u);
 }
 
 // ---------------------------------------------------------------------------------------
