@@ -382,6 +382,28 @@ TEST(SolidMode, BoxesSharingABuriedEdgeAreOneSolid) {
   EXPECT_GT(volume, kBuriedEdgeVolume * 0.97);
 }
 
+// A fin: one triangle hanging in the air from an edge of a box (three triangles on that
+// edge). The solid mode closes its border by a cone, the fin's own shape facing the other
+// way, so the two cancel and the solid is the box; the plain mode refuses the edge.
+TEST(SolidMode, FinOnAnEdgeOfThreeTrianglesCancelsWithItsCone) {
+  TriangleMesh input = grid_box({0, 0, 0}, {1, 1, 1}, 2);
+  const auto at = [&](const Vec3& p) {
+    return static_cast<std::uint32_t>(
+        std::find(input.vertices.begin(), input.vertices.end(), p) - input.vertices.begin());
+  };
+  const std::uint32_t a = at({1, 1, 0}), b = at({1, 1, 0.5});
+  input.vertices.push_back({1.2, 1.2, 0.25});
+  input.triangles.push_back({a, b, static_cast<std::uint32_t>(input.vertices.size() - 1)});
+  EXPECT_THROW(prepare_input(soup_of(input)), InvalidInputError) << "three triangles on an edge";
+  const double size = 0.03 * std::sqrt(3.0);
+  const SolidRun run = mesh_solid(input, size);
+  EXPECT_EQ(run.oriented.holes_closed, 1u);
+  expect_verified("box with a fin", run, size, {0});
+  const double volume = enclosed_volume(run.result.mesh);
+  EXPECT_LT(volume, 1.0 + 1e-9);
+  EXPECT_GT(volume, 0.97);
+}
+
 // Two parts that share only a corner (a pinched vertex): the plain mode refuses it by name;
 // the solid mode gives each fan its own copy of the point. Here the corner is buried in a
 // third box that both parts cross, so the solid's boundary is a manifold.
