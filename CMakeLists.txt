@@ -79,6 +79,7 @@ set(RDMESH_REFINE_SOURCES
   src/refine/mesh_surface.cpp
   src/refine/piecewise.cpp
   src/refine/patch.cpp
+  src/refine/hausdorff_repair.cpp
 )
 add_library(rdmesh_refine OBJECT ${RDMESH_REFINE_SOURCES})
 target_include_directories(rdmesh_refine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -107,6 +108,7 @@ add_library(rdmesh_core STATIC
   src/prepare_input.cpp
   src/oracle.cpp
   src/certify.cpp
+  src/mesh_distance.cpp
   src/feature_measures.cpp
   src/criteria.cpp
   src/feature_curves.cpp

@@ -12,6 +12,7 @@ const char* to_string(Status status) {
     case Status::VertexLimitReached: return "vertex limit reached";
     case Status::Cancelled: return "cancelled";
     case Status::NotManifold: return "not a closed manifold";
+    case Status::HausdorffNotMet: return "Hausdorff target not met";
   }
   return "unknown";
 }
@@ -54,6 +55,12 @@ void validate_criteria(const Criteria& criteria, bool force) {
     std::ostringstream msg;
     msg << "the facet distance must be a positive length (got " << *criteria.facet_distance
         << ")";
+    throw CriteriaError(msg.str());
+  }
+  const std::optional<double>& h = criteria.facet_hausdorff;
+  if (h && (!(*h > 0.0) || !std::isfinite(*h))) {
+    std::ostringstream msg;
+    msg << "the Hausdorff target must be a positive length (got " << *h << ")";
     throw CriteriaError(msg.str());
   }
 }

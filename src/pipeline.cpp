@@ -4,6 +4,7 @@
 #include "rdmesh/pipeline.h"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include "rdmesh/certify.h"
@@ -51,6 +52,17 @@ void check_job(const MeshJob& job) {
     throw InvalidInputError("a feature file needs features on (it cannot go with no features)");
   // The field's bounds, in the units they are given in (both relative or both not).
   if (!job.size_field.empty()) limit_sizes({}, {}, {job.size, job.min_size, job.gradation});
+  if (job.hausdorff && (!(*job.hausdorff > 0.0) || !std::isfinite(*job.hausdorff)))
+    throw CriteriaError("the Hausdorff target must be a positive length (got " +
+                        std::to_string(*job.hausdorff) + ")");
+  if (job.hausdorff && job.relative && *job.hausdorff >= 1.0)
+    throw CriteriaError("a Hausdorff target of " + std::to_string(*job.hausdorff) +
+                        " of the diagonal is no target: any mesh inside the bounding box is "
+                        "closer (give a fraction below 1)");
+  if (job.hausdorff && job.solid)
+    throw CriteriaError("a Hausdorff target is not offered in solid mode (the distance would "
+                        "be measured to the solid's boundary, which the refiner sees through "
+                        "winding numbers only)");
   if ((job.min_size || job.gradation) && job.size_field.empty())
     throw CriteriaError("a minimum size or a gradation needs a size field");
   if (!job.size_field.empty() && !has_mesh_input(job))
@@ -247,8 +259,7 @@ std::unique_ptr<SurfaceOracle> load_mesh_input(const MeshJob& job, MeshJobResult
   PreparedInput prepared = prepare_job_input(job);
   if (!job.solid) {
     // The size, as the criteria will set it, from the input's own box.
-    const double size =
-        requested_facet_size(job.size, job.relative, bounding_box(prepared.mesh).diagonal());
+    const double size = job_facet_size(job, bounding_box(prepared.mesh).diagonal());
     if (auto warning = refuse_self_intersection(prepared.mesh, size))
       run.warnings.push_back(std::move(*warning));
   }
@@ -319,13 +330,14 @@ std::shared_ptr<const SizeField> limited_field(FieldInput in, const MeshJob& job
 Criteria job_criteria(const MeshJob& job, double diagonal, std::optional<FieldInput> field) {
   Criteria criteria;
   const double unit = job.relative ? diagonal : 1.0;
-  criteria.facet_size = requested_facet_size(job.size, job.relative, diagonal);
+  criteria.facet_size = job_facet_size(job, diagonal);
   if (field) {
     criteria.facet_size_field = limited_field(std::move(*field), job, diagonal);
     criteria.facet_size = criteria.facet_size_field->max();
   }
   criteria.facet_angle_deg = job.angle_deg;
   if (job.distance) criteria.facet_distance = *job.distance * unit;
+  if (job.hausdorff) criteria.facet_hausdorff = *job.hausdorff * unit;
   validate_criteria(criteria, job.options.force);
   return criteria;
 }
@@ -368,6 +380,11 @@ std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diago
 
 double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal) {
   return size ? *size * (relative ? diagonal : 1.0) : 0.01 * diagonal;
+}
+
+double job_facet_size(const MeshJob& job, double diagonal) {
+  if (!job.size && job.hausdorff) return kHausdorffDefaultSize * diagonal;
+  return requested_facet_size(job.size, job.relative, diagonal);
 }
 
 const std::vector<std::string>& implicit_surface_names() {

@@ -741,12 +741,15 @@ void check_hausdorff(const TriangleMesh& mesh, const SurfaceOracle& reference, b
     return;
   }
   CheckVerdict v = make("hausdorff");
-  const double spacing =
-      options.hausdorff_spacing > 0 ? options.hausdorff_spacing : options.size / 20;
+  // With a bound, measured to a twentieth of it too (a quarter on an analytic surface's
+  // samples): a mesh made for `mesh --hausdorff H` (certified below 0.95 H) then passes.
+  const double bound = options.max_hausdorff.value_or(std::numeric_limits<double>::infinity());
+  const double spacing = options.hausdorff_spacing > 0 ? options.hausdorff_spacing
+                                                       : std::min(options.size, bound) / 20;
   const std::unique_ptr<SurfaceOracle> mesh_oracle = make_aabb_oracle(mesh);
   const double sample_spacing = options.hausdorff_sample_spacing > 0
                                     ? options.hausdorff_sample_spacing
-                                    : options.size / 10;
+                                    : std::min(options.size / 10, bound / 4);
   const HausdorffDistance h =
       hausdorff_distance(mesh, *mesh_oracle, reference, spacing, 0, sample_spacing);
   report.hausdorff_forward = h.forward;

@@ -59,6 +59,32 @@ DistanceBound max_distance_from_mesh(const TriangleMesh& mesh, const SurfaceOrac
                                      double tolerance, int threads = 0,
                                      std::size_t max_queries = 0);
 
+/// Where `mesh` may be farther than `threshold` from `surface`: the branch and bound of
+/// max_distance_from_mesh, decided triangle by triangle. Each of the mesh's triangles is
+/// split until the bound on every part is at most `threshold` (it is certified), or a point
+/// of it is measured farther than `threshold`, or a part's bound is within `tolerance` of
+/// the largest distance measured at its corners while still above `threshold`, or the query
+/// budget runs out (0: as max_distance_from_mesh's): it is then listed in `far`, with the
+/// farthest point measured on it. `upper` bounds the distance of every point of the mesh
+/// (for a listed triangle, its bound before any split), so `far` is empty exactly when
+/// upper ≤ threshold; `lower` is the largest distance measured at a point of the mesh.
+/// `threads`: 0 = all; the result does not depend on it. Deterministic.
+/// \pre threshold > 0, tolerance > 0.
+struct FarTriangle {
+  std::uint32_t triangle = 0;  ///< index into mesh.triangles
+  Vec3 point;                  ///< the farthest point of it measured
+  double distance = 0.0;       ///< from `point` to the surface
+};
+struct FarTriangles {
+  std::vector<FarTriangle> far;  ///< by triangle index
+  double lower = 0.0;
+  double upper = 0.0;
+  std::size_t queries = 0;
+};
+FarTriangles far_triangles(const TriangleMesh& mesh, const SurfaceOracle& surface,
+                           double threshold, double tolerance, int threads = 0,
+                           std::size_t max_queries = 0);
+
 /// max over `points` of the distance to `surface`. `threads`: 0 = all.
 double max_distance_to(const std::vector<Vec3>& points, const SurfaceOracle& surface,
                        int threads = 0);

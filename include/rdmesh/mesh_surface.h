@@ -38,6 +38,16 @@ struct Criteria {
   /// are also kept within 2.5δ of the facets around their nearest vertex: the ball centre
   /// alone does not see a facet cutting a crease off.
   std::optional<double> facet_distance;
+  /// H: a target on the two-sided Hausdorff distance between the output and S (a length,
+  /// > 0). Each restricted facet's sagitta (circumcentre to ball centre) is first held below
+  /// 0.95 H; then, once every other criterion holds, the distance both ways is measured by
+  /// branch and bound (far_triangles, certify.h) and the surface Delaunay ball centre of each
+  /// facet farther than 0.95 H from S somewhere, and each point of S farther than 0.95 H from
+  /// the output, is inserted, and the refinement goes on, until none is left or
+  /// kMaxHausdorffRounds rounds have passed (Result::hausdorff says which; the 5% margin lets
+  /// an independent measurement to within H/20, as `verify --hausdorff` makes it, pass). The
+  /// size and angle bounds and the topology repairs keep holding. Unset: off.
+  std::optional<double> facet_hausdorff;
   /// Refine until every vertex's restricted facets form one disk and every restricted edge
   /// has exactly two restricted facets.
   bool manifold = true;
@@ -53,6 +63,10 @@ enum class Status {
   /// count of such repairs, typically at a sharp blade where the violation repeats at
   /// every scale) and the output is not a closed manifold there.
   NotManifold,
+  /// Every other criterion holds, but the Hausdorff target (Criteria::facet_hausdorff) was
+  /// not certified within kMaxHausdorffRounds measurements: Result::hausdorff gives the
+  /// bracket measured on the output.
+  HausdorffNotMet,
 };
 const char* to_string(Status status);
 
@@ -147,6 +161,9 @@ struct RefinementStats {
   /// Samples of the feature curves inserted (a piecewise-smooth surface, features.h): the
   /// first ones and those of the curves' splits, counted once per patch along them.
   std::size_t by_curve = 0;
+  /// Points inserted for the Hausdorff target: facets whose sagitta was above 0.95 H, and
+  /// the certification loop's points (Criteria::facet_hausdorff).
+  std::size_t by_hausdorff = 0;
   std::size_t oracle_queries = 0;
   /// Dual segments not asked of the oracle because a voxel grid of S's triangles showed
   /// that they miss S (mesh oracles only, SurfaceOracle::triangle_mesh).
@@ -190,6 +207,29 @@ struct Quality {
   double max_vertex_distance = 0.0;
 };
 
+/// The Hausdorff target's certificate (Criteria::facet_hausdorff), measured on the output by
+/// branch and bound (far_triangles, certify.h): from the output to S over its facets, and
+/// from S to the output over S's triangles (an analytic S: over its samples every H/8, the
+/// upper bound then their largest distance plus that spacing).
+struct HausdorffCertificate {
+  double target = 0.0;  ///< H
+  /// The true two-sided Hausdorff distance lies in [lower, upper]: `lower` was measured at a
+  /// point, `upper` bounds every point of both sides.
+  double lower = 0.0;
+  double upper = 0.0;
+  double forward_upper = 0.0;   ///< output → S
+  double backward_upper = 0.0;  ///< S → output
+  bool backward_sampled = false;  ///< S has no triangles: the backward side from samples
+  /// upper ≤ H (the loop stops at upper ≤ 0.95 H, and only then says met).
+  bool met = false;
+  std::size_t rounds = 0;      ///< measurements made
+  std::size_t insertions = 0;  ///< points the loop inserted (before the refinement after them)
+  double seconds = 0.0;        ///< the loop's measurements and insertions
+};
+
+/// Measurements of the certification loop at most (each a branch and bound both ways).
+inline constexpr std::size_t kMaxHausdorffRounds = 40;
+
 struct Timings {
   double initial_sample_s = 0.0;
   double refinement_s = 0.0;
@@ -209,6 +249,8 @@ struct Result {
   Criteria criteria;   ///< the criteria used
   RefinementStats stats;
   Quality quality;
+  /// Set with a Hausdorff target (Criteria::facet_hausdorff).
+  std::optional<HausdorffCertificate> hausdorff;
   Timings timings;
 };
 

@@ -47,6 +47,10 @@ struct MeshJob {
   double angle_deg = 30.0;
   /// δ, Criteria::facet_distance: a length, or a fraction of the diagonal with `relative`.
   std::optional<double> distance;
+  /// H, Criteria::facet_hausdorff: a target on the two-sided Hausdorff distance between the
+  /// output and the input, a length, or a fraction of the diagonal with `relative`. With it
+  /// and no `size`, ε is kHausdorffDefaultSize of the diagonal. Not with `solid`.
+  std::optional<double> hausdorff;
   /// A size field (Criteria::facet_size_field): a file of sizes at the input file's vertices
   /// (read_size_field: Medit .sol, or one number a line), lengths in the input's units,
   /// interpolated on the input's triangles. `size` is then its upper bound (unset: none)
@@ -200,6 +204,20 @@ std::shared_ptr<const SizeField> job_size_field(const MeshJob& job, double diago
 /// (MeshJob::size): without a size, 0.01 of the diagonal, a size at which most shapes keep
 /// their topology.
 double requested_facet_size(const std::optional<double>& size, bool relative, double diagonal);
+
+/// The ε of `job` on a surface of this diagonal: requested_facet_size, but without a size
+/// and with a Hausdorff target, kHausdorffDefaultSize of the diagonal.
+double job_facet_size(const MeshJob& job, double diagonal);
+
+/// ε, as a fraction of the diagonal, when only a Hausdorff target is given. Large, since the
+/// point is few vertices: the target, not the size, decides the spacing wherever S curves
+/// (a facet of circumradius R on a sphere of radius ρ strays R²/2ρ, so H = 0.25% of the
+/// diagonal allows R ≈ 3% where ρ is 0.2 of the diagonal), and where S is flat the size
+/// alone bounds the facets. Not larger: the topology and manifold repairs and the coverage
+/// check, which keep the input's topology whatever ε, work at ε's scale (femur, whose thin
+/// ridges need repairs at any size, keeps its topology at 2% and 3%), and the first sample of
+/// the feature curves is spaced by ε.
+inline constexpr double kHausdorffDefaultSize = 0.03;
 
 /// The names MeshJob::implicit accepts: torus (radii 1 and 0.4, the default input), sphere
 /// (radius 1), ellipsoid (semi-axes 1, 0.6, 0.4), two-spheres (radii 1 and 0.7, centres 3

@@ -41,7 +41,8 @@ struct VerifyOptions {
   /// The exact self-intersection test (O(n log n), the slowest check after Hausdorff).
   bool self_intersection = true;
   /// Two-sided Hausdorff distance, an upper bound within `hausdorff_spacing` of the true
-  /// distance (0: size / 20), from samples every `hausdorff_sample_spacing` (0: size / 10) on
+  /// distance (0: size / 20, or max_hausdorff / 20 when smaller), from samples every
+  /// `hausdorff_sample_spacing` (0: size / 10, or max_hausdorff / 4 when smaller) on
   /// the side of an analytic surface (see hausdorff_distance in certify.h). It is measured
   /// and reported; it fails only above `max_hausdorff` when one is given.
   bool hausdorff = true;

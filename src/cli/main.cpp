@@ -138,6 +138,7 @@ struct VerifyArgs {
   bool relative = false;
   double angle = 30.0;
   std::optional<double> max_hausdorff;
+  std::optional<double> hausdorff;  // --hausdorff: as mesh's (the default size too)
   std::string size_field;
   std::optional<double> min_size;
   std::optional<double> gradation;
@@ -240,6 +241,10 @@ int check_criteria_only(const MeshArgs& args) {
     return fail(kExitInvalidCriteria, "the minimum size must be positive and finite");
   if (job.min_size && job.size && *job.min_size > *job.size)
     return fail(kExitInvalidCriteria, "the minimum size is above the size");
+  if (job.hausdorff && !(*job.hausdorff > 0 && std::isfinite(*job.hausdorff)))
+    return fail(kExitInvalidCriteria, "the Hausdorff target must be positive and finite");
+  if (job.hausdorff && job.solid)
+    return fail(kExitInvalidCriteria, "a Hausdorff target is not offered in solid mode");
   rdmesh::Criteria c;
   c.facet_size = job.size.value_or(1.0);
   c.facet_angle_deg = job.angle_deg;
@@ -396,6 +401,10 @@ int run_verify(const VerifyArgs& args) {
     return fail(kExitUsage, "unknown --implicit surface '" + args.implicit + "'");
   if (!args.feature_file.empty() && !args.features_deg)
     return fail(kExitUsage, "--feature-file needs --features DEG (the piecewise checks)");
+  if (args.hausdorff && args.max_hausdorff && *args.hausdorff != *args.max_hausdorff)
+    return fail(kExitUsage, "--hausdorff and --max-hausdorff are one bound: give one of them");
+  if (args.hausdorff && args.no_hausdorff)
+    return fail(kExitUsage, "--hausdorff needs the Hausdorff measurement (not --no-hausdorff)");
   if (args.features_deg && args.input.empty())
     return fail(kExitUsage, "--features needs the input file (an analytic surface has no features)");
   if (args.features_deg && args.solid)
@@ -411,6 +420,7 @@ int run_verify(const VerifyArgs& args) {
   job.size_field = args.size_field;
   job.min_size = args.min_size;
   job.gradation = args.gradation;
+  job.hausdorff = args.hausdorff;
   if (args.features_deg) {
     job.features_angle_deg = *args.features_deg;
     job.feature_file = args.feature_file;
@@ -433,7 +443,7 @@ int run_verify(const VerifyArgs& args) {
   rdmesh::VerifyOptions vo;
   const rdmesh::VerifyReport verdict = rdmesh::verify_job_mesh(
       job, *reference, mesh, args.features_deg.has_value(), !args.no_hausdorff,
-      args.max_hausdorff, &vo);
+      args.hausdorff ? args.hausdorff : args.max_hausdorff, &vo);
   nlohmann::json report = {{"surface", args.input.empty() ? "implicit:" + (args.implicit.empty() ? std::string("torus") : args.implicit) : args.input},
                            {"mesh", args.mesh},
                            {"size", vo.size},
@@ -648,7 +658,8 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "units; a fraction of the bounding-box diagonal with --relative. "
                   "Default: 0.01 of the diagonal.");
   cmd->add_flag("--relative", args.job.relative,
-                "Read --size and --distance as fractions of the bounding-box diagonal.");
+                "Read --size, --min-size, --distance and --hausdorff as fractions of the "
+                "bounding-box diagonal.");
   cmd->add_option("--angle", args.job.angle_deg,
                   "Smallest facet angle, degrees, in [0, 30] (0 turns it off); above 30 "
                   "termination is not guaranteed and --force is required.")
@@ -669,6 +680,13 @@ void add_surface_options(CLI::App* cmd, MeshArgs& args, const std::string& outpu
                   "ball centre, a length (a fraction of the diagonal with --relative); with "
                   "it, the input's creases and corners (edges turning by more than 30 "
                   "degrees) are also kept within 2.5 times this of the facets. Default: off.");
+  cmd->add_option("--hausdorff", args.job.hausdorff,
+                  "Target on the two-sided Hausdorff distance between the output and the "
+                  "input, a length (a fraction of the diagonal with --relative): refined until "
+                  "the distance measured on the output (branch and bound, both ways) is at "
+                  "most this, with the size and angle bounds still held; the report gives the "
+                  "measured bracket, and a target not met exits 5. Without --size, the size "
+                  "is 0.03 of the diagonal. Not with --solid. Default: off.");
   cmd->add_flag("--force", args.job.options.force,
                 "Allow an angle above 30 degrees, and an output path equal to the input.");
   cmd->add_option("--max-vertices", args.job.options.max_vertices,
@@ -800,8 +818,13 @@ int rdmesh_cli_main(int argc, char** argv, bool dry_run) {
   verify->add_option("--angle", vargs.angle, "Bound on the smallest facet angle, degrees.")
       ->capture_default_str();
   verify->add_option("--max-hausdorff", vargs.max_hausdorff,
-                     "Fail when the two-sided Hausdorff distance exceeds this length. Default: "
-                     "measured and reported only.");
+                     "Fail when the two-sided Hausdorff distance exceeds this length (a "
+                     "fraction of the diagonal with --relative), measured to within a "
+                     "twentieth of it. Default: measured and reported only.");
+  verify->add_option("--hausdorff", vargs.hausdorff,
+                     "As `mesh --hausdorff`: --max-hausdorff with this bound, and without "
+                     "--size the size that `mesh --hausdorff` defaults to (0.03 of the "
+                     "diagonal), so that the mesh's command line checks it.");
   verify->add_flag("--solid", vargs.solid,
                    "The mesh represents the boundary of the solid the input encloses (as "
                    "`mesh --solid` makes): it is checked against that boundary, computed by "

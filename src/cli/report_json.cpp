@@ -113,6 +113,9 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                    {"facet_size_relative", diag > 0 ? c.facet_size / diag : 0.0},
                    {"facet_angle_deg", c.facet_angle_deg},
                    {"facet_distance", c.facet_distance ? json(*c.facet_distance) : json(nullptr)},
+                   {"facet_hausdorff", c.facet_hausdorff ? json(*c.facet_hausdorff) : json(nullptr)},
+                   {"facet_hausdorff_relative",
+                    c.facet_hausdorff && diag > 0 ? json(*c.facet_hausdorff / diag) : json(nullptr)},
                    {"manifold", c.manifold},
                    // The default size is a fraction of the diagonal too.
                    {"given_relative_to_diagonal", job.relative || !job.size}};
@@ -172,6 +175,10 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
     guarantees["facet_distance"] =
         guarantee(q.max_center_distance <= *c.facet_distance * (1 + kRelativeSlack),
                   q.max_center_distance, *c.facet_distance);
+  // The Hausdorff target: the upper end of the bracket measured on the output against H.
+  if (result.hausdorff)
+    guarantees["hausdorff"] = guarantee(result.hausdorff->met, result.hausdorff->upper,
+                                        result.hausdorff->target);
   // An open input (its border kept as feature curves) gives an oriented manifold with that
   // border; a closed one a closed oriented manifold.
   const bool open_input = input.mesh_topology && input.mesh_topology->border_edges > 0 &&
@@ -213,6 +220,7 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
                      {"crease_splits", s.crease_splits},
                      {"protected_points_inserted", s.protected_points_inserted},
                      {"by_curve", s.by_curve},
+                     {"by_hausdorff", s.by_hausdorff},
                      {"oracle_queries", s.oracle_queries},
                      {"oracle_queries_skipped", s.oracle_queries_skipped},
                      {"oracle_queries_spared", s.oracle_queries_spared},
@@ -248,6 +256,26 @@ nlohmann::json make_report(const MeshJob& job, const MeshJobResult& run,
           {"refinement", refinement},
           {"timings_s", timings}};
   if (run.solid) report["solid"] = solid_report(*run.solid, input.mesh_topology);
+  if (const auto& h = result.hausdorff) {
+    const auto rel = [&](double x) { return diag > 0 ? x / diag : 0.0; };
+    report["hausdorff"] = {
+        {"target", h->target},
+        {"target_relative", rel(h->target)},
+        {"met", h->met},
+        // The true two-sided distance lies in [lower, upper], both measured on the output.
+        {"lower", h->lower},
+        {"upper", h->upper},
+        {"lower_relative", rel(h->lower)},
+        {"upper_relative", rel(h->upper)},
+        {"mesh_to_surface_upper", h->forward_upper},
+        {"surface_to_mesh_upper", h->backward_upper},
+        {"surface_to_mesh_sampled", h->backward_sampled},
+        {"measurements", h->rounds},
+        {"points_inserted", h->insertions},
+        {"seconds", h->seconds}};
+  } else {
+    report["hausdorff"] = nullptr;
+  }
   if (result.features) {
     const FeatureQuality& f = *result.features;
     json patches = json::array();
@@ -462,6 +490,14 @@ std::string summary_line(const nlohmann::json& r) {
                 q["max_ball_radius"].get<double>(), q["max_ball_radius_over_size"].get<double>(),
                 shape, q["genus"].get<int>());
   std::string line = buf + features;
+  if (r.contains("hausdorff") && r["hausdorff"].is_object()) {
+    const auto& h = r["hausdorff"];
+    char hb[256];
+    std::snprintf(hb, sizeof hb, "; Hausdorff in [%.4g, %.4g] (target %.4g %s)",
+                  h["lower"].get<double>(), h["upper"].get<double>(), h["target"].get<double>(),
+                  h["met"].get<bool>() ? "met" : "NOT met");
+    line += hb;
+  }
   line += all ? "; all guarantees hold" : "; guarantees FAILED:" + failed.str();
   if (!r["output"]["path"].is_null()) line += "; wrote " + r["output"]["path"].get<std::string>();
   return line;

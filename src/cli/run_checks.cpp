@@ -22,6 +22,7 @@ VerifyReport verify_run(const MeshJob& job, const MeshJobResult& run) {
   vo.size_field = run.result.criteria.facet_size_field;
   vo.angle_deg = run.result.criteria.facet_angle_deg;
   vo.solid = job.solid;
+  vo.max_hausdorff = run.result.criteria.facet_hausdorff;
   // A run that kept its input's features gets the piecewise certificate, with the run's
   // angle and feature file; one that fell back to the smooth mode (or had no features), the
   // smooth one.
@@ -36,7 +37,7 @@ VerifyReport verify_job_mesh(const MeshJob& job, const SurfaceOracle& reference,
                              const std::optional<double>& max_hausdorff, VerifyOptions* options) {
   const double diag = reference.bounding_box().diagonal();
   VerifyOptions vo;
-  vo.size = requested_facet_size(job.size, job.relative, diag);
+  vo.size = job_facet_size(job, diag);
   // With a size field, the field the mesher was given, built afresh from the files.
   if ((vo.size_field = job_size_field(job, diag))) vo.size = vo.size_field->max();
   vo.angle_deg = job.angle_deg;

@@ -7,9 +7,44 @@
 #include "rdmesh/certify.h"
 #include "rdmesh/errors.h"
 #include "rdmesh/mesh_surface.h"
+#include "refine/hausdorff_repair.h"
 #include "refine/refiner.h"
 
 namespace rdmesh {
+namespace {
+
+// The Hausdorff loop's host on one triangulation (hausdorff_repair.h).
+class SmoothHausdorffHost final : public refine::HausdorffHost {
+ public:
+  explicit SmoothHausdorffHost(refine::Refiner& refiner) : refiner_(refiner) {}
+  const TriangleMesh& output() override {
+    snap_ = refiner_.final_snapshot();
+    return snap_.mesh;
+  }
+  std::optional<Vec3> ball_center(std::uint32_t facet) override {
+    const refine::ExtractedFacet& f = snap_.facets[facet];
+    const refine::DualResult d = refiner_.examine(f.cell, f.index, refiner_.facets().frame(f.cell, f.index));
+    if (!d.restricted) return std::nullopt;
+    return d.center;
+  }
+  bool insert(const Vec3& p, std::uint32_t facet, std::int64_t) override {
+    if (!refiner_.budget_left()) return false;
+    // A vertex of the facet: vertices outlive the insertions, cells do not.
+    const std::uint32_t v = snap_.vertex_ids[snap_.mesh.triangles[facet][0]];
+    refiner_.insert(p, refiner_.tri().vertex(v)->cell(), refine::Reason::Hausdorff);
+    return true;
+  }
+  bool refine() override {
+    refiner_.refine_more();
+    return refiner_.status() == Status::Converged;
+  }
+
+ private:
+  refine::Refiner& refiner_;
+  refine::Snapshot snap_;
+};
+
+}  // namespace
 
 Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
                     const Options& options) {
@@ -36,7 +71,13 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
 
   refine::Refiner refiner(oracle, criteria, options, budget, std::move(creases));
   refiner.run();
+  std::optional<HausdorffCertificate> hausdorff;
+  if (criteria.facet_hausdorff && refiner.status() == Status::Converged) {
+    SmoothHausdorffHost host(refiner);
+    hausdorff = refine::certify_hausdorff(host, oracle, *criteria.facet_hausdorff, options.threads);
+  }
   Result result = refiner.extract();
+  result.hausdorff = hausdorff;
   result.stats.estimated_vertices = estimate;
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -77,6 +118,7 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
                 : "an input's own sharp creases are not protected");
     result.reason = msg.str();
   }
+  refine::finish_hausdorff(result, oracle, options.threads);
   result.timings.measurement_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -23,6 +24,7 @@
 #include "rdmesh/errors.h"
 #include "rdmesh/feature_measures.h"
 #include "rdmesh/mesh_surface.h"
+#include "refine/hausdorff_repair.h"
 #include "refine/refiner.h"
 
 namespace rdmesh {
@@ -41,6 +43,7 @@ constexpr int kDuplicatePasses = 4;
 struct Joined {
   TriangleMesh mesh;
   std::vector<std::uint32_t> facet_patch;
+  std::vector<std::uint32_t> facet_in_patch;  // by facet: its index in its patch's snapshot
   std::vector<std::uint32_t> vertex_of_sample;  // by sample: its output vertex, or kNone
 };
 
@@ -48,7 +51,9 @@ Joined join(const std::vector<Snapshot>& snaps, const std::vector<PatchState>& s
             std::size_t samples) {
   Joined out;
   out.vertex_of_sample.assign(samples, PatchState::kNone);
-  std::vector<std::array<std::uint32_t, 4>> facets;  // three vertices and the patch
+  // Three vertices, the patch and the facet's index in the patch's snapshot (never needed to
+  // order two facets: one patch has no facet twice).
+  std::vector<std::array<std::uint32_t, 5>> facets;
   for (std::uint32_t p = 0; p < snaps.size(); ++p) {
     const Snapshot& snap = snaps[p];
     std::vector<std::uint32_t> global(snap.mesh.vertices.size());
@@ -66,16 +71,18 @@ Joined join(const std::vector<Snapshot>& snaps, const std::vector<PatchState>& s
       global[k] = static_cast<std::uint32_t>(out.mesh.vertices.size());
       out.mesh.vertices.push_back(snap.mesh.vertices[k]);
     }
-    for (const auto& t : snap.mesh.triangles) {
+    for (std::uint32_t k = 0; k < snap.mesh.triangles.size(); ++k) {
+      const auto& t = snap.mesh.triangles[k];
       std::array<std::uint32_t, 3> v{global[t[0]], global[t[1]], global[t[2]]};
       while (v[0] > v[1] || v[0] > v[2]) v = {v[1], v[2], v[0]};
-      facets.push_back({v[0], v[1], v[2], p});
+      facets.push_back({v[0], v[1], v[2], p, k});
     }
   }
   std::sort(facets.begin(), facets.end());
   for (const auto& f : facets) {
     out.mesh.triangles.push_back({f[0], f[1], f[2]});
     out.facet_patch.push_back(f[3]);
+    out.facet_in_patch.push_back(f[4]);
   }
   return out;
 }
@@ -129,6 +136,7 @@ void add_stats(RefinementStats& to, const RefinementStats& s) {
   to.crease_splits += s.crease_splits;
   to.protected_points_inserted += s.protected_points_inserted;
   to.by_curve += s.by_curve;
+  to.by_hausdorff += s.by_hausdorff;
   to.oracle_queries += s.oracle_queries;
   to.oracle_queries_skipped += s.oracle_queries_skipped;
   to.oracle_queries_spared += s.oracle_queries_spared;
@@ -243,6 +251,81 @@ std::string where_not_manifold(const TriangleMesh& mesh, const std::vector<std::
   return msg.str();
 }
 
+// The Hausdorff loop's host on the patches (hausdorff_repair.h): the output is their joined
+// mesh; a facet's point goes to its patch, a point of S to the patch of its triangle.
+class PiecewiseHausdorffHost final : public refine::HausdorffHost {
+ public:
+  PiecewiseHausdorffHost(std::vector<std::unique_ptr<Refiner>>& refiners,
+                         const std::vector<PatchState>& states,
+                         const std::vector<const SurfaceOracle*>& patches,
+                         const FeatureCurves& curves, std::function<void(std::uint32_t)> touched,
+                         std::function<bool()> settle, std::function<void(std::uint32_t)> stopped)
+      : refiners_(refiners), states_(states), patches_(patches), curves_(curves),
+        touched_(std::move(touched)), settle_(std::move(settle)), stopped_(std::move(stopped)) {}
+
+  // A patch without insertions since its last snapshot keeps it (its cells are alive).
+  const TriangleMesh& output() override {
+    snaps_.resize(refiners_.size());
+    taken_at_.resize(refiners_.size(), SIZE_MAX);
+    for (std::size_t p = 0; p < refiners_.size(); ++p) {
+      Refiner& r = *refiners_[p];
+      r.examine_pending();
+      if (taken_at_[p] == r.stats().insertions) continue;
+      snaps_[p] = r.final_snapshot();
+      taken_at_[p] = r.stats().insertions;
+    }
+    joined_ = join(snaps_, states_, curves_.sample_count());
+    return joined_.mesh;
+  }
+  std::optional<Vec3> ball_center(std::uint32_t facet) override {
+    Refiner& r = *refiners_[joined_.facet_patch[facet]];
+    const refine::ExtractedFacet& f = snaps_[joined_.facet_patch[facet]].facets[joined_.facet_in_patch[facet]];
+    const refine::DualResult d = r.examine(f.cell, f.index, r.facets().frame(f.cell, f.index));
+    if (!d.restricted) return std::nullopt;
+    return d.center;
+  }
+  bool insert(const Vec3& p, std::uint32_t facet, std::int64_t surface_triangle) override {
+    std::uint32_t patch = joined_.facet_patch[facet];
+    refine::Cell_handle hint;
+    if (surface_triangle >= 0) {
+      // The patch nearest to p (on it, unless p lies on a curve between patches; the first
+      // of those then): the whole surface's triangles need not be the features' ones (a
+      // feature file's polylines are laid into the latter).
+      double best = refine::kInfinity;
+      for (std::uint32_t q = 0; q < patches_.size(); ++q) {
+        const double d = patches_[q]->closest_point(p).distance;
+        if (d < best) best = d, patch = q;
+      }
+    } else {
+      // A vertex of the facet: vertices outlive the insertions, cells do not.
+      const Snapshot& snap = snaps_[patch];
+      const auto& t = snap.mesh.triangles[joined_.facet_in_patch[facet]];
+      hint = refiners_[patch]->tri().vertex(snap.vertex_ids[t[0]])->cell();
+    }
+    Refiner& r = *refiners_[patch];
+    if (!r.budget_left()) {
+      stopped_(patch);
+      return false;
+    }
+    r.insert(p, hint, refine::Reason::Hausdorff);
+    touched_(patch);
+    return true;
+  }
+  bool refine() override { return settle_(); }
+
+ private:
+  std::vector<std::unique_ptr<Refiner>>& refiners_;
+  const std::vector<PatchState>& states_;
+  const std::vector<const SurfaceOracle*>& patches_;
+  const FeatureCurves& curves_;
+  std::function<void(std::uint32_t)> touched_;
+  std::function<bool()> settle_;
+  std::function<void(std::uint32_t)> stopped_;
+  std::vector<Snapshot> snaps_;
+  std::vector<std::size_t> taken_at_;  // each snapshot's RefinementStats::insertions
+  Joined joined_;
+};
+
 }  // namespace
 
 Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& criteria,
@@ -337,11 +420,12 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
       }
     }
   };
-  refine_rounds();
   // Two patches may each take the same facet of three curve samples (along a curved crease
   // between them, or at a corner they share twice): the curve edges of such a facet are
   // split in both, and the patches refined again, until no facet is taken twice (or the
   // curves reach their floor there).
+  const auto settle = [&] {
+  refine_rounds();
   for (int pass = 0; pass < kDuplicatePasses && status == Status::Converged; ++pass) {
     std::map<std::array<std::uint32_t, 3>, std::vector<std::uint32_t>> taken;  // samples -> patches
     for (std::uint32_t p = 0; p < n; ++p) {
@@ -369,12 +453,31 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     std::fill(needs.begin(), needs.end(), 1);
     refine_rounds();
   }
+  };
+  settle();
+  // The Hausdorff target's loop (hausdorff_repair.h), on the patches' joined output.
+  std::optional<HausdorffCertificate> hausdorff;
+  if (criteria.facet_hausdorff && status == Status::Converged) {
+    PiecewiseHausdorffHost host(
+        refiners, states, surface.patches, curves,
+        [&](std::uint32_t p) { needs[p] = 1; },
+        [&] {
+          settle();
+          return status == Status::Converged;
+        },
+        [&](std::uint32_t p) {
+          status = refiners[p]->status_now();
+          reason = "patch " + std::to_string(p) + ": " + refiners[p]->reason();
+        });
+    hausdorff = refine::certify_hausdorff(host, whole, *criteria.facet_hausdorff, options.threads);
+  }
   const double refined_s = since();
 
   Result result;
   result.status = status;
   result.reason = reason;
   result.criteria = criteria;
+  result.hausdorff = hausdorff;
   std::vector<Snapshot> snaps;
   snaps.reserve(n);
   double max_sq_radius = 0.0, max_center_distance = 0.0, max_size_ratio = 0.0;
@@ -509,6 +612,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
                               criteria.facet_size);
     result.reason = msg.str();
   }
+  refine::finish_hausdorff(result, whole, options.threads);
   result.timings.measurement_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

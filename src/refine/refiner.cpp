@@ -516,6 +516,7 @@ void Refiner::fill_hole(const Point& point, Reason why) {
     case Reason::Mirror: ++stats_.by_mirror; break;
     case Reason::Crease: ++stats_.crease_vertices; break;
     case Reason::Curve: ++stats_.by_curve; break;
+    case Reason::Hausdorff: ++stats_.by_hausdorff; break;
   }
   on_new_vertex(v);
 }

@@ -417,13 +417,14 @@ class RestrictedFacets {
     if (!tri_.is_infinite(c)) margin += static_cast<double>(c->circumcenter_error);
     if (!(margin < kInfinity)) return false;
     DualResult d;  // not restricted
-    const double sq_distance = rules_.distance().sq_bound();
     if (s > lo + margin && s < hi - margin) {
       d.restricted = true;
       d.hits = 1;
       d.sq_radius = before;
       d.center = f.circumcenter + s * f.axis;
-      if (sq_distance > 0.0) {
+      // The distance rule and the Hausdorff rule's first pass bound the same distance.
+      for (const double sq_distance : {rules_.distance().sq_bound(), rules_.hausdorff().sq_bound()}) {
+        if (!(sq_distance > 0.0)) continue;
         const double sq_d = squared_distance(d.center, f.circumcenter);
         const double sq_margin = 2.0 * (offset + margin) * margin + 1e-12 * sq_distance;
         if (std::abs(sq_d - sq_distance) <= sq_margin) return false;

@@ -40,9 +40,12 @@ class TopologyRepair {
   const Snapshot* current(std::size_t insertions) const {
     return final_ && final_insertions_ == insertions ? &*final_ : nullptr;
   }
+  // (Once: a moved-from snapshot is not one.)
   std::optional<Snapshot> take_current(std::size_t insertions) {
     if (!current(insertions)) return std::nullopt;
-    return std::move(final_);
+    std::optional<Snapshot> taken = std::move(final_);
+    final_.reset();
+    return taken;
   }
 
  private:
