@@ -47,3 +47,11 @@ target_link_libraries(rdmesh_side_by_side PRIVATE rdmesh::core rdmesh::oracle_em
 target_compile_options(rdmesh_side_by_side PRIVATE ${RDMESH_WARNINGS})
 target_compile_definitions(rdmesh_side_by_side PRIVATE
   RDMESH_MESHES_DIR="${RDMESH_BENCH_MESHES_DIR}")
+
+# What a Hausdorff target costs by four routes (run: build/benchmarks/rdmesh_hausdorff_table
+# MESH.off...; see its header).
+add_executable(rdmesh_hausdorff_table hausdorff_table.cpp)
+target_link_libraries(rdmesh_hausdorff_table PRIVATE rdmesh::core rdmesh::oracle_aabb
+                      rdmesh_bench_cgal_mesh3 rdmesh::pipeline CLI11::CLI11
+                      nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(rdmesh_hausdorff_table PRIVATE ${RDMESH_WARNINGS})

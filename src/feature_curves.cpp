@@ -121,8 +121,9 @@ std::array<Vec3, 2> far_points_off_plane(const std::vector<Vec3>& points, const 
   return {box.center() + reach * n, box.center() - reach * n};
 }
 
-FeatureCurves::FeatureCurves(const FeatureSet& features, double size, const SizeField* field)
-    : size_(size) {
+FeatureCurves::FeatureCurves(const FeatureSet& features, double size, const SizeField* field,
+                             double chord)
+    : size_(size), chord_(std::max(kChord * size, chord)) {
   const TriangleMesh& mesh = features.mesh;
   if (!(size > 0.0)) throw InvalidInputError("feature curves: the size must be positive");
   // The sides of each patch along each curve, from the triangles at its first edge.
@@ -561,7 +562,7 @@ double FeatureCurves::chord_error(const Curve& c, double s0, double s1) const {
 }
 
 void FeatureCurves::refine_chords(std::uint32_t curve) {
-  // Splits until every edge of the curve is within kChord × ε of the input curve (or at the
+  // Splits until every edge of the curve is within chord_ of the input curve (or at the
   // floor). Splits at a corner also split the corner's other curves; they are looked at
   // when their turn comes, or were already within the bound.
   for (bool again = true; again;) {
@@ -572,7 +573,7 @@ void FeatureCurves::refine_chords(std::uint32_t curve) {
       const double s0 = arclength(ch[k], curve);
       double s1 = arclength(ch[k + 1], curve, true);
       if (s1 <= s0) s1 = length(c);
-      if (chord_error(c, s0, s1) <= kChord * size_) continue;
+      if (chord_error(c, s0, s1) <= chord_) continue;
       if (!split({curve, ch[k], ch[k + 1]}).empty()) again = true;
     }
   }

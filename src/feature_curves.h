@@ -94,9 +94,11 @@ class FeatureCurves {
   };
 
   // Samples every curve of `features` at most kSpacing × size apart, corners first, each
-  // curve edge within kChord × size of the input curve. With a size field, each curve at
-  // most kSpacing × (the field's smallest value at the curve's input vertices) apart.
-  FeatureCurves(const FeatureSet& features, double size, const SizeField* field = nullptr);
+  // curve edge within kChord × size of the input curve (within `chord` instead, when it
+  // is larger: a Hausdorff target's own allowance). With a size field, each curve at most
+  // kSpacing × (the field's smallest value at the curve's input vertices) apart.
+  FeatureCurves(const FeatureSet& features, double size, const SizeField* field = nullptr,
+                double chord = 0.0);
 
   std::size_t curve_count() const { return curves_.size(); }
   std::size_t sample_count() const { return samples_.size(); }
@@ -205,6 +207,7 @@ class FeatureCurves {
   std::uint64_t cell_key(const Vec3& p, int dx, int dy, int dz) const;
 
   double size_;
+  double chord_;  // the bound on a curve edge's chord error
   std::vector<Sample> samples_;
   std::vector<Curve> curves_;
   std::vector<Corner> corners_;

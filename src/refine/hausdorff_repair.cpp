@@ -8,7 +8,11 @@
 #include <limits>
 #include <sstream>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "mesh_distance.h"
+#include "threads.h"
 
 namespace rdmesh::refine {
 
@@ -53,12 +57,21 @@ HausdorffMeasure measure_hausdorff(const TriangleMesh& output, const SurfaceOrac
     // Every point of S within the spacing of a sample: the distance is 1-Lipschitz.
     const double spacing = kHausdorffSampleSpacing * target;
     const std::vector<Vec3> samples = surface.surface_samples(spacing);
+    std::vector<ClosestPoint> near(samples.size());
+    in_arena(threads, [&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 256),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t k = r.begin(); k != r.end(); ++k)
+                            near[k] = to_output->closest_point(samples[k]);
+                        });
+      return 0;
+    });
     double largest = 0.0;
-    for (const Vec3& s : samples) {
-      const ClosestPoint near = to_output->closest_point(s);
-      largest = std::max(largest, near.distance);
-      if (near.distance + spacing > threshold)
-        m.backward.push_back({s, near.distance, -1, static_cast<std::uint32_t>(near.primitive)});
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      largest = std::max(largest, near[k].distance);
+      if (near[k].distance + spacing > threshold)
+        m.backward.push_back({samples[k], near[k].distance, -1,
+                              static_cast<std::uint32_t>(near[k].primitive)});
     }
     c.backward_sampled = true;
     c.backward_upper = largest + spacing;

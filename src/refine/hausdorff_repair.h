@@ -34,6 +34,15 @@ inline constexpr double kHausdorffTolerance = 0.02;
 // every kSampleSpacing H, and bounded by their largest distance plus that spacing.
 inline constexpr double kHausdorffSampleSpacing = 0.25;
 
+// With a Hausdorff target the feature curves' edges are held within kHausdorffChord × H
+// of the input curves (when that is looser than their own ε/100, FeatureCurves::kChord):
+// a curve edge is an output edge, so its chord error is part of the distance, and ε/100
+// at a size of 3% is 0.03% of the diagonal, far below the targets asked (0.1–0.25%); the
+// dense curve samples it made were most of a CAD part's vertices (anchor at 0.25%: 964
+// curve vertices and 3.5k angle repairs around them, of 4.8k). Half of H leaves the other
+// half to the facets beside the curve; the loop measures what they do.
+inline constexpr double kHausdorffChord = 0.5;
+
 // One side's far places, and the certificate of a measurement.
 struct HausdorffMeasure {
   HausdorffCertificate certificate;  // rounds, insertions, seconds: the loop's to fill

@@ -355,7 +355,8 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
 
-  FeatureCurves curves(features, criteria.facet_size, criteria.facet_size_field.get());
+  FeatureCurves curves(features, criteria.facet_size, criteria.facet_size_field.get(),
+                       criteria.facet_hausdorff ? refine::kHausdorffChord * *criteria.facet_hausdorff : 0.0);
   const std::size_t n = features.patches.size();
   std::vector<PatchState> states(n);
   std::vector<std::unique_ptr<Refiner>> refiners(n);
