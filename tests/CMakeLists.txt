@@ -53,6 +53,7 @@ add_executable(rdmesh_e2e_tests
   e2e/test_pipeline.cpp
   e2e/test_mesh_features.cpp
   e2e/test_size_field.cpp
+  e2e/test_hausdorff.cpp
 )
 target_link_libraries(rdmesh_e2e_tests PRIVATE rdmesh_test_support rdmesh::pipeline GTest::gtest_main
                       nlohmann_json::nlohmann_json)
