@@ -4,8 +4,8 @@
 //   uniform    rdmesh --size ε (no distance): the largest ε found that meets H;
 //   distance   rdmesh --size 0.03 --distance δ: the largest δ found that meets H;
 //   hausdorff  rdmesh --hausdorff H alone (its default size, 0.03);
-//   mesh3      CGAL Mesh_3 with features (detect_features at 60°, edge size = facet size),
-//              facet size 0.03, facet distance δ: the largest δ found that meets H.
+//   mesh3      CGAL Mesh_3 (no features: see run_mesh3), facet size 0.03, angle 30°,
+//              facet distance δ: the largest δ found that meets H.
 // rdmesh runs as the tool does (run_mesh_job: features kept, 60°), on one thread.
 //
 // "Meets" is decided the same way for all four, independently of the meshers: the
@@ -14,7 +14,9 @@
 // The searches are geometric: from a first guess, ×/÷ kStep until the target is bracketed,
 // then kBisections bisections of the bracket (in log); each row is the best run that met H
 // (its parameter within a factor kStep^(1/2^kBisections) of the largest that does).
-// Rows also give the smallest facet angle and the wall time of the run (meshing only).
+// Rows also give the smallest facet angle (rdmesh with features: away from the small
+// corners, as its guarantee has it) and the wall time of the run (meshing only).
+// --routes picks which of the four to run (the others' columns then say "-").
 //
 // Run: build/benchmarks/rdmesh_hausdorff_table [--targets 0.0025,0.001] [--json out.json]
 //      MESH.off...
@@ -23,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -93,20 +96,24 @@ Run run_rdmesh(const Input& in, double target, std::optional<double> size,
     r.seconds = std::chrono::duration<double>(Clock::now() - t).count();
     r.ok = run.result.status == rdmesh::Status::Converged;
     measure(in, run.result.mesh, target, r);
+    if (run.result.features && run.result.features->kept)
+      r.min_angle_deg = run.result.features->min_angle_deg_elsewhere;
   } catch (const std::exception& e) {
     std::cerr << "  rdmesh failed: " << e.what() << "\n";
   }
   return r;
 }
 
+// Mesh_3 as the side-by-side runs it without features (with features, edge size = facet
+// size, it missed 0.25% on elephant and fandisk down to δ = 0.011%: its curve edges at 3%
+// stray from the curves by more than H whatever δ).
 Run run_mesh3(const Input& in, double target, double size, double distance) {
-  rdmesh::bench::Mesh3FeaturesCriteria c;
-  c.facets = {30.0, size * in.diagonal, distance * in.diagonal};
-  c.edge_size = size * in.diagonal;
+  const rdmesh::bench::Mesh3Criteria c{30.0, size * in.diagonal, distance * in.diagonal};
   Run r;
   const auto t = Clock::now();
   try {
-    const rdmesh::bench::Mesh3FeaturesOutput out = rdmesh::bench::run_cgal_mesh3_features(in.mesh, c);
+    const rdmesh::bench::Mesh3Output out = rdmesh::bench::run_cgal_mesh3(
+        in.mesh, c, false, rdmesh::bounding_box(in.mesh).inflated(0.5 * in.diagonal));
     r.seconds = std::chrono::duration<double>(Clock::now() - t).count();
     r.ok = !out.surface.triangles.empty();
     measure(in, out.surface, target, r);
@@ -156,11 +163,13 @@ int main(int argc, char** argv) {
   app.add_option("meshes", paths, "Closed input meshes")->required();
   app.add_option("--targets", targets, "Hausdorff targets, fractions of the diagonal")->delimiter(',');
   app.add_option("--json", json_path, "Write the rows as JSON here");
+  std::vector<std::string> routes = {"uniform", "distance", "hausdorff", "mesh3"};
+  app.add_option("--routes", routes, "Which routes to run")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
 
   nlohmann::json all = nlohmann::json::array();
-  std::printf("| input | H | uniform ε: ε, vertices | --size 0.03 --distance δ: δ, vertices | --hausdorff H: vertices (vs best) | Mesh_3 (features, size 0.03): δ, vertices | --hausdorff bracket, min angle, s |\n");
+  std::printf("| input | H | uniform ε: ε, vertices | --size 0.03 --distance δ: δ, vertices | --hausdorff H: vertices (vs best) | Mesh_3 (size 0.03): δ, vertices | --hausdorff bracket, min angle, s |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const std::string& path : paths) {
     Input in;
@@ -173,13 +182,17 @@ int main(int argc, char** argv) {
     const std::string name = path.substr(path.find_last_of('/') + 1);
     for (const double h : targets) {
       std::fprintf(stderr, "%s, H = %.4f%%\n", name.c_str(), 100 * h);
-      const Run uniform = search([&](double e) { return run_rdmesh(in, h, e, {}, {}); }, 1.6 * h, "uniform");
-      const Run distance = search([&](double d) { return run_rdmesh(in, h, 0.03, d, {}); }, 0.35 * h, "distance");
-      Run hausdorff = run_rdmesh(in, h, {}, {}, h);
-      hausdorff.param = h;
-      std::fprintf(stderr, "  hausdorff: %zu vertices, Hausdorff %.5f%% %s\n", hausdorff.vertices,
-                   100 * hausdorff.hausdorff_upper, hausdorff.meets ? "meets" : "misses");
-      const Run mesh3 = search([&](double d) { return run_mesh3(in, h, 0.03, d); }, 0.5 * h, "mesh3");
+      const auto on = [&](const char* route) { return std::count(routes.begin(), routes.end(), route) > 0; };
+      const Run uniform = on("uniform") ? search([&](double e) { return run_rdmesh(in, h, e, {}, {}); }, 1.6 * h, "uniform") : Run{};
+      const Run distance = on("distance") ? search([&](double d) { return run_rdmesh(in, h, 0.03, d, {}); }, 0.35 * h, "distance") : Run{};
+      Run hausdorff;
+      if (on("hausdorff")) {
+        hausdorff = run_rdmesh(in, h, {}, {}, h);
+        hausdorff.param = h;
+        std::fprintf(stderr, "  hausdorff: %zu vertices, Hausdorff %.5f%% %s\n", hausdorff.vertices,
+                     100 * hausdorff.hausdorff_upper, hausdorff.meets ? "meets" : "misses");
+      }
+      const Run mesh3 = on("mesh3") ? search([&](double d) { return run_mesh3(in, h, 0.03, d); }, 0.5 * h, "mesh3") : Run{};
       std::size_t best = SIZE_MAX;
       for (const Run* r : {&uniform, &distance, &mesh3})
         if (r->meets) best = std::min(best, r->vertices);

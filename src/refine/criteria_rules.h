@@ -114,59 +114,49 @@ class AngleRule {
 };
 
 // Distance: how far the facet's circumcentre lies from its ball centre, against δ (off
-// without a facet distance).
+// without a facet distance). The Hausdorff target's first pass is the same rule against
+// kHausdorffFirstPass × H, with its own reason:
+//
+//   On a sphere of radius ρ a facet of circumradius R lies at ρ − √(ρ² − R²) = |c − o| below
+//   the sphere at its circumcentre o, which is the facet's point farthest from it, and the
+//   cap over the facet rises |c − o| above it at the ball centre c: both sides of the facet's
+//   deviation are |c − o| (its sagitta). On a smooth surface that holds to first order (the
+//   principal curvatures in place of 1/ρ).
+//
+// What it misses (a facet across a crease, a patch's border, a dual through two sheets) the
+// certification loop after convergence finds by measuring (hausdorff_repair.h).
 class DistanceRule {
  public:
-  explicit DistanceRule(const std::optional<double>& distance)
-      : sq_distance_(distance ? *distance * *distance : 0.0) {}
+  DistanceRule(const std::optional<double>& distance, Reason why)
+      : sq_distance_(distance ? *distance * *distance : 0.0), why_(why) {}
   double sq_bound() const { return sq_distance_; }  // 0: off
   void check(const DualResult& d, const FacetFrame& f, Badness& b) const {
     if (!(sq_distance_ > 0.0)) return;
     const double sq_d = squared_distance(d.center, f.circumcenter);
-    if (sq_d > sq_distance_) b.fail(std::sqrt(sq_d / sq_distance_), Reason::Distance);
+    if (sq_d > sq_distance_) b.fail(std::sqrt(sq_d / sq_distance_), why_);
   }
 
  private:
   double sq_distance_;
+  Reason why_;
 };
 
-// Hausdorff, its first pass: the facet's circumcentre o against its ball centre c, the
-// facet's sagitta, bounded by kFirstPass × H (off without a Hausdorff target).
-//
-//   On a sphere of radius ρ a facet of circumradius R lies at ρ − √(ρ² − R²) = |c − o| below
-//   the sphere at o, which is the facet's point farthest from it, and the cap over the facet
-//   rises |c − o| above it at c: both sides of the facet's deviation are |c − o|. On a smooth
-//   surface that holds to first order (the principal curvatures in place of 1/ρ).
-//
-// What it misses (a facet across a crease, a patch's border, a dual through two sheets) the
-// certification loop after convergence finds by measuring (hausdorff_repair.h).
-class HausdorffRule {
- public:
-  // The measured targets are (1 − kMargin) H (hausdorff_repair.h); the first pass aims at
-  // that too, so that on smooth parts the loop has nothing left to do.
-  static constexpr double kFirstPass = 0.95;
-  explicit HausdorffRule(const std::optional<double>& hausdorff)
-      : sq_bound_(hausdorff ? kFirstPass * kFirstPass * *hausdorff * *hausdorff : 0.0) {}
-  double sq_bound() const { return sq_bound_; }  // 0: off
-  void check(const DualResult& d, const FacetFrame& f, Badness& b) const {
-    if (!(sq_bound_ > 0.0)) return;
-    const double sq_d = squared_distance(d.center, f.circumcenter);
-    if (sq_d > sq_bound_) b.fail(std::sqrt(sq_d / sq_bound_), Reason::Hausdorff);
-  }
-
- private:
-  double sq_bound_;
-};
+// The loop measures against (1 − 0.05) H (hausdorff_repair.h); the first pass aims at that
+// too, so that on smooth parts the loop has little left to do.
+inline constexpr double kHausdorffFirstPass = 0.95;
 
 // The rules in the order their failures are compared.
 class FacetRules {
  public:
   explicit FacetRules(const Criteria& c)
-      : size_(c.facet_size, c.facet_size_field.get()), angle_(c.facet_angle_deg), distance_(c.facet_distance),
-        hausdorff_(c.facet_hausdorff) {}
+      : size_(c.facet_size, c.facet_size_field.get()), angle_(c.facet_angle_deg),
+        distance_(c.facet_distance, Reason::Distance),
+        hausdorff_(c.facet_hausdorff ? std::optional<double>(kHausdorffFirstPass * *c.facet_hausdorff)
+                                     : std::nullopt,
+                   Reason::Hausdorff) {}
   const SizeRule& size() const { return size_; }
   const DistanceRule& distance() const { return distance_; }
-  const HausdorffRule& hausdorff() const { return hausdorff_; }
+  const DistanceRule& hausdorff() const { return hausdorff_; }
   void set_angle_exemption(const AngleExemption* e) { angle_.set_exemption(e); }
 
   Badness badness(const DualResult& d, const FacetFrame& f) const {
@@ -183,7 +173,7 @@ class FacetRules {
   SizeRule size_;
   AngleRule angle_;
   DistanceRule distance_;
-  HausdorffRule hausdorff_;
+  DistanceRule hausdorff_;
 };
 
 }  // namespace rdmesh::refine
