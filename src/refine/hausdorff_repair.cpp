@@ -82,8 +82,8 @@ HausdorffMeasure measure_hausdorff(const TriangleMesh& output, const SurfaceOrac
   return m;
 }
 
-HausdorffCertificate certify_hausdorff(HausdorffHost& host, const SurfaceOracle& surface,
-                                       double target, int threads) {
+HausdorffLoop certify_hausdorff(HausdorffHost& host, const SurfaceOracle& surface,
+                                double target, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   HausdorffCertificate cert;
   std::size_t insertions = 0;
@@ -135,29 +135,33 @@ HausdorffCertificate certify_hausdorff(HausdorffHost& host, const SurfaceOracle&
       }
       ++insertions;
     }
-    // The output changed: measured again at the next round, even when the host stopped.
-    if (!host.refine()) stopped = true;
-    if (stopped) {
-      const TriangleMesh& last = host.output();
-      if (!last.triangles.empty()) cert = measure_hausdorff(last, surface, target, threads).certificate;
-      cert.rounds = round + 1;
-      break;
+    // The output changed: measured again at the next round; when the host stopped (the
+    // budget, a cancel), by finish_hausdorff on the result, unless cancelled.
+    if (!host.refine() || stopped) {
+      cert.rounds = round;
+      cert.insertions = insertions;
+      cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return {cert, true};
     }
   }
   cert.insertions = insertions;
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return cert;
+  return {cert, false};
 }
 
-void finish_hausdorff(Result& result, const SurfaceOracle& surface, int threads) {
+void finish_hausdorff(Result& result, const std::optional<HausdorffLoop>& loop,
+                      const SurfaceOracle& surface, int threads) {
   if (!result.criteria.facet_hausdorff) return;
   const double target = *result.criteria.facet_hausdorff;
+  if (loop && !loop->stale) result.hausdorff = loop->certificate;
   if (!result.hausdorff && result.status != Status::Cancelled && !result.mesh.triangles.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
     result.hausdorff = measure_hausdorff(result.mesh, surface, target, threads).certificate;
-    result.hausdorff->rounds = 1;
+    result.hausdorff->rounds = 1 + (loop ? loop->certificate.rounds : 0);
+    result.hausdorff->insertions = loop ? loop->certificate.insertions : 0;
     result.hausdorff->seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+        (loop ? loop->certificate.seconds : 0.0);
   }
   if (!result.hausdorff || result.hausdorff->met) return;
   std::ostringstream msg;

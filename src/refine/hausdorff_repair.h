@@ -77,13 +77,21 @@ class HausdorffHost {
 };
 
 // The loop: measure, insert, refine, until nothing is far (certified), kMaxHausdorffRounds
-// measurements, or the host stops. The certificate is of the host's last output.
-HausdorffCertificate certify_hausdorff(HausdorffHost& host, const SurfaceOracle& surface,
-                                       double target, int threads);
+// measurements, or the host stops. The certificate is of the host's last output, but
+// `stale` when the host stopped after inserting (its output then differs from the last one
+// measured; the rounds, insertions and seconds still count).
+struct HausdorffLoop {
+  HausdorffCertificate certificate;
+  bool stale = false;
+};
+HausdorffLoop certify_hausdorff(HausdorffHost& host, const SurfaceOracle& surface,
+                                double target, int threads);
 
-// After the run, with a Hausdorff target: a run that stopped before the loop (budget,
-// manifold) is measured once, so that the certificate is always of the output (not for a
-// cancelled run: its caller wants it to stop); a target not met is said in the reason.
-void finish_hausdorff(Result& result, const SurfaceOracle& surface, int threads);
+// After the run, with a Hausdorff target: the loop's certificate when it is of the output;
+// else (a run that stopped before the loop or in it: budget, manifold) the output measured
+// once, so that the certificate is always of the output (not for a cancelled run: its
+// caller wants it to stop); a target not met is said in the reason and the status.
+void finish_hausdorff(Result& result, const std::optional<HausdorffLoop>& loop,
+                      const SurfaceOracle& surface, int threads);
 
 }  // namespace rdmesh::refine

@@ -71,13 +71,12 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
 
   refine::Refiner refiner(oracle, criteria, options, budget, std::move(creases));
   refiner.run();
-  std::optional<HausdorffCertificate> hausdorff;
+  std::optional<refine::HausdorffLoop> hausdorff;
   if (criteria.facet_hausdorff && refiner.status() == Status::Converged) {
     SmoothHausdorffHost host(refiner);
     hausdorff = refine::certify_hausdorff(host, oracle, *criteria.facet_hausdorff, options.threads);
   }
   Result result = refiner.extract();
-  result.hausdorff = hausdorff;
   result.stats.estimated_vertices = estimate;
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -118,7 +117,7 @@ Result mesh_surface(const SurfaceOracle& oracle, const Criteria& criteria,
                 : "an input's own sharp creases are not protected");
     result.reason = msg.str();
   }
-  refine::finish_hausdorff(result, oracle, options.threads);
+  refine::finish_hausdorff(result, hausdorff, oracle, options.threads);
   result.timings.measurement_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

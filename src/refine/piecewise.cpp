@@ -457,7 +457,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   };
   settle();
   // The Hausdorff target's loop (hausdorff_repair.h), on the patches' joined output.
-  std::optional<HausdorffCertificate> hausdorff;
+  std::optional<refine::HausdorffLoop> hausdorff;
   if (criteria.facet_hausdorff && status == Status::Converged) {
     PiecewiseHausdorffHost host(
         refiners, states, surface.patches, curves,
@@ -478,7 +478,6 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   result.status = status;
   result.reason = reason;
   result.criteria = criteria;
-  result.hausdorff = hausdorff;
   std::vector<Snapshot> snaps;
   snaps.reserve(n);
   double max_sq_radius = 0.0, max_center_distance = 0.0, max_size_ratio = 0.0;
@@ -613,7 +612,7 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
                               criteria.facet_size);
     result.reason = msg.str();
   }
-  refine::finish_hausdorff(result, whole, options.threads);
+  refine::finish_hausdorff(result, hausdorff, whole, options.threads);
   result.timings.measurement_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -87,6 +87,29 @@ TEST(HausdorffCli, VerifyFailsAMeshThatMissesTheTarget) {
   EXPECT_NE(v.output.find("FAIL hausdorff"), std::string::npos) << v.output;
 }
 
+// A budget reached on the way is a status (exit 5) with the bracket of the mesh written,
+// measured on it: the target not met, and `verify --hausdorff` agrees.
+TEST(HausdorffCli, BudgetReachedGivesTheBracketOfTheMeshSoFar) {
+  const std::string in = test::mesh_path("elephant.off");
+  const std::string dir = test::temp_dir();
+  const std::string out = dir + "/b.off";
+  const auto r = run_cli("mesh " + quote(in) + " -q --hausdorff 0.001 --relative --max-vertices 6000 -o " +
+                         quote(out) + " --report " + quote(dir + "/b.json"));
+  ASSERT_EQ(r.exit_code, 5) << r.output;
+  const auto b = report_of(dir + "/b.json");
+  EXPECT_EQ(b["status"], "vertex limit reached");
+  ASSERT_TRUE(b["hausdorff"].is_object());
+  EXPECT_FALSE(b["hausdorff"]["met"].get<bool>());
+  EXPECT_GT(b["hausdorff"]["upper"].get<double>(), b["hausdorff"]["target"].get<double>());
+  EXPECT_FALSE(b["guarantees"]["hausdorff"]["holds"].get<bool>());
+  const auto v = run_cli("verify " + quote(in) + " " + quote(out) +
+                         " --hausdorff 0.001 --relative --features 60 --report " + quote(dir + "/v.json"));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  const double measured = report_of(dir + "/v.json")["verify"]["hausdorff"].get<double>();
+  EXPECT_GE(measured, b["hausdorff"]["lower"].get<double>() * (1 - 1e-9));
+  EXPECT_LE(measured, b["hausdorff"]["upper"].get<double>() + b["hausdorff"]["target"].get<double>() / 20);
+}
+
 // The same bytes on one and two threads, through the smooth mode (knot1 without features)
 // and the piecewise one (fandisk), loop included.
 TEST(HausdorffCli, SameBytesOnOneAndTwoThreads) {
