@@ -426,34 +426,34 @@ Result mesh_piecewise_smooth(const PiecewiseSurface& surface, const Criteria& cr
   // split in both, and the patches refined again, until no facet is taken twice (or the
   // curves reach their floor there).
   const auto settle = [&] {
-  refine_rounds();
-  for (int pass = 0; pass < kDuplicatePasses && status == Status::Converged; ++pass) {
-    std::map<std::array<std::uint32_t, 3>, std::vector<std::uint32_t>> taken;  // samples -> patches
-    for (std::uint32_t p = 0; p < n; ++p) {
-      refiners[p]->examine_pending();
-      refiners[p]->facets().for_each([&](refine::Cell_handle c, int i) {
-        std::array<std::uint32_t, 3> key;
-        for (int j = 0, k = 0; j < 4; ++j) {
-          if (j == i) continue;
-          const std::uint32_t id = c->vertex(j)->info().id;
-          if (!states[p].is_sample(id)) return;
-          key[k++] = states[p].sample_of[id];
-        }
-        std::sort(key.begin(), key.end());
-        taken[key].push_back(p);
-      });
-    }
-    bool split = false;
-    for (const auto& [key, patches] : taken) {
-      if (patches.size() < 2) continue;
-      for (int k = 0; k < 3; ++k)
-        for (const FeatureCurves::Edge& e : curves.edges_between(patches[0], key[k], key[(k + 1) % 3]))
-          split |= states[patches[0]].split(e);
-    }
-    if (!split) break;
-    std::fill(needs.begin(), needs.end(), 1);
     refine_rounds();
-  }
+    for (int pass = 0; pass < kDuplicatePasses && status == Status::Converged; ++pass) {
+      std::map<std::array<std::uint32_t, 3>, std::vector<std::uint32_t>> taken;  // samples -> patches
+      for (std::uint32_t p = 0; p < n; ++p) {
+        refiners[p]->examine_pending();
+        refiners[p]->facets().for_each([&](refine::Cell_handle c, int i) {
+          std::array<std::uint32_t, 3> key;
+          for (int j = 0, k = 0; j < 4; ++j) {
+            if (j == i) continue;
+            const std::uint32_t id = c->vertex(j)->info().id;
+            if (!states[p].is_sample(id)) return;
+            key[k++] = states[p].sample_of[id];
+          }
+          std::sort(key.begin(), key.end());
+          taken[key].push_back(p);
+        });
+      }
+      bool split = false;
+      for (const auto& [key, patches] : taken) {
+        if (patches.size() < 2) continue;
+        for (int k = 0; k < 3; ++k)
+          for (const FeatureCurves::Edge& e : curves.edges_between(patches[0], key[k], key[(k + 1) % 3]))
+            split |= states[patches[0]].split(e);
+      }
+      if (!split) break;
+      std::fill(needs.begin(), needs.end(), 1);
+      refine_rounds();
+    }
   };
   settle();
   // The Hausdorff target's loop (hausdorff_repair.h), on the patches' joined output.
