@@ -166,9 +166,12 @@ def _arrays(surface, faces=None):
 
 
 def _job(size, relative, angle, distance, features, feature_file, solid, threads, seed,
-         max_vertices, force, lfs=None, min_size=None, gradation=None):
+         max_vertices, force, lfs=None, min_size=None, gradation=None, hausdorff=None,
+         size_field=None):
     a = _rdmesh.Job()
     a.lfs = None if lfs is None else float(lfs)
+    a.hausdorff = None if hausdorff is None else float(hausdorff)
+    a.size_field = "" if size_field is None else os.fspath(size_field)
     a.min_size = None if min_size is None else float(min_size)
     a.gradation = None if gradation is None else float(gradation)
     a.size = None if size is None else float(size)
@@ -220,20 +223,28 @@ _DOC_OPTIONS = """
     lfs: F, a size graded by the local feature size: every ball's radius <= F x lfs at its
         centre, lfs estimated from the input (the tool's --lfs; mesh inputs only); size is
         then the upper bound (None: 0.01 of the diagonal). Suggested 0.3-0.5.
-    min_size: the lower bound of the lfs field (relative like size; None: 1/20 of the upper).
+    size_field: a file of sizes at the input's vertices (Medit .sol, or one number a line),
+        interpolated on its triangles (the tool's --size-field); size is then its upper bound.
+    min_size: the lower bound of the size field (relative like size; None: none, with lfs
+        1/20 of the upper).
     gradation: G, sizes grow by at most G per unit length along the input's edges.
+    hausdorff: H, refine until the two-sided Hausdorff distance between the output and the
+        input is at most H (relative like size), measured on the output (report["hausdorff"]
+        gives the bracket); size is then the largest ball (None: 0.03 of the diagonal).
+        Not met within the budget: the status says so (report["hausdorff"]["met"]).
     Raises InvalidInputError / CriteriaError (ValueError), IoError (OSError), and
     KeyboardInterrupt on Ctrl-C (the run stops).
 """
 
 
-def mesh(vertices, faces=None, size: Optional[float] = 0.01, relative: bool = True,
+def mesh(vertices, faces=None, size: Optional[float] = None, relative: bool = True,
          angle: float = 30.0, distance: Optional[float] = None, solid: bool = False,
          threads: int = 0, seed: int = 0, max_vertices: Optional[int] = None,
          verify: bool = False, progress: Optional[Callable[[Progress], Any]] = None,
          features: Optional[float] = 60.0, feature_file=None, force: bool = False,
          lfs: Optional[float] = None, min_size: Optional[float] = None,
-         gradation: Optional[float] = None
+         gradation: Optional[float] = None, hausdorff: Optional[float] = None,
+         size_field=None
          ) -> MeshResult:
     """Mesh a triangle mesh given in memory: `vertices` (n, 3) reals and `faces` (m, 3)
     integers (any array-like, any dtype, C or Fortran order), or a meshio.Mesh, a
@@ -241,53 +252,56 @@ def mesh(vertices, faces=None, size: Optional[float] = 0.01, relative: bool = Tr
     """
     v, f = _arrays(vertices, faces)
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force, lfs, min_size, gradation)
+                seed, max_vertices, force, lfs, min_size, gradation, hausdorff, size_field)
     return _finish(_rdmesh.mesh_arrays(v, f, args, bool(verify), None, progress), None)
 
 
-def mesh_file(path, size: Optional[float] = 0.01, relative: bool = True, angle: float = 30.0,
+def mesh_file(path, size: Optional[float] = None, relative: bool = True, angle: float = 30.0,
               distance: Optional[float] = None, solid: bool = False, threads: int = 0,
               seed: int = 0, max_vertices: Optional[int] = None, verify: bool = False,
               progress: Optional[Callable[[Progress], Any]] = None,
               features: Optional[float] = 60.0, feature_file=None, force: bool = False,
               lfs: Optional[float] = None, min_size: Optional[float] = None,
-              gradation: Optional[float] = None
+              gradation: Optional[float] = None, hausdorff: Optional[float] = None,
+              size_field=None
               ) -> MeshResult:
     """Mesh a triangle mesh file (.off .obj .ply .stl), as `rdmesh mesh PATH` does."""
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force, lfs, min_size, gradation)
+                seed, max_vertices, force, lfs, min_size, gradation, hausdorff, size_field)
     return _finish(_rdmesh.mesh_source(os.fspath(path), "", args, bool(verify), None,
                                        progress), None)
 
 
-def implicit(name: str = "torus", size: Optional[float] = 0.01, relative: bool = True,
+def implicit(name: str = "torus", size: Optional[float] = None, relative: bool = True,
              angle: float = 30.0, distance: Optional[float] = None, threads: int = 0,
              seed: int = 0, max_vertices: Optional[int] = None, verify: bool = False,
-             progress: Optional[Callable[[Progress], Any]] = None, force: bool = False
+             progress: Optional[Callable[[Progress], Any]] = None, force: bool = False,
+             hausdorff: Optional[float] = None
              ) -> MeshResult:
     """Mesh an analytic surface by name (implicit_names(): torus, sphere, ellipsoid,
     two-spheres), as `rdmesh mesh --implicit NAME` does."""
     args = _job(size, relative, angle, distance, 60.0, None, False, threads, seed,
-                max_vertices, force)
+                max_vertices, force, hausdorff=hausdorff)
     return _finish(_rdmesh.mesh_source("", str(name), args, bool(verify), None, progress),
                    None)
 
 
-def tet(vertices, faces=None, switches: str = "q1.414", size: Optional[float] = 0.01,
+def tet(vertices, faces=None, switches: str = "q1.414", size: Optional[float] = None,
         relative: bool = True, angle: float = 30.0, distance: Optional[float] = None,
         solid: bool = False, threads: int = 0, seed: int = 0,
         max_vertices: Optional[int] = None,
         progress: Optional[Callable[[Progress], Any]] = None,
         features: Optional[float] = 60.0, feature_file=None, force: bool = False,
         lfs: Optional[float] = None, min_size: Optional[float] = None,
-        gradation: Optional[float] = None
+        gradation: Optional[float] = None, hausdorff: Optional[float] = None,
+        size_field=None
         ) -> TetResult:
     """Mesh the surface, then fill the solid it bounds with tetrahedra by TetGen (switches
     pY + `switches` + Q), as `rdmesh tet` does. `vertices` may also be a path (str or
     os.PathLike). Raises TetgenError when TetGen fails or the surface is not TetGen-ready.
     """
     args = _job(size, relative, angle, distance, features, feature_file, solid, threads,
-                seed, max_vertices, force, lfs, min_size, gradation)
+                seed, max_vertices, force, lfs, min_size, gradation, hausdorff, size_field)
     if faces is None and isinstance(vertices, (str, os.PathLike)):
         run = _rdmesh.mesh_source(os.fspath(vertices), "", args, False, str(switches), progress)
     else:
@@ -300,11 +314,12 @@ for _f in (mesh, mesh_file, implicit, tet):
     _f.__doc__ += _DOC_OPTIONS
 
 
-def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
+def verify(surface, mesh, size: Optional[float] = None, relative: bool = True,
            angle: float = 30.0, features: Optional[float] = None, feature_file=None,
            solid: bool = False, hausdorff: bool = True, max_hausdorff: Optional[float] = None,
            threads: int = 0, lfs: Optional[float] = None, min_size: Optional[float] = None,
-           gradation: Optional[float] = None) -> VerifyResult:
+           gradation: Optional[float] = None, size_field=None,
+           hausdorff_target: Optional[float] = None) -> VerifyResult:
     """Check `mesh` against the surface it should represent, as `rdmesh verify` does,
     trusting nothing else: closed oriented manifold, no self-intersection, angles, empty
     surface Delaunay balls of radius <= size, completeness, vertices on the surface,
@@ -316,14 +331,24 @@ def verify(surface, mesh, size: Optional[float] = 0.01, relative: bool = True,
     lfs, min_size, gradation: check every ball against F x the local feature size at its
     centre, estimated afresh from the surface as `mesh(..., lfs=F)` does (give the same
     size, min_size, gradation, relative and features).
+    size_field: check every ball against the size field of this file at its centre (as
+    `mesh(..., size_field=...)`, with the same size, min_size and gradation).
+    hausdorff_target: check a mesh made with `mesh(..., hausdorff=H)`: fails above H, and
+    size defaults to that run's (0.03 of the diagonal), as `rdmesh verify --hausdorff H`.
     """
+    if hausdorff_target is not None:
+        if max_hausdorff is not None and float(max_hausdorff) != float(hausdorff_target):
+            raise CriteriaError("give max_hausdorff or hausdorff_target, not two different "
+                                "values")
+        max_hausdorff = hausdorff_target
     # As `rdmesh verify`: the surface is prepared as the mesher's default (features on,
     # so an open one is taken), and `features` picks the piecewise certificate.
     piecewise = features is not None and features is not False
     if feature_file is not None and not piecewise:
         raise InvalidInputError("feature_file needs features=DEG (the piecewise checks)")
     args = _job(size, relative, angle, None, features if piecewise else 60.0, feature_file,
-                solid, threads, 0, None, False, lfs, min_size, gradation)
+                solid, threads, 0, None, False, lfs, min_size, gradation, hausdorff_target,
+                size_field)
     path, name, sv, sf = "", "", None, None
     if isinstance(surface, (str, os.PathLike)):
         text = os.fspath(surface)

@@ -374,6 +374,8 @@ PYBIND11_MODULE(_rdmesh, m) {
       .def_readwrite("angle_deg", &MeshJob::angle_deg)
       .def_readwrite("distance", &MeshJob::distance)
       .def_readwrite("lfs", &MeshJob::lfs)
+      .def_readwrite("hausdorff", &MeshJob::hausdorff)
+      .def_readwrite("size_field", &MeshJob::size_field)
       .def_readwrite("min_size", &MeshJob::min_size)
       .def_readwrite("gradation", &MeshJob::gradation)
       .def_readwrite("features_angle_deg", &MeshJob::features_angle_deg)

@@ -239,3 +239,33 @@ def test_lfs_grades_by_the_local_feature_size(sphere):
                              hausdorff=False).passed
     with pytest.raises(ValueError, match="--lfs"):
         rdmesh.mesh(v, f, lfs=0.0)
+
+
+def test_hausdorff_target_is_met_and_verified(sphere):
+    v, f = sphere
+    r = rdmesh.mesh(v, f, hausdorff=0.004, features=None)
+    assert r.converged
+    h = r.report["hausdorff"]
+    assert h["met"] and h["lower"] <= h["upper"] <= h["target"]
+    assert rdmesh.verify((v, f), r, hausdorff_target=0.004).passed
+    # The default mesh (balls of 0.01 of the diagonal, no target) is farther than that.
+    coarse = rdmesh.mesh(v, f, size=0.05, features=None)
+    assert not rdmesh.verify((v, f), coarse, hausdorff_target=0.0005).passed
+    with pytest.raises(ValueError, match="Hausdorff target"):
+        rdmesh.mesh(v, f, hausdorff=-1.0)
+    with pytest.raises(ValueError, match="not two different"):
+        rdmesh.verify((v, f), r, hausdorff_target=0.004, max_hausdorff=0.01)
+
+
+def test_size_field_file_reproduces_a_constant_size(tmp_path, sphere):
+    v, f = sphere
+    field = tmp_path / "sizes.txt"
+    field.write_text("\n".join(["0.3"] * len(v)) + "\n")
+    uniform = rdmesh.mesh(v, f, size=0.3, relative=False, features=None)
+    graded = rdmesh.mesh(v, f, size=None, size_field=field, relative=False, features=None)
+    assert np.array_equal(uniform.vertices, graded.vertices)
+    assert np.array_equal(uniform.faces, graded.faces)
+    assert rdmesh.verify((v, f), graded, size=None, size_field=field, relative=False).passed
+    field.write_text("0.3\n")  # one size for every vertex but the first
+    with pytest.raises(ValueError):
+        rdmesh.mesh(v, f, size_field=field, relative=False)
