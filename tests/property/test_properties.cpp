@@ -21,6 +21,7 @@
 #include "rdmesh/features.h"
 #include "rdmesh/io.h"
 #include "rdmesh/pipeline.h"
+#include "rdmesh/size_field.h"
 #include "rdmesh/solid.h"
 #include "rdmesh/testing.h"
 #include "rdmesh/verify.h"
@@ -192,6 +193,45 @@ RC_GTEST_PROP(RealMeshes, MovedAndScaledStillCertifiedAndSameSize, ()) {
   const double ratio = static_cast<double>(r.mesh.vertices.size()) / u.vertices;
   RC_ASSERT(ratio >= 0.95);
   RC_ASSERT(ratio <= 1.05);
+}
+
+// Random smooth size fields on real meshes: h(x) = h0 · exp(a · sin(k · d·x / diagonal + φ)),
+// sizes from 1% to 10% of the diagonal varying by up to e^1.4 ≈ 4 across the part; each
+// graded mesh converges with the input's topology and passes verify with the same field
+// (every ball within ε(x) at its centre), on one or two threads.
+RC_GTEST_PROP(RandomSizeFields, GradedMeshesPassVerifyWithTheirField, ()) {
+  const std::string name = *rc::gen::element<std::string>("sphere966.off", "elephant.off",
+                                                           "knot1.off");
+  const Unmoved& u = unmoved(name);
+  const double h0 = u.diagonal * *rc::gen::inRange(15, 31) / 1000.0;
+  const double a = *rc::gen::inRange(0, 71) / 100.0;
+  const double k = *rc::gen::inRange(10, 61) / 10.0;
+  const double phase = *rc::gen::inRange(0, 628) / 100.0;
+  Vec3 d{*rc::gen::inRange(-10, 11) / 10.0, *rc::gen::inRange(-10, 11) / 10.0, 1.0};
+  d = normalized(d);
+  std::vector<double> sizes;
+  sizes.reserve(u.input.vertices.size());
+  for (const Vec3& p : u.input.vertices)
+    sizes.push_back(h0 * std::exp(a * std::sin(k * dot(d, p) / u.diagonal + phase)));
+  const auto field = std::make_shared<const SizeField>(
+      u.input, sizes, std::shared_ptr<const SurfaceOracle>(make_aabb_oracle(u.input)));
+  Criteria c;
+  c.facet_size = field->max();
+  c.facet_size_field = field;
+  Options o;
+  o.threads = *rc::gen::inRange(1, 3);
+  const Result r = mesh_surface(*make_embree_oracle(u.input), c, o);
+  RC_LOG() << name << ": field " << field->min() / u.diagonal << "-" << field->max() / u.diagonal
+           << " of the diagonal, " << r.mesh.vertices.size() << " vertices; " << r.reason << "\n";
+  RC_ASSERT(r.status == Status::Converged);
+  RC_ASSERT(r.quality.topology_matches_input.value_or(false));
+  VerifyOptions v;
+  v.size = field->max();
+  v.size_field = field;
+  v.hausdorff = false;
+  const VerifyReport report = verify_mesh(r.mesh, *make_aabb_oracle(u.input), v);
+  RC_LOG() << format_verdicts(report);
+  RC_ASSERT(report.passed());
 }
 
 // testing.h as a user sees it: the generated meshes carry their properties.
