@@ -1,14 +1,16 @@
-// rdmesh_hausdorff_table: what a Hausdorff target costs, in vertices, by four routes
+// rdmesh_hausdorff_table: what a Hausdorff target costs, in vertices, by five routes
 // (issue 32, point 2). For each input and each target H (fractions of the bounding-box
 // diagonal; default 0.25% and 0.1%):
 //   uniform    rdmesh --size ε (no distance): the largest ε found that meets H;
 //   distance   rdmesh --size 0.03 --distance δ: the largest δ found that meets H;
 //   hausdorff  rdmesh --hausdorff H alone (its default size, 0.03);
+//   lfs        rdmesh --lfs F --size 0.03 (the floor its default, 1/20 of that): the largest
+//              F found that meets H;
 //   mesh3      CGAL Mesh_3 (no features: see run_mesh3), facet size 0.03, angle 30°,
 //              facet distance δ: the largest δ found that meets H.
 // rdmesh runs as the tool does (run_mesh_job: features kept, 60°), on one thread.
 //
-// "Meets" is decided the same way for all four, independently of the meshers: the
+// "Meets" is decided the same way for all five, independently of the meshers: the
 // two-sided Hausdorff distance between the output and the prepared input, by certify.h's
 // hausdorff_distance over the exact AABB oracles (upper bounds within H/20), upper ≤ H.
 // The searches are geometric: from a first guess, ×/÷ kStep until the target is bracketed,
@@ -16,7 +18,7 @@
 // (its parameter within a factor kStep^(1/2^kBisections) of the largest that does).
 // Rows also give the smallest facet angle (rdmesh with features: away from the small
 // corners, as its guarantee has it) and the wall time of the run (meshing only).
-// --routes picks which of the four to run (the others' columns then say "-").
+// --routes picks which of the five to run (the others' columns then say "-").
 //
 // Run: build/benchmarks/rdmesh_hausdorff_table [--targets 0.0025,0.001] [--json out.json]
 //      MESH.off...
@@ -81,13 +83,15 @@ void measure(const Input& in, const TriangleMesh& out, double target, Run& r) {
 }
 
 Run run_rdmesh(const Input& in, double target, std::optional<double> size,
-               std::optional<double> distance, std::optional<double> hausdorff) {
+               std::optional<double> distance, std::optional<double> hausdorff,
+               std::optional<double> lfs = {}) {
   rdmesh::MeshJob job;
   job.input_path = in.path;
   job.relative = true;
   job.size = size;
   job.distance = distance;
   job.hausdorff = hausdorff;
+  job.lfs = lfs;
   job.options.threads = 1;
   Run r;
   const auto t = Clock::now();
@@ -163,14 +167,14 @@ int main(int argc, char** argv) {
   app.add_option("meshes", paths, "Closed input meshes")->required();
   app.add_option("--targets", targets, "Hausdorff targets, fractions of the diagonal")->delimiter(',');
   app.add_option("--json", json_path, "Write the rows as JSON here");
-  std::vector<std::string> routes = {"uniform", "distance", "hausdorff", "mesh3"};
+  std::vector<std::string> routes = {"uniform", "distance", "hausdorff", "lfs", "mesh3"};
   app.add_option("--routes", routes, "Which routes to run")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
 
   nlohmann::json all = nlohmann::json::array();
-  std::printf("| input | H | uniform ε: ε, vertices | --size 0.03 --distance δ: δ, vertices | --hausdorff H: vertices (vs best) | Mesh_3 (size 0.03): δ, vertices | --hausdorff bracket, min angle, s |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| input | H | uniform ε: ε, vertices | --size 0.03 --distance δ: δ, vertices | --hausdorff H: vertices (vs best) | --lfs F --size 0.03: F, vertices | Mesh_3 (size 0.03): δ, vertices | --hausdorff bracket, min angle, s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& path : paths) {
     Input in;
     in.path = path;
@@ -192,21 +196,24 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "  hausdorff: %zu vertices, Hausdorff %.5f%% %s\n", hausdorff.vertices,
                      100 * hausdorff.hausdorff_upper, hausdorff.meets ? "meets" : "misses");
       }
+      const Run lfs = on("lfs") ? search([&](double f) { return run_rdmesh(in, h, 0.03, {}, {}, f); }, 0.3, "lfs") : Run{};
       const Run mesh3 = on("mesh3") ? search([&](double d) { return run_mesh3(in, h, 0.03, d); }, 0.5 * h, "mesh3") : Run{};
       std::size_t best = SIZE_MAX;
-      for (const Run* r : {&uniform, &distance, &mesh3})
+      for (const Run* r : {&uniform, &distance, &lfs, &mesh3})
         if (r->meets) best = std::min(best, r->vertices);
       char ratio[64] = "";
       if (best != SIZE_MAX) std::snprintf(ratio, sizeof ratio, " (%.0f%%)", 100.0 * hausdorff.vertices / best);
-      std::printf("| %s | %.2f%% | %.3f%%, %zu%s | %.4f%%, %zu%s | %zu%s%s | %.4f%%, %zu%s | [%.4f%%, %.4f%%], %.2f°, %.1f |\n",
+      std::printf("| %s | %.2f%% | %.3f%%, %zu%s | %.4f%%, %zu%s | %zu%s%s | %.3f, %zu%s | %.4f%%, %zu%s | [%.4f%%, %.4f%%], %.2f°, %.1f |\n",
                   name.c_str(), 100 * h, 100 * uniform.param, uniform.vertices, uniform.meets ? "" : " (misses)",
                   100 * distance.param, distance.vertices, distance.meets ? "" : " (misses)",
-                  hausdorff.vertices, ratio, hausdorff.meets ? "" : " (misses)", 100 * mesh3.param,
+                  hausdorff.vertices, ratio, hausdorff.meets ? "" : " (misses)", lfs.param,
+                  lfs.vertices, lfs.meets ? "" : " (misses)", 100 * mesh3.param,
                   mesh3.vertices, mesh3.meets ? "" : " (misses)", 100 * hausdorff.hausdorff_lower,
                   100 * hausdorff.hausdorff_upper, hausdorff.min_angle_deg, hausdorff.seconds);
       std::fflush(stdout);
       all.push_back({{"input", name}, {"target", h}, {"uniform", row_json(uniform)},
                      {"distance", row_json(distance)}, {"hausdorff", row_json(hausdorff)},
+                     {"lfs", row_json(lfs)},
                      {"mesh3", row_json(mesh3)}});
     }
   }
