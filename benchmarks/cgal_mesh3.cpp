@@ -34,26 +34,35 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 template <class Concurrency>
-void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& clip,
-               Mesh3Output& out) {
-  using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, Concurrency>::type;
-  using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
-  using Criteria = CGAL::Mesh_criteria_3<Tr>;
-  using FacetCriteria = typename Criteria::Facet_criteria;
-  using CellCriteria = typename Criteria::Cell_criteria;
+using Triangulation = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, Concurrency>::type;
+template <class Concurrency>
+using Complex = CGAL::Mesh_complex_3_in_triangulation_3<Triangulation<Concurrency>>;
 
-  // Cell criteria (radius–edge bound 0, size 0) are both "off" in CGAL's convention.
+// make_mesh_3 with the facet criteria and no cell criteria (radius–edge bound 0, size 0 are
+// both "off" in CGAL's convention), manifold, no optimisers; its time in `seconds`.
+template <class Concurrency>
+Complex<Concurrency> make_complex(const Domain& domain, const Mesh3Criteria& criteria,
+                                  double& seconds) {
+  using Criteria = CGAL::Mesh_criteria_3<Triangulation<Concurrency>>;
   const Criteria mesh_criteria(
-      FacetCriteria(criteria.facet_angle_deg, criteria.facet_size, criteria.facet_distance),
-      CellCriteria(0.0, 0.0));
-
-  auto t0 = std::chrono::steady_clock::now();
-  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(
+      typename Criteria::Facet_criteria(criteria.facet_angle_deg, criteria.facet_size,
+                                        criteria.facet_distance),
+      typename Criteria::Cell_criteria(0.0, 0.0));
+  const auto t0 = std::chrono::steady_clock::now();
+  Complex<Concurrency> c3t3 = CGAL::make_mesh_3<Complex<Concurrency>>(
       domain, mesh_criteria, CGAL::parameters::manifold(), CGAL::parameters::no_perturb(),
       CGAL::parameters::no_exude(), CGAL::parameters::no_lloyd(), CGAL::parameters::no_odt());
-  out.mesh_s = seconds_since(t0);
+  seconds = seconds_since(t0);
+  return c3t3;
+}
 
-  t0 = std::chrono::steady_clock::now();
+template <class Concurrency>
+void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& clip,
+               Mesh3Output& out) {
+  using Tr = Triangulation<Concurrency>;
+  const Complex<Concurrency> c3t3 = make_complex<Concurrency>(domain, criteria, out.mesh_s);
+
+  auto t0 = std::chrono::steady_clock::now();
   const Tr& tr = c3t3.triangulation();
   const std::vector<typename Tr::Facet> facets = extract_complex_surface(c3t3, out.surface);
   out.extract_s = seconds_since(t0);
@@ -79,19 +88,8 @@ void mesh_with(const Domain& domain, const Mesh3Criteria& criteria, const Box3& 
 template <class Concurrency>
 void mesh_and_write(const Domain& domain, const Mesh3Criteria& criteria,
                     const std::string& output_path, Mesh3FileRun& out) {
-  using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, Concurrency>::type;
-  using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
-  using Criteria = CGAL::Mesh_criteria_3<Tr>;
-  const Criteria mesh_criteria(
-      typename Criteria::Facet_criteria(criteria.facet_angle_deg, criteria.facet_size,
-                                        criteria.facet_distance),
-      typename Criteria::Cell_criteria(0.0, 0.0));
-  auto t0 = std::chrono::steady_clock::now();
-  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(
-      domain, mesh_criteria, CGAL::parameters::manifold(), CGAL::parameters::no_perturb(),
-      CGAL::parameters::no_exude(), CGAL::parameters::no_lloyd(), CGAL::parameters::no_odt());
-  out.mesh_s = seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
+  const Complex<Concurrency> c3t3 = make_complex<Concurrency>(domain, criteria, out.mesh_s);
+  const auto t0 = std::chrono::steady_clock::now();
   SurfaceMesh surface;
   CGAL::facets_in_complex_3_to_triangle_mesh(c3t3, surface);
   if (!CGAL::IO::write_OFF(output_path, surface, CGAL::parameters::stream_precision(17)))
